@@ -1,0 +1,121 @@
+//! Lyapunov equations, continuous `A·X + X·Aᵀ + Q = 0` and discrete (Stein)
+//! `A·X·Aᵀ − X + Q = 0`.
+//!
+//! # Method
+//!
+//! Bartels–Stewart with one real Schur form (Bartels & Stewart 1972; for the discrete equation
+//! Barraud 1977, Kitagawa 1977): `A = U·T·Uᵀ`, solve the quasi-triangular equation for
+//! `Y = Uᵀ·X·U` block by block, return `X = U·Y·Uᵀ` symmetrized. The continuous equation is
+//! singular when two eigenvalues of `A` sum to zero, the discrete one when two multiply to
+//! one; both are refused with the eigenvalues named (see [`crate::sylvester`] for the
+//! tolerance).
+
+use crate::error::EquationError;
+use crate::schur::RealSchur;
+use crate::sylvester::{check_gap, quasi_stein, quasi_sylvester, LinearSolution, Op};
+use crate::{validate, Mat};
+
+/// Solves `Mᵀ·X + X·M = C` given the Schur form of `M` (used by Newton refinement with the
+/// closed-loop matrix). `C` need not be symmetric.
+pub(crate) fn lyap_transposed_from_schur(s: &RealSchur, c: &Mat) -> Mat {
+    let mut y = s.z.transpose() * c * &s.z;
+    quasi_sylvester(&s.t, Op::T, &s.t, &mut y);
+    &s.z * y * s.z.transpose()
+}
+
+/// Solves `M·X·Mᵀ − X = C` given the Schur form of `M`.
+pub(crate) fn stein_from_schur(s: &RealSchur, c: &Mat) -> Mat {
+    let mut y = s.z.transpose() * c * &s.z;
+    quasi_stein(&s.t, &mut y);
+    &s.z * y * s.z.transpose()
+}
+
+fn sym(x: Mat) -> Mat {
+    (&x + x.transpose()) * 0.5
+}
+
+fn prep(a: &Mat, q: &Mat) -> Result<(usize, Mat), EquationError> {
+    let n = validate::square("A", a)?;
+    validate::shape("Q", q, n, n, || format!("{n}×{n} (the order of A)"))?;
+    validate::finite("A", a)?;
+    validate::finite("Q", q)?;
+    let q = validate::symmetric("Q", q)?;
+    Ok((n, q))
+}
+
+/// Solves the continuous Lyapunov equation `A·X + X·Aᵀ + Q = 0` for symmetric `Q`.
+///
+/// Errors: shapes, non-finite entries, `Q` not symmetric, and [`EquationError::Singular`]
+/// when two eigenvalues of `A` sum to (nearly) zero. When `A` is Hurwitz and `Q ⪰ 0`, `X` is
+/// the controllability-type Gramian `∫₀^∞ e^{At} Q e^{Aᵀt} dt ⪰ 0`.
+pub fn lyapunov(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
+    let (_, q) = prep(a, q)?;
+    // A X + X Aᵀ = −Q ⇔ Mᵀ X + X M = −Q with M = Aᵀ.
+    let m = a.transpose();
+    let s = RealSchur::new(&m)?;
+    let tol = 1e3 * f64::EPSILON * 2.0 * a.norm();
+    let gap = check_gap("continuous Lyapunov", &s.eigenvalues(), false, tol)?;
+    let x = sym(lyap_transposed_from_schur(&s, &(-&q)));
+    let res = a * &x + &x * a.transpose() + &q;
+    let denom = 2.0 * a.norm() * x.norm() + q.norm();
+    Ok(LinearSolution { relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE), x, eigenvalue_gap: gap })
+}
+
+/// Solves the discrete Lyapunov (Stein) equation `A·X·Aᵀ − X + Q = 0` for symmetric `Q`.
+///
+/// Errors: as [`lyapunov`], with [`EquationError::Singular`] when two eigenvalues of `A`
+/// multiply to (nearly) one. When `A` is Schur-stable and `Q ⪰ 0`, `X = Σ Aᵏ Q Aᵀᵏ ⪰ 0`.
+pub fn dlyap(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
+    let (_, q) = prep(a, q)?;
+    let s = RealSchur::new(a)?;
+    let an = a.norm();
+    let tol = 1e3 * f64::EPSILON * (1.0 + an * an);
+    let gap = check_gap("discrete Lyapunov", &s.eigenvalues(), true, tol)?;
+    let x = sym(stein_from_schur(&s, &(-&q)));
+    let res = a * &x * a.transpose() - &x + &q;
+    let denom = (an * an + 1.0) * x.norm() + q.norm();
+    Ok(LinearSolution { relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE), x, eigenvalue_gap: gap })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn closed_form_scalar() {
+        // a x + x a + q = 0 → x = −q/(2a); a x a − x + q = 0 → x = q/(1 − a²)
+        let a = Mat::from_element(1, 1, -2.0);
+        let q = Mat::from_element(1, 1, 3.0);
+        assert!((lyapunov(&a, &q).unwrap().x[(0, 0)] - 0.75).abs() < 1e-15);
+        let a = Mat::from_element(1, 1, 0.5);
+        assert!((dlyap(&a, &q).unwrap().x[(0, 0)] - 4.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn random_residuals() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for &n in &[2usize, 4, 7, 14, 31] {
+            let a = Mat::from_fn(n, n, |_, _| rng.random::<f64>() - 0.5) - Mat::identity(n, n) * 2.0;
+            let f = Mat::from_fn(n, n, |_, _| rng.random::<f64>() - 0.5);
+            let q = &f * f.transpose();
+            let s = lyapunov(&a, &q).unwrap();
+            assert!(s.relative_residual < 20.0 * (n as f64) * f64::EPSILON, "n={n}: {:e}", s.relative_residual);
+            let ad = &a * (0.9 / crate::eig::spectral_radius(&a).unwrap());
+            let d = dlyap(&ad, &q).unwrap();
+            assert!(d.relative_residual < 50.0 * (n as f64) * f64::EPSILON, "n={n}: {:e}", d.relative_residual);
+            assert!(validate::min_eigenvalue(&d.x) > -1e-12 * d.x.norm());
+        }
+    }
+
+    #[test]
+    fn singular_lyapunov_refused() {
+        // Eigenvalues ±i sum to zero with their conjugates.
+        let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -1.0, 0.0]);
+        let q = Mat::identity(2, 2);
+        assert!(matches!(lyapunov(&a, &q), Err(EquationError::Singular { .. })));
+        let a = Mat::from_row_slice(2, 2, &[2.0, 0.0, 0.0, 0.5]);
+        assert!(matches!(dlyap(&a, &q), Err(EquationError::Singular { .. })));
+    }
+}

@@ -1,0 +1,704 @@
+//! Algebraic Riccati equations, continuous (CARE) and discrete (DARE), that say what they
+//! could not do.
+//!
+//! CARE: `AᵀX + XA − (XB + N)R⁻¹(BᵀX + Nᵀ) + Q = 0`, gain `K = R⁻¹(BᵀX + Nᵀ)`.
+//!
+//! DARE: `AᵀXA − X − (AᵀXB + N)(R + BᵀXB)⁻¹(BᵀXA + Nᵀ) + Q = 0`,
+//! gain `K = (R + BᵀXB)⁻¹(BᵀXA + Nᵀ)`.
+//!
+//! # What is returned
+//!
+//! - Where a stabilizing solution exists (the closed loop `A − BK` Hurwitz, or Schur-stable
+//!   for the DARE), it is returned.
+//! - Where modes that the cost cannot see (unobservable from `Q`) are not asymptotically
+//!   stable and keep a stabilizing solution from existing — the half-car's undamped tyre-hop
+//!   modes — the optimal regulator for what the cost sees is returned: the minimal positive
+//!   semidefinite solution, with zero gain on the unseen part. The report names every mode
+//!   left where it is and says that the closed loop is not asymptotically stable, and why.
+//! - Where the part of the system the cost sees is not stabilizable, the error
+//!   [`EquationError::NotStabilizable`] names the modes no input reaches.
+//!
+//! # Method
+//!
+//! 1. The cross term is removed: `Â = A − B R⁻¹ Nᵀ`, `Q̂ = Q − N R⁻¹ Nᵀ`, `G = B R⁻¹ Bᵀ`.
+//! 2. Orthogonal staircases ([`crate::structure`]) find the modes unobservable from `Q̂` and
+//!    uncontrollable from `B`. If an unobservable mode is on the stability boundary (or an
+//!    unreachable one outside it), the problem is restricted to the observable part
+//!    `(A₁₁, B₁, Q₁₁)` of the observability staircase, where a stabilizing solution exists,
+//!    and `X = Z₁·X₁₁·Z₁ᵀ`. That is the minimal positive semidefinite solution: in staircase
+//!    coordinates `A = [[A₁₁, 0], [A₂₁, A₂₂]]`, `Q = diag(Q₁₁, 0)`, and `diag(X₁₁, 0)` solves
+//!    the equation with the unobservable states' cost identically zero (Kučera, "A contribution
+//!    to matrix quadratic equations", IEEE TAC 17 (1972) 344–347; Lancaster & Rodman,
+//!    *Algebraic Riccati Equations*, 1995, ch. 7).
+//! 3. CARE: Laub's Schur method on the scaled Hamiltonian `[[A, −σG], [−Q/σ, −Aᵀ]]`,
+//!    `σ = √(‖Q‖/‖G‖)` (A. J. Laub, "A Schur method for solving algebraic Riccati equations",
+//!    IEEE TAC 24 (1979) 913–921): real Schur form, stable eigenvalues reordered first,
+//!    `X = σ·U₂₁U₁₁⁻¹`.
+//!    DARE: the structure-preserving doubling algorithm (E. K.-W. Chu, H.-Y. Fan, W.-W. Lin,
+//!    "A structure-preserving doubling algorithm for discrete-time algebraic Riccati
+//!    equations", *Linear Algebra Appl.* 396 (2005) 55–80), which needs no inverse of `A`.
+//! 4. Newton refinement: Newton–Kleinman steps (D. L. Kleinman, IEEE TAC 13 (1968) 114–115)
+//!    with the exact line search of Benner & Byers (IEEE TAC 43 (1998) 101–107) for the CARE,
+//!    Hewer's iteration (IEEE TAC 16 (1971) 382–384) for the DARE, in residual-correction
+//!    form, until the residual stops decreasing.
+//! 5. The report: relative residual `‖Res‖_F / Σ‖terms‖_F`; an estimate of `‖Ω⁻¹‖` for the
+//!    closed-loop Lyapunov operator `Ω(Δ) = A_cᵀΔ + ΔA_c` (or `A_cᵀΔA_c − Δ`) by power
+//!    iteration (a lower bound, as LAPACK's estimators give), the first-order relative
+//!    condition estimate `‖Ω⁻¹‖·Σ‖terms‖/‖X‖`, and the first-order forward-error estimate
+//!    `‖Ω⁻¹‖·‖Res‖/‖X‖`.
+
+use crate::error::EquationError;
+use crate::lyapunov::{lyap_transposed_from_schur, stein_from_schur};
+use crate::mode::Mode;
+use crate::schur::{Eig, RealSchur};
+use crate::structure::{controllability, observability};
+use crate::{validate, Mat};
+use nalgebra::Cholesky;
+use serde::Serialize;
+
+/// Options for [`care`] and [`dare`]. `Default` gives the documented defaults.
+#[derive(Clone, Debug)]
+pub struct RiccatiOptions {
+    /// Accept an indefinite `Q` (H∞-type problems such as CAREX 2.5). Default `false`: an
+    /// indefinite `Q` is an error. With it, no minimal-PSD fallback is tried.
+    pub allow_indefinite_q: bool,
+    /// Rank tolerance for the staircases; `None`: `n·ε·max(‖A‖_F, ‖·‖_F)`.
+    pub rank_tolerance: Option<f64>,
+    /// Maximum Newton refinement steps (default 12; 0 disables refinement).
+    pub max_refinement_steps: usize,
+    /// Estimate the condition number (three extra Lyapunov solves; default `true`).
+    pub estimate_condition: bool,
+}
+
+impl Default for RiccatiOptions {
+    fn default() -> Self {
+        Self { allow_indefinite_q: false, rank_tolerance: None, max_refinement_steps: 12, estimate_condition: true }
+    }
+}
+
+/// Which solution was returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolutionKind {
+    /// The stabilizing solution.
+    Stabilizing,
+    /// The minimal positive semidefinite solution (no stabilizing solution exists).
+    MinimalPsd,
+}
+
+/// What the solver did and how good the answer is.
+#[derive(Clone, Debug, Serialize)]
+pub struct RiccatiReport {
+    /// Which solution this is.
+    pub kind: SolutionKind,
+    /// Method used, in words.
+    pub method: String,
+    /// `‖Res(X)‖_F / Σ‖terms‖_F`.
+    pub relative_residual: f64,
+    /// First-order relative condition estimate (None where the closed-loop Lyapunov operator
+    /// is singular, e.g. when modes are left on the imaginary axis, or not estimated).
+    pub condition_estimate: Option<f64>,
+    /// First-order relative forward-error estimate `‖Ω⁻¹‖·‖Res‖/‖X‖`.
+    pub forward_error_estimate: Option<f64>,
+    /// Whether all closed-loop eigenvalues are strictly inside the stability region.
+    pub closed_loop_asymptotically_stable: bool,
+    /// `max Re λ(A − BK)` (CARE) or `max |λ(A − BK)|` (DARE).
+    pub stability_margin: f64,
+    /// Modes the regulator leaves where they are, with the reason.
+    pub unmoved_modes: Vec<Mode>,
+    /// Dimension of the part of the problem actually solved (n, or the observable part).
+    pub solved_order: usize,
+    /// Newton refinement steps taken.
+    pub refinement_steps: usize,
+    /// Relative residual before refinement and after each step.
+    pub residual_history: Vec<f64>,
+    /// A plain statement of the outcome.
+    pub statement: String,
+}
+
+/// A Riccati solution, its gain and closed loop.
+#[derive(Clone, Debug)]
+pub struct RiccatiSolution {
+    /// The solution `X` (symmetric).
+    pub x: Mat,
+    /// The gain `K` (control `u = −K·x`).
+    pub k: Mat,
+    /// Eigenvalues of `A − B·K`.
+    pub closed_loop_eigenvalues: Vec<Eig>,
+    /// The report.
+    pub report: RiccatiReport,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Time {
+    Continuous,
+    Discrete,
+}
+
+/// Validated, cross-term-free problem data.
+struct Problem {
+    a_hat: Mat,
+    b: Mat,
+    q_hat: Mat,
+    r: Mat,
+    r_chol: Cholesky<f64, nalgebra::Dyn>,
+    g: Mat,
+    n_cross: Option<Mat>,
+    q_psd: bool,
+}
+
+fn prepare(
+    a: &Mat,
+    b: &Mat,
+    q: &Mat,
+    r: &Mat,
+    n_cross: Option<&Mat>,
+    opts: &RiccatiOptions,
+) -> Result<Problem, EquationError> {
+    let n = validate::square("A", a)?;
+    validate::shape("B", b, n, b.ncols(), || format!("n×m with n = {n} (the order of A)"))?;
+    let m = b.ncols();
+    if m == 0 {
+        return Err(EquationError::Dimension { argument: "B", expected: format!("{n}×m with m ≥ 1"), rows: b.nrows(), cols: 0 });
+    }
+    validate::shape("Q", q, n, n, || format!("{n}×{n} (the order of A)"))?;
+    validate::shape("R", r, m, m, || format!("{m}×{m} (the number of columns of B)"))?;
+    if let Some(nc) = n_cross {
+        validate::shape("N", nc, n, m, || format!("{n}×{m} (the shape of B)"))?;
+    }
+    for (name, mat) in [("A", a), ("B", b), ("Q", q), ("R", r)] {
+        validate::finite(name, mat)?;
+    }
+    if let Some(nc) = n_cross {
+        validate::finite("N", nc)?;
+    }
+    if let Some(t) = opts.rank_tolerance {
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(EquationError::BadOption { option: "rank_tolerance", value: t, allowed: "a finite number ≥ 0" });
+        }
+    }
+    let q = validate::symmetric("Q", q)?;
+    let r = validate::symmetric("R", r)?;
+    validate::positive_definite("R", &r)?;
+    let r_chol = Cholesky::new(r.clone()).ok_or(EquationError::NotPositiveDefinite {
+        argument: "R",
+        min_eigenvalue: validate::min_eigenvalue(&r),
+        tolerance: 0.0,
+    })?;
+    let rinv_bt = r_chol.solve(&b.transpose());
+    let g = b * &rinv_bt;
+    let g = (&g + g.transpose()) * 0.5;
+    let (a_hat, q_hat) = match n_cross {
+        Some(nc) => {
+            let rinv_nt = r_chol.solve(&nc.transpose());
+            let qh = &q - nc * &rinv_nt;
+            (a - b * &rinv_nt, (&qh + qh.transpose()) * 0.5)
+        }
+        None => (a.clone(), q.clone()),
+    };
+    let mut q_psd = true;
+    if !opts.allow_indefinite_q {
+        validate::positive_semidefinite("Q", &q)?;
+        if n_cross.is_some() {
+            validate::positive_semidefinite("Q − N·R⁻¹·Nᵀ", &q_hat)?;
+        }
+    } else {
+        q_psd = validate::positive_semidefinite("Q", &q_hat).is_ok();
+    }
+    Ok(Problem { a_hat, b: b.clone(), q_hat, r, r_chol, g, n_cross: n_cross.cloned(), q_psd })
+}
+
+/// Tolerance for "on the stability boundary" for eigenvalues of `a`.
+fn boundary_tol(a: &Mat) -> f64 {
+    1e2 * (a.nrows() as f64) * f64::EPSILON * a.norm().max(1.0)
+}
+
+fn unstable(time: Time, e: (f64, f64), tol: f64) -> bool {
+    match time {
+        Time::Continuous => e.0 >= -tol,
+        Time::Discrete => e.0.hypot(e.1) >= 1.0 - tol,
+    }
+}
+
+fn on_boundary(time: Time, e: (f64, f64), tol: f64) -> bool {
+    match time {
+        Time::Continuous => e.0.abs() <= tol,
+        Time::Discrete => (e.0.hypot(e.1) - 1.0).abs() <= tol,
+    }
+}
+
+fn same_eig(a: (f64, f64), b: (f64, f64)) -> bool {
+    (a.0 - b.0).hypot(a.1 - b.1) <= 1e-6 * (1.0 + a.0.hypot(a.1))
+}
+
+fn residual(time: Time, a: &Mat, g: &Mat, q: &Mat, b: &Mat, r: &Mat, x: &Mat) -> (Mat, f64) {
+    match time {
+        Time::Continuous => {
+            let xa = x * a;
+            let xgx = x * g * x;
+            let res = xa.transpose() + &xa - &xgx + q;
+            let denom = 2.0 * xa.norm() + xgx.norm() + q.norm();
+            let rel = res.norm() / denom.max(f64::MIN_POSITIVE);
+            (res, rel)
+        }
+        Time::Discrete => {
+            let xa = x * a;
+            let atxa = a.transpose() * &xa;
+            let btxa = b.transpose() * &xa;
+            let s = r + b.transpose() * x * b;
+            let s = (&s + s.transpose()) * 0.5;
+            let corr = match Cholesky::new(s.clone()) {
+                Some(c) => btxa.transpose() * c.solve(&btxa),
+                None => btxa.transpose() * s.lu().solve(&btxa).unwrap_or_else(|| Mat::zeros(b.ncols(), a.ncols())),
+            };
+            let res = &atxa - x - &corr + q;
+            let res = (&res + res.transpose()) * 0.5;
+            let denom = atxa.norm() + x.norm() + corr.norm() + q.norm();
+            let rel = res.norm() / denom.max(f64::MIN_POSITIVE);
+            (res, rel)
+        }
+    }
+}
+
+/// Laub's Schur method on the scaled Hamiltonian; returns the stabilizing solution or an error.
+fn care_schur(a: &Mat, g: &Mat, q: &Mat) -> Result<Mat, EquationError> {
+    let n = a.nrows();
+    let (qn, gn) = (q.norm(), g.norm());
+    let sigma = if qn > 0.0 && gn > 0.0 { (qn / gn).sqrt() } else { 1.0 };
+    let mut h = Mat::zeros(2 * n, 2 * n);
+    h.view_mut((0, 0), (n, n)).copy_from(a);
+    h.view_mut((0, n), (n, n)).copy_from(&(g * (-sigma)));
+    h.view_mut((n, 0), (n, n)).copy_from(&(q * (-1.0 / sigma)));
+    h.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    let mut s = RealSchur::new(&h)?;
+    let k = s.reorder(|re, _| re < 0.0)?;
+    if k != n {
+        let mut e = s.eigenvalues();
+        e.sort_by(|x, y| x.0.abs().partial_cmp(&y.0.abs()).unwrap_or(std::cmp::Ordering::Equal));
+        e.truncate(4);
+        return Err(EquationError::NoStabilizingSolution {
+            reason: format!(
+                "the Hamiltonian matrix has {k} eigenvalues with negative real part where {n} are needed; its eigenvalues closest to the imaginary axis are {}",
+                e.iter().map(|v| format!("{:.6e}{:+.6e}i", v.0, v.1)).collect::<Vec<_>>().join(", ")
+            ),
+            eigenvalues: e,
+        });
+    }
+    let u11 = s.z.view((0, 0), (n, n)).into_owned();
+    let u21 = s.z.view((n, 0), (n, n)).into_owned();
+    // X U11 = U21 → U11ᵀ Xᵀ = U21ᵀ
+    let lu = u11.transpose().lu();
+    let xt = lu.solve(&u21.transpose()).ok_or_else(|| EquationError::NoStabilizingSolution {
+        reason: "the stable invariant subspace of the Hamiltonian is not a graph (U₁₁ singular): the system is not stabilizable".into(),
+        eigenvalues: Vec::new(),
+    })?;
+    let x = xt.transpose() * sigma;
+    Ok((&x + x.transpose()) * 0.5)
+}
+
+/// Structure-preserving doubling for the DARE `X = AᵀX(I + GX)⁻¹A + Q`.
+fn dare_sda(a: &Mat, g: &Mat, q: &Mat) -> Result<Mat, EquationError> {
+    let n = a.nrows();
+    let id = Mat::identity(n, n);
+    let (mut ak, mut gk, mut hk) = (a.clone(), g.clone(), q.clone());
+    for it in 0..80 {
+        let w = &id + &gk * &hk;
+        let lu = w.lu();
+        let Some(w_a) = lu.solve(&ak) else {
+            return Err(EquationError::NoStabilizingSolution {
+                reason: format!("I + G·H became singular in the doubling iteration (step {it})"),
+                eigenvalues: Vec::new(),
+            });
+        };
+        let w_g = lu.solve(&gk).expect("same LU");
+        let a_next = &ak * &w_a;
+        let g_next = &gk + &ak * w_g * ak.transpose();
+        let h_next = &hk + ak.transpose() * &hk * &w_a;
+        let change = (&h_next - &hk).norm();
+        let scale = h_next.norm().max(f64::MIN_POSITIVE);
+        ak = a_next;
+        gk = (&g_next + g_next.transpose()) * 0.5;
+        hk = (&h_next + h_next.transpose()) * 0.5;
+        if !hk.iter().all(|v| v.is_finite()) {
+            break;
+        }
+        if change <= f64::EPSILON * scale && ak.norm() <= 1e-8 * (1.0 + a.norm()) {
+            return Ok(hk);
+        }
+        if it > 5 && ak.norm() == 0.0 {
+            return Ok(hk);
+        }
+    }
+    Err(EquationError::NoStabilizingSolution {
+        reason: "the doubling iteration did not converge: the symplectic pencil has eigenvalues on (or too close to) the unit circle".into(),
+        eigenvalues: Vec::new(),
+    })
+}
+
+/// Newton refinement in residual-correction form. Returns the best iterate, the steps taken,
+/// the residual history and the Schur form of the final closed-loop matrix.
+fn refine(time: Time, p: &Sub, x0: Mat, max_steps: usize) -> (Mat, usize, Vec<f64>) {
+    let n = p.a.nrows();
+    let (mut res, mut rel) = residual(time, &p.a, &p.g, &p.q, &p.b, &p.r, &x0);
+    let mut hist = vec![rel];
+    let mut x = x0;
+    let floor = (n as f64) * f64::EPSILON;
+    let mut steps = 0;
+    let mut stalls = 0;
+    while steps < max_steps && rel > floor {
+        let ac = closed_loop(time, p, &x);
+        let Ok(s) = RealSchur::new(&match time {
+            Time::Continuous => ac.clone(),
+            Time::Discrete => ac.transpose(),
+        }) else {
+            break;
+        };
+        let delta = match time {
+            Time::Continuous => lyap_transposed_from_schur(&s, &(-&res)),
+            Time::Discrete => stein_from_schur(&s, &(-&res)),
+        };
+        let delta = (&delta + delta.transpose()) * 0.5;
+        if !delta.iter().all(|v| v.is_finite()) {
+            break;
+        }
+        let t = match time {
+            Time::Continuous => line_search(&res, &(&delta * &p.g * &delta)),
+            Time::Discrete => 1.0,
+        };
+        let xn = &x + &delta * t;
+        let (rn, reln) = residual(time, &p.a, &p.g, &p.q, &p.b, &p.r, &xn);
+        steps += 1;
+        hist.push(reln);
+        if reln < rel {
+            let gain = reln / rel;
+            x = xn;
+            res = rn;
+            rel = reln;
+            if gain > 0.5 {
+                stalls += 1;
+                if stalls >= 2 {
+                    break;
+                }
+            } else {
+                stalls = 0;
+            }
+        } else {
+            break;
+        }
+    }
+    (x, steps, hist)
+}
+
+/// Minimizes `‖(1 − t)·R − t²·V‖_F²` over `t ∈ [0, 2]` (Benner & Byers 1998).
+fn line_search(r: &Mat, v: &Mat) -> f64 {
+    let alpha = r.norm_squared();
+    let beta = v.norm_squared();
+    let gamma = r.dot(v);
+    let f = |t: f64| (1.0 - t).powi(2) * alpha - 2.0 * (1.0 - t) * t * t * gamma + t.powi(4) * beta;
+    let mut best = (f(1.0), 1.0);
+    for i in 0..=40 {
+        let t = i as f64 * 0.05;
+        let v = f(t);
+        if v < best.0 {
+            best = (v, t);
+        }
+    }
+    // Golden-section refinement around the best sample.
+    let (mut lo, mut hi) = ((best.1 - 0.05).max(0.0), (best.1 + 0.05).min(2.0));
+    let gr = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..40 {
+        let c = hi - gr * (hi - lo);
+        let d = lo + gr * (hi - lo);
+        if f(c) < f(d) {
+            hi = d;
+        } else {
+            lo = c;
+        }
+    }
+    let t = 0.5 * (lo + hi);
+    if f(t) < best.0 { t } else { best.1 }
+}
+
+/// A cross-term-free (sub)problem.
+struct Sub {
+    a: Mat,
+    b: Mat,
+    g: Mat,
+    q: Mat,
+    r: Mat,
+}
+
+fn closed_loop(time: Time, p: &Sub, x: &Mat) -> Mat {
+    match time {
+        Time::Continuous => &p.a - &p.g * x,
+        Time::Discrete => {
+            let s = &p.r + p.b.transpose() * x * &p.b;
+            let k = s.lu().solve(&(p.b.transpose() * x * &p.a)).unwrap_or_else(|| Mat::zeros(p.b.ncols(), p.a.ncols()));
+            &p.a - &p.b * k
+        }
+    }
+}
+
+/// Power-iteration estimate of ‖Ω⁻¹‖ for the closed-loop Lyapunov operator.
+fn inverse_operator_norm(time: Time, ac: &Mat) -> Option<f64> {
+    let n = ac.nrows();
+    let s = RealSchur::new(&match time {
+        Time::Continuous => ac.clone(),
+        Time::Discrete => ac.transpose(),
+    })
+    .ok()?;
+    // Deterministic symmetric start.
+    let mut z = Mat::from_fn(n, n, |i, j| 1.0 + 0.1 * (((i * 7 + j * 7 + i * j) % 13) as f64));
+    z = (&z + z.transpose()) * 0.5;
+    z /= z.norm();
+    let mut est = 0.0f64;
+    for _ in 0..3 {
+        let y = match time {
+            Time::Continuous => lyap_transposed_from_schur(&s, &z),
+            Time::Discrete => stein_from_schur(&s, &z),
+        };
+        let ny = y.norm();
+        if !ny.is_finite() {
+            return None;
+        }
+        est = est.max(ny);
+        if ny == 0.0 {
+            break;
+        }
+        z = y / ny;
+    }
+    Some(est)
+}
+
+/// Solves the CARE `AᵀX + XA − (XB + N)R⁻¹(BᵀX + Nᵀ) + Q = 0` (see the module docs).
+///
+/// `n_cross` is the optional cross weight `N` (n×m) of the cost `∫ xᵀQx + 2xᵀNu + uᵀRu`.
+///
+/// # Errors
+///
+/// Shapes, non-finite entries, `Q`/`R` not symmetric, `R` not positive definite, `Q` (or
+/// `Q − NR⁻¹Nᵀ`) not positive semidefinite unless allowed, the seen part not stabilizable,
+/// and no stabilizing solution for an indefinite `Q`.
+///
+/// # Example
+///
+/// ```
+/// use rideheight_equations::{care, Mat, RiccatiOptions};
+/// // x' = u, cost ∫ x² + u²: X = 1, K = 1.
+/// let one = Mat::from_element(1, 1, 1.0);
+/// let s = care(&Mat::zeros(1, 1), &one, &one, &one, None, &RiccatiOptions::default()).unwrap();
+/// assert!((s.x[(0, 0)] - 1.0).abs() < 1e-15);
+/// assert!(s.report.closed_loop_asymptotically_stable);
+/// ```
+pub fn care(
+    a: &Mat,
+    b: &Mat,
+    q: &Mat,
+    r: &Mat,
+    n_cross: Option<&Mat>,
+    opts: &RiccatiOptions,
+) -> Result<RiccatiSolution, EquationError> {
+    solve(Time::Continuous, a, b, q, r, n_cross, opts)
+}
+
+/// Solves the DARE `AᵀXA − X − (AᵀXB + N)(R + BᵀXB)⁻¹(BᵀXA + Nᵀ) + Q = 0` (see the module
+/// docs); errors as for [`care`].
+///
+/// # Example
+///
+/// ```
+/// use rideheight_equations::{dare, Mat, RiccatiOptions};
+/// // x⁺ = x + u, cost Σ x² + u²: X = (1 + √5)/2.
+/// let one = Mat::from_element(1, 1, 1.0);
+/// let s = dare(&one, &one, &one, &one, None, &RiccatiOptions::default()).unwrap();
+/// assert!((s.x[(0, 0)] - (1.0 + 5f64.sqrt()) / 2.0).abs() < 1e-14);
+/// ```
+pub fn dare(
+    a: &Mat,
+    b: &Mat,
+    q: &Mat,
+    r: &Mat,
+    n_cross: Option<&Mat>,
+    opts: &RiccatiOptions,
+) -> Result<RiccatiSolution, EquationError> {
+    solve(Time::Discrete, a, b, q, r, n_cross, opts)
+}
+
+fn solve(
+    time: Time,
+    a: &Mat,
+    b: &Mat,
+    q: &Mat,
+    r: &Mat,
+    n_cross: Option<&Mat>,
+    opts: &RiccatiOptions,
+) -> Result<RiccatiSolution, EquationError> {
+    let p = prepare(a, b, q, r, n_cross, opts)?;
+    let n = a.nrows();
+    let tol_b = boundary_tol(&p.a_hat);
+    let mut unmoved: Vec<Mode> = Vec::new();
+    let mut reduce_to: Option<(Mat, usize)> = None;
+    if p.q_psd {
+        let obs = observability(&p.a_hat, &p.q_hat, opts.rank_tolerance)?;
+        let ctrl = controllability(&p.a_hat, &p.b, opts.rank_tolerance)?;
+        let seen_bad: Vec<Mode> = ctrl
+            .modes
+            .iter()
+            .filter(|m| unstable(time, (m.re, m.im), tol_b))
+            .filter(|m| !obs.modes.iter().any(|o| same_eig((o.re, o.im), (m.re, m.im))))
+            .cloned()
+            .collect();
+        if !seen_bad.is_empty() {
+            return Err(EquationError::NotStabilizable { modes: seen_bad });
+        }
+        let need = obs.modes.iter().any(|m| on_boundary(time, (m.re, m.im), tol_b))
+            || ctrl.modes.iter().any(|m| unstable(time, (m.re, m.im), tol_b));
+        unmoved.extend(obs.modes.iter().cloned());
+        for c in &ctrl.modes {
+            if !obs.modes.iter().any(|o| same_eig((o.re, o.im), (c.re, c.im))) {
+                unmoved.push(c.clone());
+            }
+        }
+        if need {
+            reduce_to = Some((obs.staircase.z.clone(), obs.staircase.n_controllable));
+        }
+    }
+    let kind = if reduce_to.is_some() { SolutionKind::MinimalPsd } else { SolutionKind::Stabilizing };
+    // The subproblem actually solved.
+    let sub = match &reduce_to {
+        None => Sub { a: p.a_hat.clone(), b: p.b.clone(), g: p.g.clone(), q: p.q_hat.clone(), r: p.r.clone() },
+        Some((z, no)) => {
+            let z1 = z.columns(0, *no);
+            let a11 = z1.transpose() * &p.a_hat * z1;
+            let b1 = z1.transpose() * &p.b;
+            let q11 = z1.transpose() * &p.q_hat * z1;
+            let g11 = z1.transpose() * &p.g * z1;
+            Sub { a: a11, b: b1, g: (&g11 + g11.transpose()) * 0.5, q: (&q11 + q11.transpose()) * 0.5, r: p.r.clone() }
+        }
+    };
+    let solved_order = sub.a.nrows();
+    let (x_sub, steps, hist) = if solved_order == 0 {
+        (Mat::zeros(0, 0), 0, vec![0.0])
+    } else {
+        let x0 = match time {
+            Time::Continuous => care_schur(&sub.a, &sub.g, &sub.q)?,
+            Time::Discrete => dare_sda(&sub.a, &sub.g, &sub.q)?,
+        };
+        refine(time, &sub, x0, opts.max_refinement_steps)
+    };
+    let x = match &reduce_to {
+        None => x_sub.clone(),
+        Some((z, no)) => {
+            let z1 = z.columns(0, *no);
+            let x = z1 * &x_sub * z1.transpose();
+            (&x + x.transpose()) * 0.5
+        }
+    };
+    // Gain and closed loop on the original data.
+    let bt_x = b.transpose() * &x;
+    let k = match time {
+        Time::Continuous => {
+            let mut rhs = bt_x.clone();
+            if let Some(nc) = &p.n_cross {
+                rhs += nc.transpose();
+            }
+            p.r_chol.solve(&rhs)
+        }
+        Time::Discrete => {
+            let s = &p.r + &bt_x * b;
+            let s = (&s + s.transpose()) * 0.5;
+            let mut rhs = &bt_x * a;
+            if let Some(nc) = &p.n_cross {
+                rhs += nc.transpose();
+            }
+            match Cholesky::new(s.clone()) {
+                Some(c) => c.solve(&rhs),
+                None => s.lu().solve(&rhs).ok_or(EquationError::Singular {
+                    equation: "gain (R + BᵀXB)",
+                    detail: "R + BᵀXB is singular".into(),
+                })?,
+            }
+        }
+    };
+    let acl = a - b * &k;
+    let cl = RealSchur::new(&acl)?.eigenvalues();
+    let margin = match time {
+        Time::Continuous => cl.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max),
+        Time::Discrete => cl.iter().map(|e| e.0.hypot(e.1)).fold(0.0, f64::max),
+    };
+    let tol_cl = boundary_tol(&acl);
+    let stable = cl.iter().all(|&e| !unstable(time, e, tol_cl));
+    let (_, relres) = residual(time, &p.a_hat, &p.g, &p.q_hat, &p.b, &p.r, &x);
+    // Condition and forward error on the solved part (its closed loop must be stable).
+    let (cond, ferr) = if opts.estimate_condition && solved_order > 0 {
+        let ac_sub = closed_loop(time, &sub, &x_sub);
+        match inverse_operator_norm(time, &ac_sub) {
+            Some(om) => {
+                let xn = x_sub.norm().max(f64::MIN_POSITIVE);
+                let (res_sub, _) = residual(time, &sub.a, &sub.g, &sub.q, &sub.b, &sub.r, &x_sub);
+                let terms = match time {
+                    Time::Continuous => 2.0 * (&x_sub * &sub.a).norm() + (&x_sub * &sub.g * &x_sub).norm() + sub.q.norm(),
+                    Time::Discrete => (sub.a.transpose() * &x_sub * &sub.a).norm() + xn + sub.q.norm(),
+                };
+                (Some(om * terms / xn), Some(om * res_sub.norm() / xn))
+            }
+            None => (None, None),
+        }
+    } else {
+        (None, None)
+    };
+    let method = match (time, kind) {
+        (Time::Continuous, SolutionKind::Stabilizing) => format!("Schur method on the scaled Hamiltonian (Laub 1979) + {steps} Newton–Kleinman step(s) with line search"),
+        (Time::Continuous, SolutionKind::MinimalPsd) => format!("restriction to the observable part (order {solved_order} of {n}), Schur method (Laub 1979) + {steps} Newton–Kleinman step(s)"),
+        (Time::Discrete, SolutionKind::Stabilizing) => format!("structure-preserving doubling (Chu, Fan & Lin 2005) + {steps} Hewer step(s)"),
+        (Time::Discrete, SolutionKind::MinimalPsd) => format!("restriction to the observable part (order {solved_order} of {n}), structure-preserving doubling + {steps} Hewer step(s)"),
+    };
+    let boundary = match time {
+        Time::Continuous => "on the imaginary axis",
+        Time::Discrete => "on the unit circle",
+    };
+    let statement = match kind {
+        SolutionKind::Stabilizing => {
+            if stable {
+                if unmoved.is_empty() {
+                    "stabilizing solution: the closed loop is asymptotically stable".to_string()
+                } else {
+                    format!(
+                        "stabilizing solution: the closed loop is asymptotically stable; {} stable mode(s) that the cost does not see or no input reaches stay where they are",
+                        unmoved.len()
+                    )
+                }
+            } else {
+                format!("the computed solution does not stabilize the closed loop within rounding (largest closed-loop {} = {margin:.3e}): it is ill-conditioned", if time == Time::Continuous { "real part" } else { "modulus" })
+            }
+        }
+        SolutionKind::MinimalPsd => {
+            let bad: Vec<&Mode> = unmoved.iter().filter(|m| unstable(time, (m.re, m.im), tol_b)).collect();
+            format!(
+                "no stabilizing solution exists: {} mode(s) that the cost does not see are not asymptotically stable ({}); this is the minimal positive semidefinite solution, the optimal regulator for what the cost sees, with zero gain on the unseen part. The closed loop is NOT asymptotically stable: it keeps {}",
+                bad.len(),
+                if bad.iter().any(|m| on_boundary(time, (m.re, m.im), tol_b)) { boundary } else { "outside the stability region" },
+                crate::mode::list(&bad.into_iter().cloned().collect::<Vec<_>>())
+            )
+        }
+    };
+    Ok(RiccatiSolution {
+        x,
+        k,
+        closed_loop_eigenvalues: cl,
+        report: RiccatiReport {
+            kind,
+            method,
+            relative_residual: relres,
+            condition_estimate: cond,
+            forward_error_estimate: ferr,
+            closed_loop_asymptotically_stable: stable,
+            stability_margin: margin,
+            unmoved_modes: unmoved,
+            solved_order,
+            refinement_steps: steps,
+            residual_history: hist,
+            statement,
+        },
+    })
+}

@@ -1,0 +1,310 @@
+//! Sylvester equations `AX + XB = C` and their quasi-triangular kernels.
+//!
+//! # Method
+//!
+//! Bartels & Stewart, "Solution of the matrix equation AX + XB = C", *Comm. ACM* 15 (1972)
+//! 820–826: reduce `A = U·S·Uᵀ`, `B = V·T·Vᵀ` to real Schur form, solve the quasi-triangular
+//! equation `S·Y + Y·T = Uᵀ·C·V` block by block (1×1 and 2×2 diagonal blocks give systems of
+//! at most 4 unknowns, solved with complete pivoting as in LAPACK's `DTRSYL`/`DLASY2`), and
+//! return `X = U·Y·Vᵀ`. The discrete (Stein) kernel follows the same back-substitution pattern
+//! (Barraud, "A numerical algorithm to solve AᵀXA − X = Q", IEEE TAC 22 (1977) 883–885).
+//!
+//! The equation is singular exactly when `A` and `−B` share an eigenvalue. Before solving we
+//! compare every pair `λ_i(A) + μ_j(B)` with `10³·ε·(‖A‖_F + ‖B‖_F)` and refuse when a pair
+//! comes closer, naming the eigenvalues. (For non-normal matrices the separation can be much
+//! smaller than this eigenvalue gap; the returned relative residual and the caller's own
+//! checks cover that.)
+
+use crate::error::EquationError;
+use crate::schur::{blocks_of, small_solve, Eig, RealSchur};
+use crate::{validate, Mat};
+
+/// Whether the left factor enters as `T` or `Tᵀ`.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Op {
+    /// `T·Y`.
+    N,
+    /// `Tᵀ·Y`.
+    T,
+}
+
+/// Solves `op(T)·Y + Y·S = C` in place (`C ← Y`) for upper quasi-triangular `T` (m×m) and
+/// `S` (n×n) in standardized real Schur form.
+pub(crate) fn quasi_sylvester(t: &Mat, op: Op, s: &Mat, c: &mut Mat) {
+    let tb = blocks_of(t);
+    let sb = blocks_of(s);
+    let n = s.nrows();
+    for (jb, &(j0, q)) in sb.iter().enumerate() {
+        // Solve op(T) Y_J + Y_J S_JJ = C_J (m×q), C_J already holds the updated right side.
+        let order: Vec<usize> = match op {
+            Op::N => (0..tb.len()).rev().collect(),
+            Op::T => (0..tb.len()).collect(),
+        };
+        for &pb in &order {
+            let (p0, p) = tb[pb];
+            let mut k = [[0.0f64; 4]; 4];
+            let mut rhs = [0.0f64; 4];
+            for j in 0..q {
+                for i in 0..p {
+                    let row = i + p * j;
+                    rhs[row] = c[(p0 + i, j0 + j)];
+                    for i2 in 0..p {
+                        let tv = match op {
+                            Op::N => t[(p0 + i, p0 + i2)],
+                            Op::T => t[(p0 + i2, p0 + i)],
+                        };
+                        k[row][i2 + p * j] += tv;
+                    }
+                    for j2 in 0..q {
+                        k[row][i + p * j2] += s[(j0 + j2, j0 + j)];
+                    }
+                }
+            }
+            let mut y = [0.0f64; 4];
+            small_solve(&mut k, &mut rhs, p * q, &mut y);
+            for j in 0..q {
+                for i in 0..p {
+                    c[(p0 + i, j0 + j)] = y[i + p * j];
+                }
+            }
+            // Update the rows still to be solved in this column block.
+            let m = t.nrows();
+            match op {
+                Op::N => {
+                    if p0 > 0 {
+                        for j in 0..q {
+                            for i2 in 0..p {
+                                let yv = y[i2 + p * j];
+                                if yv != 0.0 {
+                                    for r in 0..p0 {
+                                        c[(r, j0 + j)] -= t[(r, p0 + i2)] * yv;
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+                Op::T => {
+                    let pe = p0 + p;
+                    if pe < m {
+                        for j in 0..q {
+                            for i2 in 0..p {
+                                let yv = y[i2 + p * j];
+                                if yv != 0.0 {
+                                    for r in pe..m {
+                                        c[(r, j0 + j)] -= t[(p0 + i2, r)] * yv;
+                                    }
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // C_{J'} -= Y_J S_{J J'} for later column blocks.
+        let je = j0 + q;
+        if jb + 1 < sb.len() && je < n {
+            let yj = c.columns(j0, q).into_owned();
+            let srow = s.view((j0, je), (q, n - je)).into_owned();
+            let mut rest = c.columns_mut(je, n - je);
+            rest.gemm(-1.0, &yj, &srow, 1.0);
+        }
+    }
+}
+
+/// Solves `T·Y·Tᵀ − Y = C` in place (`C ← Y`) for `T` upper quasi-triangular in standardized
+/// real Schur form.
+pub(crate) fn quasi_stein(t: &Mat, c: &mut Mat) {
+    let n = t.nrows();
+    let tb = blocks_of(t);
+    // W accumulates Σ_{K>J} Y_K T_JKᵀ for the current J.
+    for jbi in (0..tb.len()).rev() {
+        let (j0, q) = tb[jbi];
+        let je = j0 + q;
+        // rhs_J = C_J − T·(Σ_{K>J} Y_K (T_JK)ᵀ)
+        if je < n {
+            let yk = c.columns(je, n - je).into_owned();
+            let tjk_t = t.view((j0, je), (q, n - je)).transpose();
+            let w = &yk * &tjk_t; // n×q
+            let tw = t * &w;
+            let mut cj = c.columns_mut(j0, q);
+            cj -= &tw;
+        }
+        // Now solve T Y_J T_JJᵀ − Y_J = rhs_J by row blocks from the bottom.
+        let mut acc = Mat::zeros(n, q); // Σ_{R>P} T_PR Y_R
+        for pbi in (0..tb.len()).rev() {
+            let (p0, p) = tb[pbi];
+            let mut k = [[0.0f64; 4]; 4];
+            let mut rhs = [0.0f64; 4];
+            for j in 0..q {
+                for i in 0..p {
+                    let row = i + p * j;
+                    // rhs − (acc_P T_JJᵀ)
+                    let mut r = c[(p0 + i, j0 + j)];
+                    for j2 in 0..q {
+                        r -= acc[(p0 + i, j2)] * t[(j0 + j, j0 + j2)];
+                    }
+                    rhs[row] = r;
+                    for j2 in 0..q {
+                        for i2 in 0..p {
+                            k[row][i2 + p * j2] += t[(p0 + i, p0 + i2)] * t[(j0 + j, j0 + j2)];
+                        }
+                    }
+                    k[row][row] -= 1.0;
+                }
+            }
+            let mut y = [0.0f64; 4];
+            small_solve(&mut k, &mut rhs, p * q, &mut y);
+            for j in 0..q {
+                for i in 0..p {
+                    c[(p0 + i, j0 + j)] = y[i + p * j];
+                }
+            }
+            // acc[rows above P] += T[rows above, P] Y_P; acc_P itself also gets T_PP Y_P? No:
+            // acc_P' for a higher block P' needs Σ_{R>P'} T_P'R Y_R, which includes R = P.
+            for j in 0..q {
+                for i2 in 0..p {
+                    let yv = y[i2 + p * j];
+                    if yv != 0.0 {
+                        for r in 0..p0 {
+                            acc[(r, j)] += t[(r, p0 + i2)] * yv;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Pairs of eigenvalues `(λ, μ)` with `|λ + μ| ≤ tol` (continuous) or `|λ·μ − 1| ≤ tol`
+/// (discrete); the closest pair if any.
+pub(crate) fn closest_pair(
+    ea: &[Eig],
+    eb: &[Eig],
+    discrete: bool,
+) -> Option<(f64, Eig, Eig)> {
+    let mut best: Option<(f64, Eig, Eig)> = None;
+    for &l in ea {
+        for &m in eb {
+            let d = if discrete {
+                let re = l.0 * m.0 - l.1 * m.1 - 1.0;
+                let im = l.0 * m.1 + l.1 * m.0;
+                re.hypot(im)
+            } else {
+                (l.0 + m.0).hypot(l.1 + m.1)
+            };
+            if best.is_none_or(|b| d < b.0) {
+                best = Some((d, l, m));
+            }
+        }
+    }
+    best
+}
+
+/// The solution of a linear matrix equation and how well it satisfies it.
+#[derive(Clone, Debug)]
+pub struct LinearSolution {
+    /// The solution `X`.
+    pub x: Mat,
+    /// `‖residual‖_F / (norms of the terms)`, a backward-error measure.
+    pub relative_residual: f64,
+    /// Smallest eigenvalue gap found (`min |λ_i + μ_j|` or `min |λ_i·μ_j − 1|`).
+    pub eigenvalue_gap: f64,
+}
+
+fn fmt_eig(e: Eig) -> String {
+    if e.1 == 0.0 { format!("{:.6e}", e.0) } else { format!("{:.6e}{:+.6e}i", e.0, e.1) }
+}
+
+/// Solves the Sylvester equation `A·X + X·B = C` (`A` m×m, `B` n×n, `C` m×n) by the
+/// Bartels–Stewart method (see the module docs).
+///
+/// Errors: shapes, non-finite entries, and [`EquationError::Singular`] when `A` and `−B`
+/// have eigenvalues closer than `10³·ε·(‖A‖_F + ‖B‖_F)`.
+pub fn sylvester(a: &Mat, b: &Mat, c: &Mat) -> Result<LinearSolution, EquationError> {
+    let m = validate::square("A", a)?;
+    let n = validate::square("B", b)?;
+    validate::shape("C", c, m, n, || format!("{m}×{n} (rows of A × columns of B)"))?;
+    validate::finite("A", a)?;
+    validate::finite("B", b)?;
+    validate::finite("C", c)?;
+    let sa = RealSchur::new(a)?;
+    let sb = RealSchur::new(b)?;
+    let tol = 1e3 * f64::EPSILON * (a.norm() + b.norm());
+    let (gap, l, mu) = closest_pair(&sa.eigenvalues(), &sb.eigenvalues(), false).unwrap_or((f64::INFINITY, (0.0, 0.0), (0.0, 0.0)));
+    if gap <= tol {
+        return Err(EquationError::Singular {
+            equation: "Sylvester",
+            detail: format!(
+                "A has the eigenvalue {} and B has {}, so λ(A) + λ(B) = {:.3e} (tolerance {:.3e}); A and −B must not share an eigenvalue",
+                fmt_eig(l), fmt_eig(mu), gap, tol
+            ),
+        });
+    }
+    let mut y = sa.z.transpose() * c * &sb.z;
+    quasi_sylvester(&sa.t, Op::N, &sb.t, &mut y);
+    let x = &sa.z * y * sb.z.transpose();
+    let res = a * &x + &x * b - c;
+    let denom = (a.norm() + b.norm()) * x.norm() + c.norm();
+    Ok(LinearSolution { relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE), x, eigenvalue_gap: gap })
+}
+
+/// Checks the eigenvalue gap of a Lyapunov-type equation from a Schur form.
+pub(crate) fn check_gap(
+    equation: &'static str,
+    e: &[Eig],
+    discrete: bool,
+    tol: f64,
+) -> Result<f64, EquationError> {
+    let (gap, l, mu) = closest_pair(e, e, discrete).unwrap_or((f64::INFINITY, (0.0, 0.0), (0.0, 0.0)));
+    if gap <= tol {
+        let why = if discrete {
+            format!(
+                "A has eigenvalues {} and {} whose product is 1 to within {:.3e} (tolerance {:.3e}); no two eigenvalues of A may multiply to 1 (e.g. none on the unit circle)",
+                fmt_eig(l), fmt_eig(mu), gap, tol
+            )
+        } else {
+            format!(
+                "A has eigenvalues {} and {} that sum to {:.3e} (tolerance {:.3e}); no two eigenvalues of A may sum to 0 (e.g. none on the imaginary axis)",
+                fmt_eig(l), fmt_eig(mu), gap, tol
+            )
+        };
+        return Err(EquationError::Singular { equation, detail: why });
+    }
+    Ok(gap)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random(r: usize, c: usize, rng: &mut ChaCha8Rng) -> Mat {
+        Mat::from_fn(r, c, |_, _| rng.random::<f64>() * 2.0 - 1.0)
+    }
+
+    #[test]
+    fn sylvester_random() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for &(m, n) in &[(1, 1), (2, 3), (4, 4), (7, 5), (14, 14), (31, 20)] {
+            let a = random(m, m, &mut rng) + Mat::identity(m, m) * (m as f64);
+            let b = random(n, n, &mut rng) + Mat::identity(n, n) * (n as f64);
+            let c = random(m, n, &mut rng);
+            let s = sylvester(&a, &b, &c).unwrap();
+            let tol = 50.0 * f64::EPSILON * ((m + n) as f64);
+            assert!(s.relative_residual < tol, "{m}×{n}: {:e}", s.relative_residual);
+        }
+    }
+
+    #[test]
+    fn sylvester_singular_named() {
+        let a = Mat::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 2.0]);
+        let b = Mat::from_row_slice(1, 1, &[-2.0]);
+        let c = Mat::from_row_slice(2, 1, &[1.0, 1.0]);
+        let e = sylvester(&a, &b, &c).unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, EquationError::Singular { .. }));
+        assert!(msg.contains("2.000000e0") && msg.contains("-2.000000e0"), "{msg}");
+    }
+}
