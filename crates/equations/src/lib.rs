@@ -35,6 +35,7 @@
 
 #![deny(missing_docs)]
 
+mod accurate;
 pub mod eig;
 pub mod error;
 pub mod expm;

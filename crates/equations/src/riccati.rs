@@ -47,6 +47,7 @@
 //!    condition estimate `‖Ω⁻¹‖·Σ‖terms‖/‖X‖`, and the first-order forward-error estimate
 //!    `‖Ω⁻¹‖·‖Res‖/‖X‖`.
 
+use crate::accurate::{accurate_product, refined_solve, Acc};
 use crate::error::EquationError;
 use crate::lyapunov::{lyap_transposed_from_schur, stein_from_schur};
 use crate::mode::Mode;
@@ -104,6 +105,13 @@ pub struct RiccatiReport {
     pub closed_loop_asymptotically_stable: bool,
     /// `max Re λ(A − BK)` (CARE) or `max |λ(A − BK)|` (DARE).
     pub stability_margin: f64,
+    /// First-order bound on how far the closed-loop eigenvalues may move given the
+    /// forward-error estimate: `‖A_c(X + δX) − A_c(X)‖_F` with `‖δX‖ = ferr·‖X‖`.
+    pub margin_uncertainty: Option<f64>,
+    /// The closed loop is asymptotically stable with a margin larger than
+    /// `margin_uncertainty`: the computation can vouch for it. False at the limit of what
+    /// float64 can decide (CAREX 2.5 with ε = 0, whose exact closed loop sits on the axis).
+    pub stabilizing_certified: bool,
     /// Modes the regulator leaves where they are, with the reason.
     pub unmoved_modes: Vec<Mode>,
     /// Dimension of the part of the problem actually solved (n, or the observable part).
@@ -185,14 +193,14 @@ fn prepare(
         min_eigenvalue: validate::min_eigenvalue(&r),
         tolerance: 0.0,
     })?;
-    let rinv_bt = r_chol.solve(&b.transpose());
-    let g = b * &rinv_bt;
+    let rinv_bt = refined_solve(&r, &r_chol, &b.transpose());
+    let g = accurate_product(b, &rinv_bt);
     let g = (&g + g.transpose()) * 0.5;
     let (a_hat, q_hat) = match n_cross {
         Some(nc) => {
-            let rinv_nt = r_chol.solve(&nc.transpose());
-            let qh = &q - nc * &rinv_nt;
-            (a - b * &rinv_nt, (&qh + qh.transpose()) * 0.5)
+            let rinv_nt = refined_solve(&r, &r_chol, &nc.transpose());
+            let qh = &q - accurate_product(nc, &rinv_nt);
+            (a - accurate_product(b, &rinv_nt), (&qh + qh.transpose()) * 0.5)
         }
         None => (a.clone(), q.clone()),
     };
@@ -231,24 +239,58 @@ fn same_eig(a: (f64, f64), b: (f64, f64)) -> bool {
     (a.0 - b.0).hypot(a.1 - b.1) <= 1e-6 * (1.0 + a.0.hypot(a.1))
 }
 
+/// The Riccati residual and the relative residual `‖Res‖_F / Σ‖terms‖_F`.
+///
+/// For orders up to [`ACCURATE_RESIDUAL_MAX_N`] every entry is accumulated with compensated
+/// dot products (as if in twice the working precision), and the quadratic term is formed as
+/// `WᵀR⁻¹W` with `W = BᵀX` and a refined solve rather than as `X·G·X`; that is what lets
+/// Newton refinement reach the accuracy the data allow on ill-conditioned cases (CAREX 2.2,
+/// the half-car at ρ = 1). Above it, plain products.
 fn residual(time: Time, a: &Mat, g: &Mat, q: &Mat, b: &Mat, r: &Mat, x: &Mat) -> (Mat, f64) {
+    let n = a.nrows();
     match time {
         Time::Continuous => {
-            let xa = x * a;
-            let xgx = x * g * x;
-            let res = xa.transpose() + &xa - &xgx + q;
-            let denom = 2.0 * xa.norm() + xgx.norm() + q.norm();
-            let rel = res.norm() / denom.max(f64::MIN_POSITIVE);
-            (res, rel)
+            if n <= ACCURATE_RESIDUAL_MAX_N {
+                let w = accurate_product(&b.transpose(), x); // m×n
+                let chol = Cholesky::new(r.clone());
+                let y = match &chol {
+                    Some(c) => refined_solve(r, c, &w),
+                    None => return residual_plain(a, g, q, x),
+                };
+                let m = b.ncols();
+                let mut res = Mat::zeros(n, n);
+                for jj in 0..n {
+                    for ii in 0..=jj {
+                        let mut acc = Acc::new(q[(ii, jj)]);
+                        for k in 0..n {
+                            acc.add_prod(a[(k, ii)], x[(k, jj)]);
+                            acc.add_prod(x[(ii, k)], a[(k, jj)]);
+                        }
+                        for l in 0..m {
+                            acc.add_prod(-w[(l, ii)], y[(l, jj)]);
+                        }
+                        let v = acc.value();
+                        res[(ii, jj)] = v;
+                        res[(jj, ii)] = v;
+                    }
+                }
+                let xa = x * a;
+                let quad = w.transpose() * &y;
+                let denom = 2.0 * xa.norm() + quad.norm() + q.norm();
+                let rel = res.norm() / denom.max(f64::MIN_POSITIVE);
+                (res, rel)
+            } else {
+                residual_plain(a, g, q, x)
+            }
         }
         Time::Discrete => {
-            let xa = x * a;
-            let atxa = a.transpose() * &xa;
-            let btxa = b.transpose() * &xa;
+            let xa = accurate_product(x, a);
+            let atxa = accurate_product(&a.transpose(), &xa);
+            let btxa = accurate_product(&b.transpose(), &xa);
             let s = r + b.transpose() * x * b;
             let s = (&s + s.transpose()) * 0.5;
             let corr = match Cholesky::new(s.clone()) {
-                Some(c) => btxa.transpose() * c.solve(&btxa),
+                Some(c) => accurate_product(&btxa.transpose(), &refined_solve(&s, &c, &btxa)),
                 None => btxa.transpose() * s.lu().solve(&btxa).unwrap_or_else(|| Mat::zeros(b.ncols(), a.ncols())),
             };
             let res = &atxa - x - &corr + q;
@@ -258,6 +300,19 @@ fn residual(time: Time, a: &Mat, g: &Mat, q: &Mat, b: &Mat, r: &Mat, x: &Mat) ->
             (res, rel)
         }
     }
+}
+
+/// Orders up to which residuals are accumulated in compensated arithmetic.
+pub const ACCURATE_RESIDUAL_MAX_N: usize = 100;
+
+fn residual_plain(a: &Mat, g: &Mat, q: &Mat, x: &Mat) -> (Mat, f64) {
+    let xa = x * a;
+    let xgx = x * g * x;
+    let res = xa.transpose() + &xa - &xgx + q;
+    let res = (&res + res.transpose()) * 0.5;
+    let denom = 2.0 * xa.norm() + xgx.norm() + q.norm();
+    let rel = res.norm() / denom.max(f64::MIN_POSITIVE);
+    (res, rel)
 }
 
 /// Laub's Schur method on the scaled Hamiltonian; returns the stabilizing solution or an error.
@@ -337,12 +392,21 @@ fn dare_sda(a: &Mat, g: &Mat, q: &Mat) -> Result<Mat, EquationError> {
 
 /// Newton refinement in residual-correction form. Returns the best iterate, the steps taken,
 /// the residual history and the Schur form of the final closed-loop matrix.
-fn refine(time: Time, p: &Sub, x0: Mat, max_steps: usize) -> (Mat, usize, Vec<f64>) {
-    let n = p.a.nrows();
-    let (mut res, mut rel) = residual(time, &p.a, &p.g, &p.q, &p.b, &p.r, &x0);
+///
+/// `res_fn` evaluates the residual of an iterate in the subproblem's coordinates together with
+/// the relative residual on the original data, so that the limiting accuracy is set by the
+/// original data and not by the rounded, transformed subproblem.
+fn refine(
+    time: Time,
+    p: &Sub,
+    x0: Mat,
+    max_steps: usize,
+    res_fn: &dyn Fn(&Mat) -> (Mat, f64),
+) -> (Mat, usize, Vec<f64>) {
+    let (mut res, mut rel) = res_fn(&x0);
     let mut hist = vec![rel];
     let mut x = x0;
-    let floor = (n as f64) * f64::EPSILON;
+    let floor = f64::EPSILON;
     let mut steps = 0;
     let mut stalls = 0;
     while steps < max_steps && rel > floor {
@@ -366,7 +430,7 @@ fn refine(time: Time, p: &Sub, x0: Mat, max_steps: usize) -> (Mat, usize, Vec<f6
             Time::Discrete => 1.0,
         };
         let xn = &x + &delta * t;
-        let (rn, reln) = residual(time, &p.a, &p.g, &p.q, &p.b, &p.r, &xn);
+        let (rn, reln) = res_fn(&xn);
         steps += 1;
         hist.push(reln);
         if reln < rel {
@@ -584,7 +648,20 @@ fn solve(
             Time::Continuous => care_schur(&sub.a, &sub.g, &sub.q)?,
             Time::Discrete => dare_sda(&sub.a, &sub.g, &sub.q)?,
         };
-        refine(time, &sub, x0, opts.max_refinement_steps)
+        let res_fn = |xs: &Mat| -> (Mat, f64) {
+            match &reduce_to {
+                None => residual(time, &sub.a, &sub.g, &sub.q, &sub.b, &sub.r, xs),
+                Some((z, no)) => {
+                    let z1 = z.columns(0, *no);
+                    let xf = z1 * xs * z1.transpose();
+                    let xf = (&xf + xf.transpose()) * 0.5;
+                    let (rf, rel) = residual(time, &p.a_hat, &p.g, &p.q_hat, &p.b, &p.r, &xf);
+                    let r11 = z1.transpose() * rf * z1;
+                    ((&r11 + r11.transpose()) * 0.5, rel)
+                }
+            }
+        };
+        refine(time, &sub, x0, opts.max_refinement_steps, &res_fn)
     };
     let x = match &reduce_to {
         None => x_sub.clone(),
@@ -602,7 +679,7 @@ fn solve(
             if let Some(nc) = &p.n_cross {
                 rhs += nc.transpose();
             }
-            p.r_chol.solve(&rhs)
+            refined_solve(&p.r, &p.r_chol, &rhs)
         }
         Time::Discrete => {
             let s = &p.r + &bt_x * b;
@@ -647,6 +724,17 @@ fn solve(
     } else {
         (None, None)
     };
+    let uncertainty = ferr.map(|fe| {
+        let xs = &x * (1.0 + fe);
+        let d = closed_loop(time, &Sub { a: p.a_hat.clone(), b: p.b.clone(), g: p.g.clone(), q: p.q_hat.clone(), r: p.r.clone() }, &xs)
+            - closed_loop(time, &Sub { a: p.a_hat.clone(), b: p.b.clone(), g: p.g.clone(), q: p.q_hat.clone(), r: p.r.clone() }, &x);
+        d.norm()
+    });
+    let distance = match time {
+        Time::Continuous => -margin,
+        Time::Discrete => 1.0 - margin,
+    };
+    let certified = stable && uncertainty.is_some_and(|u| distance > u);
     let method = match (time, kind) {
         (Time::Continuous, SolutionKind::Stabilizing) => format!("Schur method on the scaled Hamiltonian (Laub 1979) + {steps} Newton–Kleinman step(s) with line search"),
         (Time::Continuous, SolutionKind::MinimalPsd) => format!("restriction to the observable part (order {solved_order} of {n}), Schur method (Laub 1979) + {steps} Newton–Kleinman step(s)"),
@@ -659,7 +747,13 @@ fn solve(
     };
     let statement = match kind {
         SolutionKind::Stabilizing => {
-            if stable {
+            if stable && !certified {
+                format!(
+                    "the closed loop is asymptotically stable as computed, but its margin ({}) is within the estimated accuracy of the computation (±{:.1e}): the problem is at the limit of what float64 can decide, so the solution is NOT certified as stabilizing",
+                    match time { Time::Continuous => format!("max Re λ = {margin:.3e}"), Time::Discrete => format!("max |λ| = {margin:.12}") },
+                    uncertainty.unwrap_or(f64::INFINITY)
+                )
+            } else if stable {
                 if unmoved.is_empty() {
                     "stabilizing solution: the closed loop is asymptotically stable".to_string()
                 } else {
@@ -694,6 +788,8 @@ fn solve(
             forward_error_estimate: ferr,
             closed_loop_asymptotically_stable: stable,
             stability_margin: margin,
+            margin_uncertainty: uncertainty,
+            stabilizing_certified: certified,
             unmoved_modes: unmoved,
             solved_order,
             refinement_steps: steps,
