@@ -284,10 +284,13 @@ fn residual(time: Time, a: &Mat, g: &Mat, q: &Mat, b: &Mat, r: &Mat, x: &Mat) ->
             }
         }
         Time::Discrete => {
+            // X·B first, accurately: when B's columns lie near X's null space, BᵀXB and BᵀXA
+            // cancel heavily and a rounded X·B would swamp them.
             let xa = accurate_product(x, a);
             let atxa = accurate_product(&a.transpose(), &xa);
-            let btxa = accurate_product(&b.transpose(), &xa);
-            let s = r + b.transpose() * x * b;
+            let xb = accurate_product(x, b);
+            let btxa = accurate_product(&xb.transpose(), a);
+            let s = r + accurate_product(&b.transpose(), &xb);
             let s = (&s + s.transpose()) * 0.5;
             let corr = match Cholesky::new(s.clone()) {
                 Some(c) => accurate_product(&btxa.transpose(), &refined_solve(&s, &c, &btxa)),

@@ -1,0 +1,156 @@
+//! Property tests on seeded random systems: residuals bounded by a small multiple of machine
+//! epsilon, solutions symmetric positive semidefinite, closed loops stable.
+
+use nalgebra::SymmetricEigen;
+use proptest::prelude::*;
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rideheight_equations::*;
+
+const SIZES: [usize; 5] = [2, 4, 7, 14, 31];
+const EPS: f64 = f64::EPSILON;
+
+fn random(r: usize, c: usize, rng: &mut ChaCha8Rng) -> Mat {
+    Mat::from_fn(r, c, |_, _| rng.random::<f64>() * 2.0 - 1.0)
+}
+
+/// A random stabilizable and detectable system: generic random `B` and `C` make `(A, B)`
+/// controllable and `(A, C)` observable with probability one. With one input and 31 states a
+/// generic system is controllable only in exact arithmetic (its controllability matrix has a
+/// condition number far beyond 1/ε), so the number of inputs grows with `n`.
+fn system(n: usize, seed: u64) -> (Mat, Mat, Mat, Mat) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let m = (1 + (seed as usize % 3) + n / 5).min(n);
+    let a = random(n, n, &mut rng) * (3.0 / (n as f64).sqrt());
+    let b = random(n, m, &mut rng);
+    let c = random((1 + seed as usize % n).max(n / 5), n, &mut rng);
+    let q = c.transpose() * &c;
+    let f = random(m, m, &mut rng);
+    let r = &f * f.transpose() + Mat::identity(m, m);
+    (a, b, q, r)
+}
+
+fn min_eig(x: &Mat) -> f64 {
+    SymmetricEigen::new(x.clone()).eigenvalues.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 100, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn care_random(size in 0usize..5, seed in 0u64..1_000_000) {
+        let n = SIZES[size];
+        let (a, b, q, r) = system(n, seed);
+        let s = care(&a, &b, &q, &r, None, &RiccatiOptions::default()).unwrap();
+        prop_assert!(s.report.relative_residual <= 10.0 * n as f64 * EPS, "relres {:e}", s.report.relative_residual);
+        prop_assert!((&s.x - s.x.transpose()).norm() == 0.0);
+        prop_assert!(min_eig(&s.x) >= -100.0 * n as f64 * EPS * s.x.norm());
+        prop_assert!(spectral_abscissa(&(&a - &b * &s.k)).unwrap() < 0.0);
+        prop_assert_eq!(s.report.kind, SolutionKind::Stabilizing);
+    }
+
+    #[test]
+    fn care_with_cross_term(size in 0usize..4, seed in 0u64..1_000_000) {
+        let n = SIZES[size];
+        let (a, b, q, r) = system(n, seed);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xabc);
+        // N small enough that [[Q + I, N], [Nᵀ, R]] ⪰ 0.
+        let q = q + Mat::identity(n, n);
+        let nc = random(n, b.ncols(), &mut rng) * 0.3;
+        let s = care(&a, &b, &q, &r, Some(&nc), &RiccatiOptions::default()).unwrap();
+        // Residual of the equation as written, with the cross term.
+        let xb_n = &s.x * &b + &nc;
+        let res = a.transpose() * &s.x + &s.x * &a - &xb_n * r.clone().cholesky().unwrap().solve(&xb_n.transpose()) + &q;
+        let scale = 2.0 * (&s.x * &a).norm() + q.norm() + (&xb_n * xb_n.transpose()).norm() / r.norm();
+        prop_assert!(res.norm() <= 1e3 * n as f64 * EPS * scale, "residual {:e}", res.norm() / scale);
+        prop_assert!(spectral_abscissa(&(&a - &b * &s.k)).unwrap() < 0.0);
+    }
+
+    #[test]
+    fn dare_random(size in 0usize..5, seed in 0u64..1_000_000) {
+        let n = SIZES[size];
+        let (a, b, q, r) = system(n, seed);
+        let a = a * 0.5;
+        let s = dare(&a, &b, &q, &r, None, &RiccatiOptions::default()).unwrap();
+        prop_assert!(s.report.relative_residual <= 10.0 * n as f64 * EPS, "relres {:e}", s.report.relative_residual);
+        prop_assert!(min_eig(&s.x) >= -100.0 * n as f64 * EPS * s.x.norm());
+        prop_assert!(spectral_radius(&(&a - &b * &s.k)).unwrap() < 1.0);
+    }
+
+    #[test]
+    fn sylvester_and_lyapunov_random(size in 0usize..5, seed in 0u64..1_000_000) {
+        let n = SIZES[size];
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        // Hurwitz A (shifted left of its spectral abscissa) and −B likewise.
+        let a0 = random(n, n, &mut rng);
+        let a = &a0 - Mat::identity(n, n) * (spectral_abscissa(&a0).unwrap().max(0.0) + 0.5);
+        let b0 = random(n + 1, n + 1, &mut rng);
+        let bm = &b0 - Mat::identity(n + 1, n + 1) * (spectral_abscissa(&b0).unwrap().max(0.0) + 0.5);
+        let c = random(n, n + 1, &mut rng);
+        let s = sylvester(&a, &bm, &c).unwrap();
+        prop_assert!(s.relative_residual <= 10.0 * n as f64 * EPS, "sylvester {:e}", s.relative_residual);
+        let f = random(n, n, &mut rng);
+        let q = &f * f.transpose();
+        let l = lyapunov(&a, &q).unwrap();
+        prop_assert!(l.relative_residual <= 10.0 * n as f64 * EPS, "lyap {:e}", l.relative_residual);
+        prop_assert!(min_eig(&l.x) >= -100.0 * n as f64 * EPS * l.x.norm());
+        let ad = &a * (0.95 / spectral_radius(&a).unwrap());
+        let d = dlyap(&ad, &q).unwrap();
+        prop_assert!(d.relative_residual <= 10.0 * n as f64 * EPS, "dlyap {:e}", d.relative_residual);
+    }
+
+    #[test]
+    fn expm_inverse_and_symmetric_closed_form(size in 0usize..5, seed in 0u64..1_000_000, scale in 0.01f64..20.0) {
+        let n = SIZES[size];
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let a = random(n, n, &mut rng) * (scale / (n as f64).sqrt());
+        let e = expm(&a).unwrap();
+        let ei = expm(&(-&a)).unwrap();
+        let err = (&e * &ei - Mat::identity(n, n)).norm();
+        prop_assert!(err <= 1e3 * n as f64 * EPS * e.norm() * ei.norm(), "e^A e^-A - I = {err:e}");
+        // Symmetric S = V diag(λ) Vᵀ: e^S = V diag(e^λ) Vᵀ.
+        let s = (&a + a.transpose()) * 0.5;
+        let se = SymmetricEigen::new(s.clone());
+        let want = &se.eigenvectors * Mat::from_diagonal(&se.eigenvalues.map(f64::exp)) * se.eigenvectors.transpose();
+        let got = expm(&s).unwrap();
+        prop_assert!((&got - &want).norm() <= 1e3 * n as f64 * EPS * want.norm(), "symmetric: {:e}", (&got - &want).norm() / want.norm());
+    }
+}
+
+#[test]
+fn zoh_against_fine_integration() {
+    // Φ, Γ against a fine RK4 integration of x' = Ax + Bu with u = 1 held.
+    let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.4]);
+    let b = Mat::from_row_slice(2, 1, &[0.0, 1.0]);
+    let h = 0.05;
+    let (phi, gam) = zoh(&a, &b, h).unwrap();
+    let f = |x: &Mat| &a * x + &b;
+    let mut x = Mat::zeros(2, 1);
+    let steps = 2000;
+    let dt = h / steps as f64;
+    for _ in 0..steps {
+        let k1 = f(&x);
+        let k2 = f(&(&x + &k1 * (dt / 2.0)));
+        let k3 = f(&(&x + &k2 * (dt / 2.0)));
+        let k4 = f(&(&x + &k3 * dt));
+        x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+    }
+    assert!((&x - &gam).norm() < 1e-14, "Γ vs RK4: {:e}", (&x - &gam).norm());
+    let want_phi = expm(&(&a * h)).unwrap();
+    assert!((phi - want_phi).norm() < 1e-15);
+}
+
+#[test]
+fn van_loan_noise_against_stationary_identity() {
+    // For Hurwitz A with stationary covariance P (AP + PAᵀ + W = 0), W_d = P − Φ·P·Φᵀ exactly.
+    let a = Mat::from_row_slice(2, 2, &[-1.0, 0.5, 0.0, -2.0]);
+    let w = Mat::from_row_slice(2, 2, &[2.0, 0.3, 0.3, 1.0]);
+    let p = lyapunov(&a, &w).unwrap().x;
+    for h in [1e-3, 0.1, 1.0, 3.0] {
+        let (phi, wd) = van_loan_noise(&a, &w, h).unwrap();
+        let want = &p - &phi * &p * phi.transpose();
+        assert!((&wd - &want).norm() < 1e-13 * want.norm(), "h = {h}: {:e}", (&wd - &want).norm() / want.norm());
+    }
+}
+
+
