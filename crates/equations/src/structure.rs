@@ -15,7 +15,9 @@
 //!
 //! built block by block with Householder QR with column pivoting; a block's rank is the number
 //! of pivots above the tolerance. The default tolerance is `n·ε·max(‖A‖_F, ‖B‖_F)`; a caller can
-//! pass its own. The eigenvalues of `A_u` are the uncontrollable modes. Observability of
+//! pass its own. A structural pass (graph reachability on the sparsity pattern) first sets
+//! aside the states that are exactly unreachable. The eigenvalues of `A_u` are the
+//! uncontrollable modes. Observability of
 //! `(A, C)` is controllability of `(Aᵀ, Cᵀ)`.
 
 use crate::error::EquationError;
@@ -140,19 +142,80 @@ pub fn default_tolerance(a: &Mat, b: &Mat) -> f64 {
     n * f64::EPSILON * a.norm().max(b.norm()).max(f64::MIN_POSITIVE)
 }
 
+/// States structurally reachable from the inputs: BFS from the rows where `B` is nonzero,
+/// along edges `j → i` wherever `A[i][j] ≠ 0`. The others are exactly unreachable.
+fn structurally_reachable(a: &Mat, b: &Mat) -> Vec<bool> {
+    let n = a.nrows();
+    let mut reach = vec![false; n];
+    let mut stack: Vec<usize> = (0..n).filter(|&i| (0..b.ncols()).any(|j| b[(i, j)] != 0.0)).collect();
+    for &i in &stack {
+        reach[i] = true;
+    }
+    while let Some(j) = stack.pop() {
+        for i in 0..n {
+            if !reach[i] && a[(i, j)] != 0.0 {
+                reach[i] = true;
+                stack.push(i);
+            }
+        }
+    }
+    reach
+}
+
 /// Computes the controllability staircase of `(A, B)`.
+///
+/// A structural pass runs first: states that no path in the sparsity graph of `(A, B)`
+/// reaches are exactly uncontrollable and are permuted to the end before the numerical
+/// staircase runs on the rest. So exact zeros stay exact (the half-car's tyre states keep
+/// exactly zero gains) and the orthogonal transformations never mix decoupled states.
 pub fn controllability_staircase(a: &Mat, b: &Mat, tol: Option<f64>) -> Result<Staircase, EquationError> {
     let n = validate::square("A", a)?;
     validate::shape("B", b, n, b.ncols(), || format!("n×m with n = {n} (the order of A)"))?;
     validate::finite("A", a)?;
     validate::finite("B", b)?;
-    let tol = match tol {
+    let reach = structurally_reachable(a, b);
+    let perm: Vec<usize> = (0..n).filter(|&i| reach[i]).chain((0..n).filter(|&i| !reach[i])).collect();
+    let nr = reach.iter().filter(|&&r| r).count();
+    let tol_v = match tol {
         Some(t) if !(t >= 0.0) || !t.is_finite() => {
             return Err(EquationError::BadOption { option: "rank tolerance", value: t, allowed: "a finite number ≥ 0" });
         }
         Some(t) => t,
         None => default_tolerance(a, b),
     };
+    let ar = Mat::from_fn(nr, nr, |i, j| a[(perm[i], perm[j])]);
+    let br = Mat::from_fn(nr, b.ncols(), |i, j| b[(perm[i], j)]);
+    let inner = numerical_staircase(&ar, &br, tol_v);
+    // Z = Pᵀ·diag(Z_R, I).
+    let mut z = Mat::zeros(n, n);
+    for (k, &pk) in perm.iter().enumerate() {
+        if k < nr {
+            for c in 0..nr {
+                z[(pk, c)] = inner.z[(k, c)];
+            }
+        } else {
+            z[(pk, k)] = 1.0;
+        }
+    }
+    let nc = inner.n_controllable;
+    let mut at = z.transpose() * a * &z;
+    let mut bt = z.transpose() * b;
+    for j in 0..nc {
+        for i in nc..n {
+            at[(i, j)] = 0.0;
+        }
+    }
+    for j in 0..b.ncols() {
+        for i in nc..n {
+            bt[(i, j)] = 0.0;
+        }
+    }
+    Ok(Staircase { a: at, b: bt, z, n_controllable: nc, block_sizes: inner.block_sizes, tolerance: tol_v })
+}
+
+/// The numerical staircase on a structurally reachable system.
+fn numerical_staircase(a: &Mat, b: &Mat, tol: f64) -> Staircase {
+    let n = a.nrows();
     let mut at = a.clone();
     let mut bt = b.clone();
     let mut z = Mat::identity(n, n);
@@ -197,7 +260,7 @@ pub fn controllability_staircase(a: &Mat, b: &Mat, tol: Option<f64>) -> Result<S
         offset += r;
         first = false;
     }
-    Ok(Staircase { a: at, b: bt, z, n_controllable: offset, block_sizes: sizes, tolerance: tol })
+    Staircase { a: at, b: bt, z, n_controllable: offset, block_sizes: sizes, tolerance: tol }
 }
 
 fn cluster_tol() -> f64 {
