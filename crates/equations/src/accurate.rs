@@ -12,12 +12,28 @@
 use crate::Mat;
 use nalgebra::{Cholesky, Dyn};
 
-/// `c − Σ aᵢ·bᵢ`, evaluated as if in twice the working precision (Dot2 with FMA).
+/// The exact rounding error of `p = fl(x·y)` by Dekker's TwoProduct with Veltkamp
+/// splitting (no FMA needed, so no slow library call on targets without one; exact barring
+/// overflow and underflow).
+#[inline(always)]
+fn two_product_err(x: f64, y: f64, p: f64) -> f64 {
+    const SPLIT: f64 = 134217729.0; // 2^27 + 1
+    let split = |a: f64| {
+        let c = SPLIT * a;
+        let hi = c - (c - a);
+        (hi, a - hi)
+    };
+    let (xh, xl) = split(x);
+    let (yh, yl) = split(y);
+    ((xh * yh - p) + xh * yl + xl * yh) + xl * yl
+}
+
+/// `c − Σ aᵢ·bᵢ`, evaluated as if in twice the working precision (Dot2).
 pub(crate) fn dot2_residual(c: f64, a: impl Iterator<Item = f64>, b: impl Iterator<Item = f64>) -> f64 {
     let (mut s, mut comp) = (c, 0.0f64);
     for (x, y) in a.zip(b) {
         let p = -x * y;
-        let e = (-x).mul_add(y, -p); // exact error of the product
+        let e = two_product_err(-x, y, p); // exact error of the product
         let t = s + p;
         let z = t - s;
         let q = (s - (t - z)) + (p - z); // exact error of the sum (TwoSum)
@@ -28,7 +44,7 @@ pub(crate) fn dot2_residual(c: f64, a: impl Iterator<Item = f64>, b: impl Iterat
 }
 
 /// A compensated accumulator: sums and products with their rounding errors carried along
-/// (TwoSum and FMA-based TwoProduct), as in Dot2.
+/// (TwoSum and TwoProduct), as in Dot2.
 pub(crate) struct Acc {
     s: f64,
     c: f64,
@@ -44,7 +60,7 @@ impl Acc {
     #[inline]
     pub(crate) fn add_prod(&mut self, x: f64, y: f64) {
         let p = x * y;
-        let e = x.mul_add(y, -p);
+        let e = two_product_err(x, y, p);
         let t = self.s + p;
         let z = t - self.s;
         let q = (self.s - (t - z)) + (p - z);

@@ -507,13 +507,22 @@ fn closed_loop(time: Time, p: &Sub, x: &Mat) -> Mat {
 }
 
 /// Power-iteration estimate of ‖Ω⁻¹‖ for the closed-loop Lyapunov operator.
-fn inverse_operator_norm(time: Time, ac: &Mat) -> Option<f64> {
+///
+/// `schur`, when given, is the Schur form of `A_c` (continuous) or `A_cᵀ` (discrete).
+fn inverse_operator_norm(time: Time, ac: &Mat, schur: Option<&RealSchur>) -> Option<f64> {
     let n = ac.nrows();
-    let s = RealSchur::new(&match time {
-        Time::Continuous => ac.clone(),
-        Time::Discrete => ac.transpose(),
-    })
-    .ok()?;
+    let owned;
+    let s = match schur {
+        Some(s) => s,
+        None => {
+            owned = RealSchur::new(&match time {
+                Time::Continuous => ac.clone(),
+                Time::Discrete => ac.transpose(),
+            })
+            .ok()?;
+            &owned
+        }
+    };
     // Deterministic symmetric start.
     let mut z = Mat::from_fn(n, n, |i, j| 1.0 + 0.1 * (((i * 7 + j * 7 + i * j) % 13) as f64));
     z = (&z + z.transpose()) * 0.5;
@@ -521,8 +530,8 @@ fn inverse_operator_norm(time: Time, ac: &Mat) -> Option<f64> {
     let mut est = 0.0f64;
     for _ in 0..3 {
         let y = match time {
-            Time::Continuous => lyap_transposed_from_schur(&s, &z),
-            Time::Discrete => stein_from_schur(&s, &z),
+            Time::Continuous => lyap_transposed_from_schur(s, &z),
+            Time::Discrete => stein_from_schur(s, &z),
         };
         let ny = y.norm();
         if !ny.is_finite() {
@@ -701,7 +710,8 @@ fn solve(
         }
     };
     let acl = a - b * &k;
-    let cl = RealSchur::new(&acl)?.eigenvalues();
+    let cl_schur = RealSchur::new(&acl)?;
+    let cl = cl_schur.eigenvalues();
     let margin = match time {
         Time::Continuous => cl.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max),
         Time::Discrete => cl.iter().map(|e| e.0.hypot(e.1)).fold(0.0, f64::max),
@@ -712,7 +722,8 @@ fn solve(
     // Condition and forward error on the solved part (its closed loop must be stable).
     let (cond, ferr) = if opts.estimate_condition && solved_order > 0 {
         let ac_sub = closed_loop(time, &sub, &x_sub);
-        match inverse_operator_norm(time, &ac_sub) {
+        let shared = (time == Time::Continuous && reduce_to.is_none()).then_some(&cl_schur);
+        match inverse_operator_norm(time, &ac_sub, shared) {
             Some(om) => {
                 let xn = x_sub.norm().max(f64::MIN_POSITIVE);
                 let (res_sub, _) = residual(time, &sub.a, &sub.g, &sub.q, &sub.b, &sub.r, &x_sub);

@@ -534,31 +534,25 @@ fn francis_qr(h: &mut Mat, z: &mut Mat) -> Result<(), EquationError> {
                 if nr == 3 {
                     let v3 = v[2];
                     let t3 = t1 * v3;
-                    for j in k..n {
-                        let sum = h[(k, j)] + v2 * h[(k + 1, j)] + v3 * h[(k + 2, j)];
-                        h[(k, j)] -= sum * t1;
-                        h[(k + 1, j)] -= sum * t2;
-                        h[(k + 2, j)] -= sum * t3;
+                    for col in h.as_mut_slice()[k * n..].chunks_exact_mut(n) {
+                        let c = &mut col[k..k + 3];
+                        let sum = c[0] + v2 * c[1] + v3 * c[2];
+                        c[0] -= sum * t1;
+                        c[1] -= sum * t2;
+                        c[2] -= sum * t3;
                     }
                     let jmax = (k + 3).min(i);
                     apply3_cols(h, k, 0..jmax + 1, v2, v3, t1, t2, t3);
                     apply3_cols(z, k, 0..nz, v2, v3, t1, t2, t3);
                 } else {
-                    for j in k..n {
-                        let sum = h[(k, j)] + v2 * h[(k + 1, j)];
-                        h[(k, j)] -= sum * t1;
-                        h[(k + 1, j)] -= sum * t2;
+                    for col in h.as_mut_slice()[k * n..].chunks_exact_mut(n) {
+                        let c = &mut col[k..k + 2];
+                        let sum = c[0] + v2 * c[1];
+                        c[0] -= sum * t1;
+                        c[1] -= sum * t2;
                     }
-                    for r in 0..=i {
-                        let sum = h[(r, k)] + v2 * h[(r, k + 1)];
-                        h[(r, k)] -= sum * t1;
-                        h[(r, k + 1)] -= sum * t2;
-                    }
-                    for r in 0..nz {
-                        let sum = z[(r, k)] + v2 * z[(r, k + 1)];
-                        z[(r, k)] -= sum * t1;
-                        z[(r, k + 1)] -= sum * t2;
-                    }
+                    apply2_cols(h, k, 0..i + 1, v2, t1, t2);
+                    apply2_cols(z, k, 0..nz, v2, t1, t2);
                 }
             }
         }
@@ -580,6 +574,19 @@ fn francis_qr(h: &mut Mat, z: &mut Mat) -> Result<(), EquationError> {
     Ok(())
 }
 
+/// Columns `k, k+1` of rows `rows`: `M ← M·(I − τ v vᵀ)` with `v = [1, v2]`.
+fn apply2_cols(mt: &mut Mat, k: usize, rows: std::ops::Range<usize>, v2: f64, t1: f64, t2: f64) {
+    let nr = mt.nrows();
+    let data = mt.as_mut_slice();
+    let (c0, rest) = data[k * nr..].split_at_mut(nr);
+    let c1 = &mut rest[..nr];
+    for (a, b) in c0[rows.clone()].iter_mut().zip(c1[rows].iter_mut()) {
+        let sum = *a + v2 * *b;
+        *a -= sum * t1;
+        *b -= sum * t2;
+    }
+}
+
 /// Columns `k, k+1, k+2` of rows `rows`: `M ← M·(I − τ v vᵀ)` with `v = [1, v2, v3]`.
 #[allow(clippy::too_many_arguments)]
 fn apply3_cols(
@@ -597,11 +604,12 @@ fn apply3_cols(
     let (c0, rest) = data[k * nr..].split_at_mut(nr);
     let (c1, rest) = rest.split_at_mut(nr);
     let c2 = &mut rest[..nr];
-    for r in rows {
-        let sum = c0[r] + v2 * c1[r] + v3 * c2[r];
-        c0[r] -= sum * t1;
-        c1[r] -= sum * t2;
-        c2[r] -= sum * t3;
+    let (c0, c1, c2) = (&mut c0[rows.clone()], &mut c1[rows.clone()], &mut c2[rows]);
+    for ((a, b), c) in c0.iter_mut().zip(c1.iter_mut()).zip(c2.iter_mut()) {
+        let sum = *a + v2 * *b + v3 * *c;
+        *a -= sum * t1;
+        *b -= sum * t2;
+        *c -= sum * t3;
     }
 }
 

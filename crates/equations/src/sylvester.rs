@@ -61,7 +61,14 @@ pub(crate) fn quasi_sylvester(t: &Mat, op: Op, s: &Mat, c: &mut Mat) {
                 }
             }
             let mut y = [0.0f64; 4];
-            small_solve(&mut k, &mut rhs, p * q, &mut y);
+            if p * q == 1 {
+                // 1×1 by 1×1: a scalar division, perturbed like the small solver if tiny.
+                let d = k[0][0];
+                let d = if d.abs() < f64::MIN_POSITIVE * 1e3 { f64::MIN_POSITIVE * 1e3 } else { d };
+                y[0] = rhs[0] / d;
+            } else {
+                small_solve(&mut k, &mut rhs, p * q, &mut y);
+            }
             for j in 0..q {
                 for i in 0..p {
                     c[(p0 + i, j0 + j)] = y[i + p * j];
@@ -72,12 +79,16 @@ pub(crate) fn quasi_sylvester(t: &Mat, op: Op, s: &Mat, c: &mut Mat) {
             match op {
                 Op::N => {
                     if p0 > 0 {
+                        let td = t.as_slice();
+                        let cd = c.as_mut_slice();
                         for j in 0..q {
+                            let ccol = &mut cd[(j0 + j) * m..(j0 + j) * m + p0];
                             for i2 in 0..p {
                                 let yv = y[i2 + p * j];
                                 if yv != 0.0 {
-                                    for r in 0..p0 {
-                                        c[(r, j0 + j)] -= t[(r, p0 + i2)] * yv;
+                                    let tcol = &td[(p0 + i2) * m..(p0 + i2) * m + p0];
+                                    for (cv, tv) in ccol.iter_mut().zip(tcol) {
+                                        *cv -= tv * yv;
                                     }
                                 }
                             }
@@ -104,10 +115,20 @@ pub(crate) fn quasi_sylvester(t: &Mat, op: Op, s: &Mat, c: &mut Mat) {
         // C_{J'} -= Y_J S_{J J'} for later column blocks.
         let je = j0 + q;
         if jb + 1 < sb.len() && je < n {
-            let yj = c.columns(j0, q).into_owned();
-            let srow = s.view((j0, je), (q, n - je)).into_owned();
-            let mut rest = c.columns_mut(je, n - je);
-            rest.gemm(-1.0, &yj, &srow, 1.0);
+            // C[:, je..] -= Y_J · S[J, je..], column by column.
+            let m = c.nrows();
+            let (left, right) = c.as_mut_slice().split_at_mut(je * m);
+            for (jj, ccol) in right.chunks_exact_mut(m).enumerate() {
+                for j in 0..q {
+                    let f = s[(j0 + j, je + jj)];
+                    if f != 0.0 {
+                        let ycol = &left[(j0 + j) * m..(j0 + j + 1) * m];
+                        for (cv, yv) in ccol.iter_mut().zip(ycol) {
+                            *cv -= yv * f;
+                        }
+                    }
+                }
+            }
         }
     }
 }
