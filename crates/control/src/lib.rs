@@ -1,0 +1,35 @@
+//! # rideheight-control
+//!
+//! The control layer: state-space systems with named states, inputs, disturbances and
+//! outputs ([`StateSpace`]); the linear quadratic regulator with disturbance feedforward of
+//! Metz & Maddock (1986) eqs. (25)–(28) ([`design_lqr_feedforward`]); and exact sampled
+//! simulation of linear systems ([`simulate`]).
+
+#![deny(missing_docs)]
+
+pub mod lqr;
+pub mod sim;
+pub mod statespace;
+
+pub use lqr::{design_lqr_feedforward, Regulator, Weights};
+pub use rideheight_equations::{self as equations, Mat};
+pub use sim::{simulate, Discretized, Trajectory};
+pub use statespace::{Signal, StateSpace};
+
+/// Errors of the control layer.
+#[derive(Debug, thiserror::Error)]
+pub enum ControlError {
+    /// A matrix equation failed.
+    #[error(transparent)]
+    Equation(#[from] rideheight_equations::EquationError),
+    /// A weight or option is invalid.
+    #[error("{what} = {value} is not allowed: {allowed}")]
+    Invalid {
+        /// What was wrong.
+        what: String,
+        /// The value.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+}

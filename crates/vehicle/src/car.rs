@@ -1,0 +1,250 @@
+//! Half-car parameters: the built-in 1983 March 83C, and car files in TOML with units.
+
+use crate::units::{parse_quantity, to_unit, units_for, Dimension, UnitError};
+use crate::VehicleError;
+use serde::Serialize;
+
+/// Parameters of the Metz & Maddock half-car (section 2 of the paper). All SI.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct HalfCarParams {
+    /// A name for reports.
+    pub name: String,
+    /// Forward speed (m/s); the aero stiffness `k_a` is the value at this speed.
+    pub speed: f64,
+    /// Front tyre stiffness, both tyres of the axle (N/m).
+    pub k_f: f64,
+    /// Rear tyre stiffness, both tyres of the axle (N/m).
+    pub k_r: f64,
+    /// Magnitude of the aerodynamic "negative spring" at the centre of pressure (N/m).
+    pub k_a: f64,
+    /// Front unsprung mass (kg).
+    pub m_f: f64,
+    /// Rear unsprung mass (kg).
+    pub m_r: f64,
+    /// Sprung (chassis) mass (kg).
+    pub m_2: f64,
+    /// Chassis pitch inertia about the c.g. (kg·m²).
+    pub inertia: f64,
+    /// Centre of pressure to front axle (m).
+    pub p_f: f64,
+    /// Centre of pressure to rear axle (m).
+    pub p_r: f64,
+    /// Centre of gravity to front axle (m).
+    pub l_f: f64,
+    /// Centre of gravity to rear axle (m).
+    pub l_r: f64,
+    /// Road shaping-filter pole: `A_d = −road_pole·I` (rad/s).
+    pub road_pole: f64,
+}
+
+/// One key of the car file: name, dimension, paper unit, description.
+pub struct Key {
+    /// The key as written in the file.
+    pub key: &'static str,
+    /// Its dimension.
+    pub dim: Dimension,
+    /// The unit the paper uses (for `car show` and `car init`).
+    pub paper_unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+}
+
+/// Every numeric key, in file order.
+pub const KEYS: &[Key] = &[
+    Key { key: "speed", dim: Dimension::Speed, paper_unit: "mph", description: "forward speed; k_a is the aero stiffness at this speed" },
+    Key { key: "k_f", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "front tyre stiffness (both tyres of the axle)" },
+    Key { key: "k_r", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "rear tyre stiffness (both tyres of the axle)" },
+    Key { key: "k_a", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "aerodynamic stiffness at the centre of pressure: the magnitude of a NEGATIVE spring (downforce grows as the floor nears the track)" },
+    Key { key: "m_f", dim: Dimension::Mass, paper_unit: "lbm", description: "front unsprung mass" },
+    Key { key: "m_r", dim: Dimension::Mass, paper_unit: "lbm", description: "rear unsprung mass" },
+    Key { key: "m_2", dim: Dimension::Mass, paper_unit: "lbm", description: "sprung (chassis) mass" },
+    Key { key: "I", dim: Dimension::Inertia, paper_unit: "lbm*in^2", description: "chassis pitch inertia about the centre of gravity" },
+    Key { key: "p_f", dim: Dimension::Length, paper_unit: "in", description: "centre of pressure to front axle" },
+    Key { key: "p_r", dim: Dimension::Length, paper_unit: "in", description: "centre of pressure to rear axle" },
+    Key { key: "l_f", dim: Dimension::Length, paper_unit: "in", description: "centre of gravity to front axle" },
+    Key { key: "l_r", dim: Dimension::Length, paper_unit: "in", description: "centre of gravity to rear axle" },
+    Key { key: "road_pole", dim: Dimension::Rate, paper_unit: "rad/s", description: "road shaping filter pole: A_d = -road_pole * I (the paper's -10 I)" },
+];
+
+impl HalfCarParams {
+    /// The paper's car: a 1983 March 83C Championship (Indy) car at 200 mph (Metz & Maddock
+    /// 1986, section 2; values in the paper's imperial units, converted exactly).
+    pub fn march_83c() -> Self {
+        let q = |s: &str, d| parse_quantity(s, d).expect("built-in value");
+        Self {
+            name: "1983 March 83C Championship car at 200 mph (Metz & Maddock 1986)".into(),
+            speed: q("200 mph", Dimension::Speed),
+            k_f: q("3500 lbf/in", Dimension::Stiffness),
+            k_r: q("3500 lbf/in", Dimension::Stiffness),
+            k_a: q("300 lbf/in", Dimension::Stiffness),
+            m_f: q("49.9 lbm", Dimension::Mass),
+            m_r: q("49.9 lbm", Dimension::Mass),
+            m_2: q("1400.7 lbm", Dimension::Mass),
+            inertia: q("2.7e6 lbm*in^2", Dimension::Inertia),
+            p_f: q("65 in", Dimension::Length),
+            p_r: q("31 in", Dimension::Length),
+            l_f: q("58 in", Dimension::Length),
+            l_r: q("38 in", Dimension::Length),
+            road_pole: 10.0,
+        }
+    }
+
+    /// `d = p_f − l_f`: how far the centre of pressure lies behind the c.g. (m).
+    pub fn d(&self) -> f64 {
+        self.p_f - self.l_f
+    }
+
+    /// Wheelbase `l_f + l_r` (m).
+    pub fn wheelbase(&self) -> f64 {
+        self.l_f + self.l_r
+    }
+
+    fn get(&self, key: &str) -> f64 {
+        match key {
+            "speed" => self.speed,
+            "k_f" => self.k_f,
+            "k_r" => self.k_r,
+            "k_a" => self.k_a,
+            "m_f" => self.m_f,
+            "m_r" => self.m_r,
+            "m_2" => self.m_2,
+            "I" => self.inertia,
+            "p_f" => self.p_f,
+            "p_r" => self.p_r,
+            "l_f" => self.l_f,
+            "l_r" => self.l_r,
+            "road_pole" => self.road_pole,
+            _ => unreachable!("unknown key {key}"),
+        }
+    }
+
+    fn set(&mut self, key: &str, v: f64) {
+        match key {
+            "speed" => self.speed = v,
+            "k_f" => self.k_f = v,
+            "k_r" => self.k_r = v,
+            "k_a" => self.k_a = v,
+            "m_f" => self.m_f = v,
+            "m_r" => self.m_r = v,
+            "m_2" => self.m_2 = v,
+            "I" => self.inertia = v,
+            "p_f" => self.p_f = v,
+            "p_r" => self.p_r = v,
+            "l_f" => self.l_f = v,
+            "l_r" => self.l_r = v,
+            "road_pole" => self.road_pole = v,
+            _ => unreachable!("unknown key {key}"),
+        }
+    }
+
+    /// Reads a car file. Every key of [`KEYS`] and `name` are required; a value is a number
+    /// (SI) or a string with a unit. Errors name the key, the value and what is allowed.
+    pub fn from_toml(text: &str) -> Result<Self, VehicleError> {
+        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| VehicleError::Syntax(e.to_string().trim().replace('\n', " ")))?;
+        let mut allowed: Vec<&str> = KEYS.iter().map(|k| k.key).collect();
+        allowed.push("name");
+        for k in table.keys() {
+            if !allowed.contains(&k.as_str()) {
+                return Err(VehicleError::UnknownKey { key: k.clone(), allowed: allowed.join(", ") });
+            }
+        }
+        let mut p = Self::march_83c();
+        p.name = match table.get("name") {
+            Some(toml::Value::String(s)) => s.clone(),
+            Some(other) => return Err(VehicleError::BadValue { key: "name".into(), value: other.to_string(), allowed: "a string".into() }),
+            None => return Err(VehicleError::MissingKey { key: "name".into(), what: "a name for reports".into() }),
+        };
+        for k in KEYS {
+            let v = table.get(k.key).ok_or_else(|| VehicleError::MissingKey { key: k.key.into(), what: format!("{} ({}), e.g. \"{}\"", k.description, k.dim, example(k)) })?;
+            let si = match v {
+                toml::Value::Integer(i) => *i as f64,
+                toml::Value::Float(f) => {
+                    if !f.is_finite() {
+                        return Err(VehicleError::BadValue { key: k.key.into(), value: f.to_string(), allowed: "a finite number".into() });
+                    }
+                    *f
+                }
+                toml::Value::String(s) => parse_quantity(s, k.dim).map_err(|e| unit_error(k, s, e))?,
+                other => {
+                    return Err(VehicleError::BadValue { key: k.key.into(), value: other.to_string(), allowed: format!("a number in {} or a string with a unit ({})", k.dim.si(), units_for(k.dim).join(", ")) });
+                }
+            };
+            if !(si > 0.0) {
+                return Err(VehicleError::BadValue { key: k.key.into(), value: v.to_string(), allowed: format!("{} greater than zero", k.dim) });
+            }
+            p.set(k.key, si);
+        }
+        p.check()?;
+        Ok(p)
+    }
+
+    /// Checks the geometry: `p_f + p_r` and `l_f + l_r` are both the wheelbase.
+    pub fn check(&self) -> Result<(), VehicleError> {
+        let wb1 = self.p_f + self.p_r;
+        let wb2 = self.l_f + self.l_r;
+        if (wb1 - wb2).abs() > 1e-6 * wb2.max(wb1) {
+            return Err(VehicleError::Inconsistent {
+                detail: format!(
+                    "p_f + p_r = {:.4} m but l_f + l_r = {:.4} m; both must equal the wheelbase (the c.p. and the c.g. lie between the same two axles)",
+                    wb1, wb2
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// An editable, commented TOML file holding these parameters in the paper's units.
+    pub fn to_toml_commented(&self) -> String {
+        let mut s = String::new();
+        s.push_str("# rideheight car file: the Metz & Maddock half-car (Automatica 22(5), 1986).\n");
+        s.push_str("# A value is a number in SI units or a string with a unit, e.g. \"3500 lbf/in\",\n");
+        s.push_str("# \"612.9 N/mm\", \"49.9 lbm\", \"22.6 kg\", \"2.7e6 lbm*in^2\", \"790 kg*m^2\", \"58 in\".\n");
+        s.push_str("# Every key is required; unknown keys are errors.\n\n");
+        s.push_str(&format!("name = {:?}\n\n", self.name));
+        for k in KEYS {
+            let units = units_for(k.dim).join(", ");
+            s.push_str(&format!("# {} [{}]\n", k.description, units));
+            let v = to_unit(self.get(k.key), k.paper_unit).expect("paper unit known");
+            s.push_str(&format!("{} = \"{} {}\"\n\n", k.key, trim_float(v), k.paper_unit));
+        }
+        s
+    }
+
+    /// A table of the parameters with units, for `car show`.
+    pub fn show(&self) -> String {
+        let mut s = format!("{}\n", self.name);
+        for k in KEYS {
+            let si = self.get(k.key);
+            let paper = to_unit(si, k.paper_unit).expect("paper unit known");
+            s.push_str(&format!("  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n", k.key, trim_float(paper), k.paper_unit, format!("{:.6}", si), k.dim.si(), k.description));
+        }
+        s.push_str(&format!("  {:10} = {:>14} {:9} = {:>14} {:7}  c.p. behind the c.g.\n", "d", trim_float(self.d() / 0.0254), "in", format!("{:.6}", self.d()), "m"));
+        s
+    }
+}
+
+fn example(k: &Key) -> String {
+    let v = to_unit(HalfCarParams::march_83c().get(k.key), k.paper_unit).expect("known");
+    format!("{} {}", trim_float(v), k.paper_unit)
+}
+
+fn unit_error(k: &Key, s: &str, e: UnitError) -> VehicleError {
+    let allowed = format!("{} in one of: {}", k.dim, units_for(k.dim).join(", "));
+    match e {
+        UnitError::NoNumber => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: format!("a number followed by a unit, {allowed}") },
+        UnitError::NotFinite => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: "a finite number".into() },
+        UnitError::UnknownUnit(u) => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: format!("unit {u:?} is unknown; use {allowed}") },
+        UnitError::WrongDimension { unit, found } => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: format!("{unit:?} is {found}, but {} needs {allowed}", k.key) },
+    }
+}
+
+/// Shortest decimal form that round-trips at 10 significant digits.
+pub fn trim_float(v: f64) -> String {
+    let s = format!("{:.10e}", v);
+    let parsed: f64 = s.parse().unwrap_or(v);
+    let mut out = format!("{}", parsed);
+    if out.len() > 14 {
+        out = format!("{:.6e}", parsed);
+    }
+    out
+}

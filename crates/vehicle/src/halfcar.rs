@@ -1,0 +1,160 @@
+//! The half-car of Metz & Maddock (1986), equations (9)–(16), its outputs (17ff) and the
+//! road shaping filter with the augmented system (21)–(22).
+//!
+//! States (perturbations from the equilibrium at speed; up positive, pitch nose-up positive):
+//! `x1, x2` front unsprung displacement and velocity; `x3, x4` chassis c.g. displacement and
+//! velocity; `x5, x6` rear unsprung displacement and velocity; `x7, x8` pitch angle and rate.
+//! Inputs `u = [F_f, F_r]` (actuator forces; +F pushes the unsprung mass up and the chassis
+//! down); disturbances `w = [w_f, w_r]` (road height under each axle).
+//!
+//! ```text
+//! x1' = x2                       x2' = (k_f/m_f)(w_f − x1) + F_f/m_f
+//! x3' = x4                       x4' = (k_a/m_2)(x3 − d·x7) − (F_f + F_r)/m_2
+//! x5' = x6                       x6' = (k_r/m_r)(w_r − x5) + F_r/m_r
+//! x7' = x8                       x8' = −(k_a/I)·d·(x3 − d·x7) + (F_r·l_r − F_f·l_f)/I
+//! y1 = x3 − d·x7  (c.p. displacement, "CPDP")     y2 = x7  (pitch)
+//! ```
+//!
+//! with `d = p_f − l_f`. The tyres connect to the chassis only through the ideal force
+//! actuators, so the road moves the unsprung masses and nothing else: `w` never reaches `y`.
+
+use crate::car::HalfCarParams;
+use rideheight_control::{Mat, Signal, StateSpace};
+
+/// Which matrices to use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MatrixSource {
+    /// Derived from the parameters by (9)–(16) (the default).
+    Derived,
+    /// The paper's rounded matrices as printed, without the `(k_a/I)·d²` term.
+    Printed,
+}
+
+/// The named states of the half-car.
+pub fn states() -> Vec<Signal> {
+    vec![
+        Signal::new("x1", "m", "front unsprung mass displacement"),
+        Signal::new("x2", "m/s", "front unsprung mass velocity"),
+        Signal::new("x3", "m", "chassis c.g. vertical displacement"),
+        Signal::new("x4", "m/s", "chassis c.g. vertical velocity"),
+        Signal::new("x5", "m", "rear unsprung mass displacement"),
+        Signal::new("x6", "m/s", "rear unsprung mass velocity"),
+        Signal::new("x7", "rad", "chassis pitch angle (nose up positive)"),
+        Signal::new("x8", "rad/s", "chassis pitch rate"),
+    ]
+}
+
+fn signals() -> (Vec<Signal>, Vec<Signal>, Vec<Signal>) {
+    (
+        vec![Signal::new("F_f", "N", "front actuator force"), Signal::new("F_r", "N", "rear actuator force")],
+        vec![Signal::new("w_f", "m", "road height under the front axle"), Signal::new("w_r", "m", "road height under the rear axle")],
+        vec![Signal::new("CPDP", "m", "centre-of-pressure displacement y1 = x3 − d·x7"), Signal::new("pitch", "rad", "pitch angle y2 = x7")],
+    )
+}
+
+/// The half-car model (9)–(17) from parameters.
+pub fn model(p: &HalfCarParams) -> StateSpace {
+    let d = p.d();
+    let mut a = Mat::zeros(8, 8);
+    a[(0, 1)] = 1.0;
+    a[(1, 0)] = -p.k_f / p.m_f;
+    a[(2, 3)] = 1.0;
+    a[(3, 2)] = p.k_a / p.m_2;
+    a[(3, 6)] = -p.k_a * d / p.m_2;
+    a[(4, 5)] = 1.0;
+    a[(5, 4)] = -p.k_r / p.m_r;
+    a[(6, 7)] = 1.0;
+    a[(7, 2)] = -p.k_a * d / p.inertia;
+    a[(7, 6)] = p.k_a * d * d / p.inertia;
+    let mut b = Mat::zeros(8, 2);
+    b[(1, 0)] = 1.0 / p.m_f;
+    b[(3, 0)] = -1.0 / p.m_2;
+    b[(3, 1)] = -1.0 / p.m_2;
+    b[(5, 1)] = 1.0 / p.m_r;
+    b[(7, 0)] = -p.l_f / p.inertia;
+    b[(7, 1)] = p.l_r / p.inertia;
+    let mut e = Mat::zeros(8, 2);
+    e[(1, 0)] = p.k_f / p.m_f;
+    e[(5, 1)] = p.k_r / p.m_r;
+    let mut c = Mat::zeros(2, 8);
+    c[(0, 2)] = 1.0;
+    c[(0, 6)] = -d;
+    c[(1, 6)] = 1.0;
+    let (inputs, disturbances, outputs) = signals();
+    let s = StateSpace { a, b, e, c, states: states(), inputs, disturbances, outputs };
+    s.assert_consistent();
+    s
+}
+
+/// The matrices as printed in the paper (section 2, after eq. (16), and eq. (17ff)).
+///
+/// The scan prints `A` column by column; read back as rows it is the rounded version of
+/// (9)–(16) with `0` where the equations give `+(k_a/I)·d² ≈ 2.10` (row x8', column x7):
+/// `−27000` (−k_f/m_f), `83` (k_a/m_2), `−15` (−k_a·d/m_2), `−12` (−k_a·d/I). `B` is printed
+/// with `0.0435` (1/m_f with the paper's rounded 23 kg), `−0.0016` (−1/m_2), `−0.0019`
+/// (−l_f/I) and `0.00121` (l_r/I; the parameters give 0.001222). `E` has `27000`; `C` uses
+/// the rounded `d = 0.18 m`.
+pub fn printed_model() -> StateSpace {
+    let mut a = Mat::zeros(8, 8);
+    a[(0, 1)] = 1.0;
+    a[(1, 0)] = -27000.0;
+    a[(2, 3)] = 1.0;
+    a[(3, 2)] = 83.0;
+    a[(3, 6)] = -15.0;
+    a[(4, 5)] = 1.0;
+    a[(5, 4)] = -27000.0;
+    a[(6, 7)] = 1.0;
+    a[(7, 2)] = -12.0;
+    let mut b = Mat::zeros(8, 2);
+    b[(1, 0)] = 0.0435;
+    b[(3, 0)] = -0.0016;
+    b[(3, 1)] = -0.0016;
+    b[(5, 1)] = 0.0435;
+    b[(7, 0)] = -0.0019;
+    b[(7, 1)] = 0.00121;
+    let mut e = Mat::zeros(8, 2);
+    e[(1, 0)] = 27000.0;
+    e[(5, 1)] = 27000.0;
+    let mut c = Mat::zeros(2, 8);
+    c[(0, 2)] = 1.0;
+    c[(0, 6)] = -0.18;
+    c[(1, 6)] = 1.0;
+    let (inputs, disturbances, outputs) = signals();
+    StateSpace { a, b, e, c, states: states(), inputs, disturbances, outputs }
+}
+
+/// The model from the chosen source.
+pub fn model_from(p: &HalfCarParams, src: MatrixSource) -> StateSpace {
+    match src {
+        MatrixSource::Derived => model(p),
+        MatrixSource::Printed => printed_model(),
+    }
+}
+
+/// The road shaping filter `A_d = −road_pole·I` (2×2): `w = x_d`, `x_d' = A_d·x_d + r`.
+pub fn road_filter(p: &HalfCarParams) -> Mat {
+    Mat::identity(2, 2) * (-p.road_pole)
+}
+
+/// The augmented 10-state system (21)–(22): `[x; x_d]` with `[[A, E], [0, A_d]]`, `[B; 0]`,
+/// output `[C 0]`; the disturbance is the white noise `r` driving the filter.
+pub fn augmented(sys: &StateSpace, a_d: &Mat) -> StateSpace {
+    let n = sys.n();
+    let q = a_d.nrows();
+    let mut a = Mat::zeros(n + q, n + q);
+    a.view_mut((0, 0), (n, n)).copy_from(&sys.a);
+    a.view_mut((0, n), (n, q)).copy_from(&sys.e);
+    a.view_mut((n, n), (q, q)).copy_from(a_d);
+    let mut b = Mat::zeros(n + q, sys.m());
+    b.view_mut((0, 0), (n, sys.m())).copy_from(&sys.b);
+    let mut e = Mat::zeros(n + q, q);
+    e.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
+    let mut c = Mat::zeros(sys.c.nrows(), n + q);
+    c.view_mut((0, 0), (sys.c.nrows(), n)).copy_from(&sys.c);
+    let mut states = sys.states.clone();
+    for (i, d) in sys.disturbances.iter().enumerate() {
+        states.push(Signal::new(&format!("x{}", n + i + 1), &d.unit, &format!("road filter state = {}", d.description)));
+    }
+    let disturbances = (0..q).map(|i| Signal::new(&format!("r{}", i + 1), "m/s", "white noise driving the road filter")).collect();
+    StateSpace { a, b, e, c, states, inputs: sys.inputs.clone(), disturbances, outputs: sys.outputs.clone() }
+}

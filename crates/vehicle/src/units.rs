@@ -1,0 +1,224 @@
+//! Physical quantities written with units, as engineers write them.
+//!
+//! A value is either a bare number, taken as SI, or a string `"<number> <unit>"`:
+//! `"3500 lbf/in"`, `"612.9 N/mm"`, `"49.9 lbm"`, `"2.7e6 lbm*in^2"`, `"200 mph"`. Products may
+//! be written `*`, `·` or a space, powers `^2` or `²`. Conversion factors are exact by
+//! definition (1 in = 0.0254 m, 1 lbm = 0.45359237 kg, 1 lbf = 4.4482216152605 N, 1 mph =
+//! 0.44704 m/s; NIST SP 811, 2008).
+
+use std::fmt;
+
+/// The physical dimension a parameter has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Dimension {
+    /// kg
+    Mass,
+    /// m
+    Length,
+    /// N/m
+    Stiffness,
+    /// N·s/m
+    Damping,
+    /// kg·m²
+    Inertia,
+    /// m/s
+    Speed,
+    /// rad/s (a rate or angular frequency)
+    Rate,
+    /// s
+    Time,
+    /// N
+    Force,
+}
+
+impl Dimension {
+    /// The SI unit.
+    pub fn si(self) -> &'static str {
+        match self {
+            Self::Mass => "kg",
+            Self::Length => "m",
+            Self::Stiffness => "N/m",
+            Self::Damping => "N*s/m",
+            Self::Inertia => "kg*m^2",
+            Self::Speed => "m/s",
+            Self::Rate => "rad/s",
+            Self::Time => "s",
+            Self::Force => "N",
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Mass => "a mass",
+            Self::Length => "a length",
+            Self::Stiffness => "a stiffness",
+            Self::Damping => "a damping coefficient",
+            Self::Inertia => "a moment of inertia",
+            Self::Speed => "a speed",
+            Self::Rate => "a rate",
+            Self::Time => "a time",
+            Self::Force => "a force",
+        }
+    }
+}
+
+impl fmt::Display for Dimension {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+const LBF: f64 = 4.4482216152605;
+const INCH: f64 = 0.0254;
+const LBM: f64 = 0.45359237;
+
+/// Every unit we understand: (spelling, dimension, SI factor).
+const UNITS: &[(&str, Dimension, f64)] = &[
+    ("kg", Dimension::Mass, 1.0),
+    ("g", Dimension::Mass, 1e-3),
+    ("lbm", Dimension::Mass, LBM),
+    ("lb", Dimension::Mass, LBM),
+    ("slug", Dimension::Mass, LBF / 0.3048),
+    ("m", Dimension::Length, 1.0),
+    ("cm", Dimension::Length, 1e-2),
+    ("mm", Dimension::Length, 1e-3),
+    ("in", Dimension::Length, INCH),
+    ("ft", Dimension::Length, 0.3048),
+    ("N/m", Dimension::Stiffness, 1.0),
+    ("N/mm", Dimension::Stiffness, 1e3),
+    ("N/cm", Dimension::Stiffness, 1e2),
+    ("kN/m", Dimension::Stiffness, 1e3),
+    ("kN/mm", Dimension::Stiffness, 1e6),
+    ("lbf/in", Dimension::Stiffness, LBF / INCH),
+    ("lbf/ft", Dimension::Stiffness, LBF / 0.3048),
+    ("N*s/m", Dimension::Damping, 1.0),
+    ("N*s/mm", Dimension::Damping, 1e3),
+    ("kN*s/m", Dimension::Damping, 1e3),
+    ("lbf*s/in", Dimension::Damping, LBF / INCH),
+    ("kg*m^2", Dimension::Inertia, 1.0),
+    ("kg*cm^2", Dimension::Inertia, 1e-4),
+    ("kg*mm^2", Dimension::Inertia, 1e-6),
+    ("lbm*in^2", Dimension::Inertia, LBM * INCH * INCH),
+    ("lb*in^2", Dimension::Inertia, LBM * INCH * INCH),
+    ("lbm*ft^2", Dimension::Inertia, LBM * 0.3048 * 0.3048),
+    ("m/s", Dimension::Speed, 1.0),
+    ("km/h", Dimension::Speed, 1.0 / 3.6),
+    ("kph", Dimension::Speed, 1.0 / 3.6),
+    ("mph", Dimension::Speed, 0.44704),
+    ("ft/s", Dimension::Speed, 0.3048),
+    ("rad/s", Dimension::Rate, 1.0),
+    ("1/s", Dimension::Rate, 1.0),
+    ("Hz", Dimension::Rate, 2.0 * std::f64::consts::PI),
+    ("s", Dimension::Time, 1.0),
+    ("ms", Dimension::Time, 1e-3),
+    ("N", Dimension::Force, 1.0),
+    ("kN", Dimension::Force, 1e3),
+    ("lbf", Dimension::Force, LBF),
+];
+
+/// Why a quantity could not be read.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UnitError {
+    /// No number at the start.
+    NoNumber,
+    /// The unit is not known.
+    UnknownUnit(String),
+    /// The unit is known but measures something else.
+    WrongDimension {
+        /// The unit as written.
+        unit: String,
+        /// What it measures.
+        found: Dimension,
+    },
+    /// The number is NaN or infinite.
+    NotFinite,
+}
+
+fn normalize(unit: &str) -> String {
+    let mut u: String = unit.trim().replace('²', "^2").replace(['·', '⋅'], "*");
+    // "kg m^2" → "kg*m^2"; "N s/m" → "N*s/m"
+    u = u.split_whitespace().collect::<Vec<_>>().join("*");
+    u.replace("**", "*")
+}
+
+/// The units that measure `dim`, for messages.
+pub fn units_for(dim: Dimension) -> Vec<&'static str> {
+    UNITS.iter().filter(|u| u.1 == dim).map(|u| u.0).collect()
+}
+
+/// Parses `"<number> <unit>"` as `dim`, returning the SI value.
+pub fn parse_quantity(text: &str, dim: Dimension) -> Result<f64, UnitError> {
+    let t = text.trim();
+    let lower = t.to_ascii_lowercase();
+    let bare = lower.trim_start_matches(['+', '-']);
+    if bare.starts_with("inf") || bare.starts_with("nan") {
+        return Err(UnitError::NotFinite);
+    }
+    // Longest numeric prefix.
+    let mut end = 0;
+    for (i, ch) in t.char_indices() {
+        let ok = ch.is_ascii_digit() || matches!(ch, '.' | '+' | '-' | 'e' | 'E');
+        if !ok {
+            break;
+        }
+        end = i + ch.len_utf8();
+    }
+    // Back off a trailing 'e'/'E' that belongs to the unit (not possible for our units, but
+    // keep "1e" from swallowing).
+    let mut num: Option<f64> = None;
+    let mut cut = end;
+    while cut > 0 {
+        if let Ok(v) = t[..cut].parse::<f64>() {
+            num = Some(v);
+            break;
+        }
+        cut -= 1;
+    }
+    let value = num.ok_or(UnitError::NoNumber)?;
+    if !value.is_finite() {
+        return Err(UnitError::NotFinite);
+    }
+    let unit = normalize(&t[cut..]);
+    if unit.is_empty() {
+        return Ok(value);
+    }
+    match UNITS.iter().find(|u| u.0 == unit) {
+        Some(&(_, d, f)) if d == dim => Ok(value * f),
+        Some(&(_, d, _)) => Err(UnitError::WrongDimension { unit, found: d }),
+        None => Err(UnitError::UnknownUnit(unit)),
+    }
+}
+
+/// Formats an SI value in a chosen unit, e.g. `format_in(612944.0, "lbf/in")`.
+pub fn to_unit(si: f64, unit: &str) -> Option<f64> {
+    let u = normalize(unit);
+    UNITS.iter().find(|x| x.0 == u).map(|x| si / x.2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_conversions() {
+        // NOTES.md: 3500 lbf/in = 612 944 N/m; 300 lbf/in = 52 538 N/m; 2.7e6 lbm·in² = 790.13 kg·m².
+        assert!((parse_quantity("3500 lbf/in", Dimension::Stiffness).unwrap() - 612_943.9).abs() < 1.0);
+        assert!((parse_quantity("300 lbf/in", Dimension::Stiffness).unwrap() - 52_538.0).abs() < 1.0);
+        assert!((parse_quantity("2.7e6 lbm·in²", Dimension::Inertia).unwrap() - 790.13).abs() < 0.01);
+        assert!((parse_quantity("2.7e6 lbm*in^2", Dimension::Inertia).unwrap() - 790.13).abs() < 0.01);
+        assert!((parse_quantity("49.9 lbm", Dimension::Mass).unwrap() - 22.634).abs() < 1e-3);
+        assert!((parse_quantity("200 mph", Dimension::Speed).unwrap() - 89.408).abs() < 1e-9);
+        assert!((parse_quantity("58in", Dimension::Length).unwrap() - 1.4732).abs() < 1e-12);
+        assert_eq!(parse_quantity("612.944 N/mm", Dimension::Stiffness).unwrap(), 612_944.0);
+        assert_eq!(parse_quantity("790.13 kg m^2", Dimension::Inertia).unwrap(), 790.13);
+        assert_eq!(parse_quantity("12", Dimension::Mass).unwrap(), 12.0);
+    }
+
+    #[test]
+    fn errors() {
+        assert_eq!(parse_quantity("abc", Dimension::Mass), Err(UnitError::NoNumber));
+        assert_eq!(parse_quantity("3 furlongs", Dimension::Length), Err(UnitError::UnknownUnit("furlongs".into())));
+        assert_eq!(parse_quantity("3 in", Dimension::Stiffness), Err(UnitError::WrongDimension { unit: "in".into(), found: Dimension::Length }));
+        assert_eq!(parse_quantity("inf kg", Dimension::Mass), Err(UnitError::NotFinite));
+    }
+}

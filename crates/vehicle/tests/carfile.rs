@@ -1,0 +1,112 @@
+//! Car files: units, the commented template, and every error path.
+
+use rideheight_vehicle::{HalfCarParams, VehicleError};
+
+fn base() -> String {
+    HalfCarParams::march_83c().to_toml_commented()
+}
+
+fn with(key: &str, value: &str) -> String {
+    base()
+        .lines()
+        .map(|l| if l.starts_with(&format!("{key} =")) { format!("{key} = {value}") } else { l.to_string() })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn without(key: &str) -> String {
+    base().lines().filter(|l| !l.starts_with(&format!("{key} ="))).collect::<Vec<_>>().join("\n")
+}
+
+#[test]
+fn template_round_trips_to_the_built_in_car() {
+    let p = HalfCarParams::from_toml(&base()).unwrap();
+    let q = HalfCarParams::march_83c();
+    for (a, b) in [(p.k_f, q.k_f), (p.k_a, q.k_a), (p.m_2, q.m_2), (p.inertia, q.inertia), (p.l_f, q.l_f), (p.speed, q.speed)] {
+        assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+    }
+    assert_eq!(p.name, q.name);
+}
+
+#[test]
+fn si_numbers_and_other_units_accepted() {
+    let p = HalfCarParams::from_toml(&with("k_f", "612944.0")).unwrap();
+    assert_eq!(p.k_f, 612944.0);
+    let p = HalfCarParams::from_toml(&with("k_f", "\"612.944 N/mm\"")).unwrap();
+    assert!((p.k_f - 612944.0).abs() < 1e-6);
+    let p = HalfCarParams::from_toml(&with("m_2", "\"635.35 kg\"")).unwrap();
+    assert_eq!(p.m_2, 635.35);
+    let p = HalfCarParams::from_toml(&with("I", "\"790.13 kg*m^2\"")).unwrap();
+    assert_eq!(p.inertia, 790.13);
+    let p = HalfCarParams::from_toml(&with("m_f", "23")).unwrap();
+    assert_eq!(p.m_f, 23.0);
+}
+
+fn err(text: &str) -> String {
+    let e = HalfCarParams::from_toml(text).unwrap_err();
+    e.to_string()
+}
+
+#[test]
+fn unknown_key() {
+    let e = err(&format!("{}\nk_x = 1\n", base()));
+    assert!(e.contains("unknown key \"k_x\"") && e.contains("k_f"), "{e}");
+}
+
+#[test]
+fn missing_key() {
+    let e = HalfCarParams::from_toml(&without("k_a")).unwrap_err();
+    assert!(matches!(e, VehicleError::MissingKey { ref key, .. } if key == "k_a"), "{e}");
+    assert!(e.to_string().contains("lbf/in"));
+    assert!(err(&without("name")).contains("\"name\""));
+}
+
+#[test]
+fn unknown_unit() {
+    let e = err(&with("k_f", "\"3500 lbf/furlong\""));
+    assert!(e.contains("k_f") && e.contains("3500 lbf/furlong") && e.contains("unknown") && e.contains("N/mm"), "{e}");
+}
+
+#[test]
+fn wrong_dimension() {
+    let e = err(&with("k_f", "\"58 in\""));
+    assert!(e.contains("k_f") && e.contains("a length") && e.contains("a stiffness"), "{e}");
+}
+
+#[test]
+fn non_positive_values() {
+    for (k, v) in [("m_2", "0"), ("k_r", "-3500.0"), ("I", "\"-1 kg*m^2\""), ("speed", "\"0 mph\"")] {
+        let e = err(&with(k, v));
+        assert!(e.contains(k) && e.contains("greater than zero"), "{k}: {e}");
+    }
+}
+
+#[test]
+fn non_finite_values() {
+    let e = err(&with("k_a", "nan"));
+    assert!(e.contains("k_a") && e.contains("finite"), "{e}");
+    let e = err(&with("k_a", "\"inf lbf/in\""));
+    assert!(e.contains("k_a") && e.contains("finite"), "{e}");
+}
+
+#[test]
+fn wrong_kinds() {
+    let e = err(&with("k_a", "true"));
+    assert!(e.contains("k_a") && e.contains("a number"), "{e}");
+    let e = err(&with("name", "3"));
+    assert!(e.contains("name") && e.contains("string"), "{e}");
+    let e = err(&with("k_a", "\"lots\""));
+    assert!(e.contains("a number followed by a unit"), "{e}");
+}
+
+#[test]
+fn syntax_error() {
+    let e = err("name = \"x\"\nk_f = = 3\n");
+    assert!(e.contains("not valid TOML"), "{e}");
+}
+
+#[test]
+fn inconsistent_geometry() {
+    let e = err(&with("p_r", "\"40 in\""));
+    assert!(e.contains("p_f + p_r") && e.contains("wheelbase"), "{e}");
+}
