@@ -1,0 +1,41 @@
+//! # rideheight-study
+//!
+//! The Metz & Maddock study end to end: [`paper::run_study`] designs the regulator at the
+//! paper's four weight ratios and over a dense sweep, simulates the initial-pitch and road
+//! responses ([`scenario`]), checks the paper's claims ([`claims`]), and [`report`] writes
+//! figures ([`figures`]), tables, CSV/JSON and one self-contained HTML page
+//! ([`output::OutputDir`] makes that atomic).
+
+#![deny(missing_docs)]
+
+pub mod claims;
+pub mod figures;
+pub mod output;
+pub mod paper;
+pub mod report;
+pub mod scenario;
+pub mod sweep;
+
+/// Errors of the study layer.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A design or simulation failed.
+    #[error(transparent)]
+    Control(#[from] rideheight_control::ControlError),
+    /// Writing results failed.
+    #[error("writing {path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// Drawing a figure failed.
+    #[error("drawing {figure}: {reason}")]
+    Figure {
+        /// Which figure.
+        figure: String,
+        /// Why.
+        reason: String,
+    },
+}

@@ -1,0 +1,141 @@
+//! The paper's study (Metz & Maddock 1986, section 4): the four weight ratios, the dense
+//! sweep for the pole map, the road and initial-pitch responses, and the claims.
+
+use crate::claims::{check_all, Claim};
+use crate::scenario::{run, Metrics, Response, Scenario};
+use crate::sweep::{logspace, sweep, SweepPoint};
+use crate::StudyError;
+use rideheight_control::{design_lqr_feedforward, Mat, Regulator, StateSpace, Weights};
+use rideheight_vehicle::{model_from, road_filter, HalfCarParams, MatrixSource};
+
+/// The paper's four QR ratios.
+pub const PAPER_RHOS: [f64; 4] = [1e0, 1e3, 1e6, 1e9];
+/// Road sine frequencies (Hz) for the road-input check, ±1 in amplitude.
+pub const ROAD_FREQUENCIES: [f64; 6] = [0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
+/// The paper's initial pitch (rad).
+pub const THETA0: f64 = 0.1;
+
+/// Options of a study run.
+#[derive(Clone, Debug)]
+pub struct StudyOptions {
+    /// Matrices from the parameters or as printed.
+    pub source: MatrixSource,
+    /// Time step (s) of every simulation.
+    pub step: f64,
+    /// Duration of the initial-pitch response (s).
+    pub duration: f64,
+    /// Number of ρ in the dense sweep.
+    pub sweep_points: usize,
+}
+
+impl Default for StudyOptions {
+    fn default() -> Self {
+        Self { source: MatrixSource::Derived, step: 1e-3, duration: 10.0, sweep_points: 200 }
+    }
+}
+
+/// The road responses of one design, summarized.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RoadSummary {
+    /// The scenario label.
+    pub scenario: String,
+    /// max |CPDP| (m).
+    pub max_cpdp: f64,
+    /// max |pitch| (rad).
+    pub max_pitch: f64,
+    /// max |F| over both actuators (N).
+    pub max_force: f64,
+    /// max |x1| and |x5| (unsprung motion, m): the road does move the wheels.
+    pub max_unsprung: f64,
+}
+
+impl RoadSummary {
+    fn of(label: String, r: &Response) -> Self {
+        Self {
+            scenario: label,
+            max_cpdp: r.y.row(0).amax(),
+            max_pitch: r.y.row(1).amax(),
+            max_force: r.u.amax(),
+            max_unsprung: r.x.row(0).amax().max(r.x.row(4).amax()),
+        }
+    }
+}
+
+/// One of the four designs with its responses.
+pub struct DesignRun {
+    /// ρ.
+    pub rho: f64,
+    /// The regulator.
+    pub reg: Regulator,
+    /// The initial-pitch response.
+    pub initial: Response,
+    /// Its metrics.
+    pub metrics: Metrics,
+    /// Road-sine summaries (one per frequency).
+    pub road: Vec<RoadSummary>,
+    /// Responses kept for figures: 5 Hz sine, step, bump, white-noise road.
+    pub road_examples: Vec<(Scenario, Response)>,
+}
+
+/// The whole study.
+pub struct PaperStudy {
+    /// The car.
+    pub car: HalfCarParams,
+    /// Which matrices.
+    pub source: MatrixSource,
+    /// The plant.
+    pub sys: StateSpace,
+    /// The road filter.
+    pub a_d: Mat,
+    /// The four designs.
+    pub designs: Vec<DesignRun>,
+    /// The dense sweep.
+    pub sweep: Vec<SweepPoint>,
+    /// The claims, checked.
+    pub claims: Vec<Claim>,
+    /// Options used.
+    pub options: StudyOptions,
+}
+
+/// Runs the study; `progress(done, total)` reports the sweep.
+pub fn run_study(car: &HalfCarParams, opts: &StudyOptions, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<PaperStudy, StudyError> {
+    let sys = model_from(car, opts.source);
+    let a_d = road_filter(car);
+    let delay = car.wheelbase() / car.speed;
+    let mut designs = Vec::new();
+    for &rho in &PAPER_RHOS {
+        let reg = design_lqr_feedforward(&sys, &a_d, &Weights::rho(rho, 2, 2))?;
+        let initial = run(&sys, &a_d, &reg, &Scenario::InitialPitch { theta0: THETA0 }, opts.duration, opts.step)?;
+        let metrics = Metrics::of(&initial, THETA0);
+        let mut road = Vec::new();
+        let mut road_examples = Vec::new();
+        for &f in &ROAD_FREQUENCIES {
+            let sc = Scenario::RoadSine { amplitude: 0.0254, frequency: f, delay };
+            let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
+            road.push(RoadSummary::of(sc.label(), &r));
+            if f == 5.0 {
+                road_examples.push((sc, r));
+            }
+        }
+        for sc in [
+            Scenario::RoadStep { height: 0.0254, delay },
+            Scenario::RoadBump { height: 0.0254, duration: 0.05, delay },
+            Scenario::WhiteNoiseRoad { rms: 0.01, seed: 1983 },
+        ] {
+            let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
+            road.push(RoadSummary::of(sc.label(), &r));
+            road_examples.push((sc, r));
+        }
+        designs.push(DesignRun { rho, reg, initial, metrics, road, road_examples });
+    }
+    let rhos = logspace(1e0, 1e9, opts.sweep_points);
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let total = rhos.len();
+    let points = sweep(&sys, &a_d, &rhos, None, &|| {
+        let d = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        progress(d, total);
+    })?;
+    let sweep: Vec<SweepPoint> = points.into_iter().map(|(p, _)| p).collect();
+    let claims = check_all(&designs, &sweep);
+    Ok(PaperStudy { car: car.clone(), source: opts.source, sys, a_d, designs, sweep, claims, options: opts.clone() })
+}

@@ -1,0 +1,257 @@
+//! Closed-loop scenarios for one design, simulated exactly (zero-order hold through the matrix
+//! exponential) at a chosen step, with output at every step.
+//!
+//! The plant is `x' = A·x + B·u + E·w`, the control `u = −F1·x − F2·x_d`. For a deterministic
+//! road the filter state is the road itself (`x_d = w`) and `w` is held over each step; for the
+//! random road the augmented system `[x; x_d]` is driven by white noise through `A_d`.
+
+use rideheight_control::{simulate, ControlError, Discretized, Mat, Regulator, StateSpace};
+use serde::Serialize;
+
+/// What the car is subjected to.
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Scenario {
+    /// Initial pitch `θ0` with the c.g. at rest: `x7(0) = θ0`, so `y1(0) = −d·θ0` (the car
+    /// pulling out of another car's draught; the paper's case has θ0 = 0.1 rad).
+    InitialPitch {
+        /// θ0 (rad).
+        theta0: f64,
+    },
+    /// Road sine of amplitude `amplitude` (m) and frequency `frequency` (Hz) under both
+    /// axles, the rear seeing the front's road `delay` seconds later (wheelbase/speed).
+    RoadSine {
+        /// Amplitude (m).
+        amplitude: f64,
+        /// Frequency (Hz).
+        frequency: f64,
+        /// Rear delay (s).
+        delay: f64,
+    },
+    /// A road step of `height` (m) at t = 0 under the front axle, `delay` later at the rear.
+    RoadStep {
+        /// Height (m).
+        height: f64,
+        /// Rear delay (s).
+        delay: f64,
+    },
+    /// A (1 − cos) bump of `height` (m) and `length` (s of travel), front then rear.
+    RoadBump {
+        /// Height (m).
+        height: f64,
+        /// Duration of the bump under one axle (s).
+        duration: f64,
+        /// Rear delay (s).
+        delay: f64,
+    },
+    /// The paper's random road: white noise through `A_d`, scaled so that each road
+    /// filter state has standard deviation `rms` (m), seeded.
+    WhiteNoiseRoad {
+        /// Stationary RMS road height (m).
+        rms: f64,
+        /// Seed.
+        seed: u64,
+    },
+}
+
+impl Scenario {
+    /// A short label for file names and legends.
+    pub fn label(&self) -> String {
+        match self {
+            Self::InitialPitch { theta0 } => format!("initial-pitch-{theta0}rad"),
+            Self::RoadSine { frequency, .. } => format!("road-sine-{frequency}Hz"),
+            Self::RoadStep { .. } => "road-step".into(),
+            Self::RoadBump { .. } => "road-bump".into(),
+            Self::WhiteNoiseRoad { seed, .. } => format!("white-noise-road-seed{seed}"),
+        }
+    }
+
+    fn road(&self, t: f64) -> [f64; 2] {
+        let prof = |tt: f64| -> f64 {
+            match *self {
+                Self::RoadSine { amplitude, frequency, .. } => amplitude * (2.0 * std::f64::consts::PI * frequency * tt).sin(),
+                Self::RoadStep { height, .. } => if tt >= 0.0 { height } else { 0.0 },
+                Self::RoadBump { height, duration, .. } => {
+                    if (0.0..=duration).contains(&tt) { 0.5 * height * (1.0 - (2.0 * std::f64::consts::PI * tt / duration).cos()) } else { 0.0 }
+                }
+                _ => 0.0,
+            }
+        };
+        let delay = match *self {
+            Self::RoadSine { delay, .. } | Self::RoadStep { delay, .. } | Self::RoadBump { delay, .. } => delay,
+            _ => 0.0,
+        };
+        let rear = if t >= delay { prof(t - delay) } else { 0.0 };
+        [prof(t), rear]
+    }
+}
+
+/// Sampled closed-loop response.
+#[derive(Clone, Debug)]
+pub struct Response {
+    /// Times (s).
+    pub t: Vec<f64>,
+    /// Outputs (p × N+1): CPDP (m), pitch (rad).
+    pub y: Mat,
+    /// Actuator forces (m × N+1), N.
+    pub u: Mat,
+    /// Road under the axles (q × N+1), m.
+    pub w: Mat,
+    /// Plant states (n × N+1).
+    pub x: Mat,
+}
+
+/// Simulates `scenario` for `duration` seconds at step `h` (output every step).
+pub fn run(sys: &StateSpace, a_d: &Mat, reg: &Regulator, scenario: &Scenario, duration: f64, h: f64) -> Result<Response, ControlError> {
+    if !(duration > 0.0 && duration.is_finite()) {
+        return Err(ControlError::Invalid { what: "duration".into(), value: format!("{duration} s"), allowed: "a finite number of seconds > 0".into() });
+    }
+    if !(h > 0.0 && h.is_finite() && h <= duration) {
+        return Err(ControlError::Invalid { what: "time step".into(), value: format!("{h} s"), allowed: format!("a number of seconds > 0 and ≤ the duration ({duration} s)") });
+    }
+    let steps = (duration / h).round() as usize;
+    let n = sys.n();
+    let q = sys.e.ncols();
+    let acl = &sys.a - &sys.b * &reg.f1;
+    match scenario {
+        Scenario::WhiteNoiseRoad { rms, seed } => {
+            // z = [x; x_d], z' = [[A − BF1, E − BF2], [0, A_d]] z + [0; I] r
+            let mut az = Mat::zeros(n + q, n + q);
+            az.view_mut((0, 0), (n, n)).copy_from(&acl);
+            az.view_mut((0, n), (n, q)).copy_from(&(&sys.e - &sys.b * &reg.f2));
+            az.view_mut((n, n), (q, q)).copy_from(a_d);
+            // Stationary variance of x_d' = −a x_d + r with intensity W is W/(2a).
+            let mut wn = Mat::zeros(n + q, n + q);
+            for i in 0..q {
+                wn[(n + i, n + i)] = 2.0 * (-a_d[(i, i)]).max(0.0) * rms * rms;
+            }
+            let d = Discretized::new(&az, &Mat::zeros(n + q, 0), h, Some(&wn))?;
+            // Start the road in its stationary distribution (state 0 for the car).
+            let mut z0 = vec![0.0; n + q];
+            let mut rng = <rand_chacha_like::Rng>::new(*seed);
+            for i in 0..q {
+                z0[n + i] = rms * rng.normal();
+            }
+            let tr = simulate(&d, &z0, steps, |_, _| Vec::new(), *seed);
+            let x = tr.x.rows(0, n).into_owned();
+            let w = tr.x.rows(n, q).into_owned();
+            let y = &sys.c * &x;
+            let u = -(&reg.f1 * &x) - &reg.f2 * &w;
+            Ok(Response { t: tr.t, y, u, w, x })
+        }
+        _ => {
+            let ecl = &sys.e - &sys.b * &reg.f2;
+            let d = Discretized::new(&acl, &ecl, h, None)?;
+            let mut x0 = vec![0.0; n];
+            if let Scenario::InitialPitch { theta0 } = scenario {
+                x0[6] = *theta0;
+            }
+            let tr = simulate(&d, &x0, steps, |_, t| scenario.road(t).to_vec(), 0);
+            let mut w = Mat::zeros(q, steps + 1);
+            for (k, &t) in tr.t.iter().enumerate() {
+                let r = scenario.road(t);
+                for i in 0..q {
+                    w[(i, k)] = r[i];
+                }
+            }
+            let y = &sys.c * &tr.x;
+            let u = -(&reg.f1 * &tr.x) - &reg.f2 * &w;
+            Ok(Response { t: tr.t, y, u, w, x: tr.x })
+        }
+    }
+}
+
+/// A tiny seeded normal generator for the initial road state (independent of the
+/// simulation's stream).
+mod rand_chacha_like {
+    pub struct Rng(u64);
+    impl Rng {
+        pub fn new(seed: u64) -> Self {
+            Self(seed ^ 0x9E37_79B9_7F4A_7C15)
+        }
+        fn next(&mut self) -> f64 {
+            // SplitMix64
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        }
+        pub fn normal(&mut self) -> f64 {
+            let (u1, u2) = (self.next(), self.next());
+            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        }
+    }
+}
+
+/// Metrics of an initial-condition response.
+#[derive(Clone, Debug, Serialize)]
+pub struct Metrics {
+    /// max |F_f| (N).
+    pub peak_front_force: f64,
+    /// max |F_r| (N).
+    pub peak_rear_force: f64,
+    /// Signed F_f at its first extremum (within the first 0.2 s), and when (s).
+    pub early_front_force: (f64, f64),
+    /// Time after which |pitch| stays within 2 % of |θ0| (s).
+    pub pitch_settling: f64,
+    /// Time after which |CPDP| stays within 2 % of its peak (s).
+    pub cpdp_settling: f64,
+    /// Time after which both forces stay within 2 % of their peaks (s).
+    pub force_settling: f64,
+    /// ∫ pitch² dt (rad²·s).
+    pub pitch_ise: f64,
+    /// ∫ CPDP² dt (m²·s).
+    pub cpdp_ise: f64,
+    /// max |CPDP| (m).
+    pub peak_cpdp: f64,
+}
+
+fn settling(t: &[f64], v: impl Iterator<Item = f64> + Clone, band: f64) -> f64 {
+    let vals: Vec<f64> = v.collect();
+    let mut last = 0usize;
+    for (k, x) in vals.iter().enumerate() {
+        if x.abs() > band {
+            last = k + 1;
+        }
+    }
+    if last >= t.len() { f64::INFINITY } else { t[last.min(t.len() - 1)] }
+}
+
+impl Metrics {
+    /// Computes the metrics of an initial-pitch response.
+    pub fn of(r: &Response, theta0: f64) -> Self {
+        let ff = |k: usize| r.u[(0, k)];
+        let npts = r.t.len();
+        let h = if npts > 1 { r.t[1] - r.t[0] } else { 0.0 };
+        let peak_f = (0..npts).map(|k| ff(k).abs()).fold(0.0, f64::max);
+        let peak_r = (0..npts).map(|k| r.u[(1, k)].abs()).fold(0.0, f64::max);
+        // First extremum of F_f after t = 0, within 0.2 s.
+        let kmax = npts.min((0.2 / h.max(1e-12)) as usize + 1);
+        let mut early = (ff(0), 0.0);
+        for k in 1..kmax.saturating_sub(1) {
+            let (a, b, c) = (ff(k - 1), ff(k), ff(k + 1));
+            if (b - a) * (c - b) <= 0.0 && (b - a).abs() + (c - b).abs() > 0.0 {
+                early = (b, r.t[k]);
+                break;
+            }
+        }
+        let peak_cpdp = r.y.row(0).amax();
+        let pitch_s = settling(&r.t, r.y.row(1).iter().copied(), 0.02 * theta0.abs());
+        let cpdp_s = settling(&r.t, r.y.row(0).iter().copied(), 0.02 * peak_cpdp);
+        let f_s = settling(&r.t, r.u.row(0).iter().copied(), 0.02 * peak_f).max(settling(&r.t, r.u.row(1).iter().copied(), 0.02 * peak_r));
+        let ise = |row: usize| r.y.row(row).iter().map(|v| v * v).sum::<f64>() * h;
+        Self {
+            peak_front_force: peak_f,
+            peak_rear_force: peak_r,
+            early_front_force: early,
+            pitch_settling: pitch_s,
+            cpdp_settling: cpdp_s,
+            force_settling: f_s,
+            pitch_ise: ise(1),
+            cpdp_ise: ise(0),
+            peak_cpdp,
+        }
+    }
+}
