@@ -1,9 +1,11 @@
 //! `rideheight`: the command-line front end. It parses arguments, dispatches to the library
 //! crates and maps errors to exit codes; nothing else happens here.
 //!
-//! Exit codes: 0 success; 1 the computation failed (no solution, not stabilizable, …);
-//! 2 bad input (unreadable file, malformed JSON/TOML, invalid value).
+//! Exit codes: 0 success; 1 the computation failed (no solution, not stabilizable, a file
+//! could not be written, …); 2 bad input (unreadable or invalid file, invalid option value).
 
+mod car;
+mod design;
 mod solve;
 
 use clap::{Parser, Subcommand};
@@ -19,6 +21,17 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run Metz & Maddock (1986) end to end: designs, figures, claims, report.html.
+    Paper(design::PaperArgs),
+    /// Show or write a car file.
+    #[command(subcommand)]
+    Car(car::CarCommand),
+    /// One regulator design: gains, poles, the modes left alone.
+    Design(design::DesignArgs),
+    /// Simulate one scenario of one design; CSV out.
+    Simulate(design::SimulateArgs),
+    /// Sweep N log-spaced ρ in [1e0, 1e9]: design, poles, 10 s initial-pitch metrics.
+    Sweep(design::SweepArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -34,17 +47,52 @@ pub struct Failure {
 impl Failure {
     /// Bad input (exit 2).
     pub fn input(message: impl Into<String>) -> Self {
-        Self { code: 2, message: message.into() }
+        Self {
+            code: 2,
+            message: message.into(),
+        }
     }
     /// A failed computation (exit 1).
     pub fn compute(message: impl Into<String>) -> Self {
-        Self { code: 1, message: message.into() }
+        Self {
+            code: 1,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<rideheight_vehicle::VehicleError> for Failure {
+    fn from(e: rideheight_vehicle::VehicleError) -> Self {
+        Failure::input(e.to_string())
+    }
+}
+
+impl From<rideheight_control::ControlError> for Failure {
+    fn from(e: rideheight_control::ControlError) -> Self {
+        match e {
+            rideheight_control::ControlError::Invalid { .. } => Failure::input(e.to_string()),
+            rideheight_control::ControlError::Equation(eq) => solve::eq_err(eq),
+        }
+    }
+}
+
+impl From<rideheight_study::StudyError> for Failure {
+    fn from(e: rideheight_study::StudyError) -> Self {
+        match e {
+            rideheight_study::StudyError::Control(c) => c.into(),
+            other => Failure::compute(other.to_string()),
+        }
     }
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Paper(a) => design::paper(a),
+        Command::Car(c) => car::run(c),
+        Command::Design(a) => design::design(a),
+        Command::Simulate(a) => design::simulate(a),
+        Command::Sweep(a) => design::sweep(a),
         Command::Solve(args) => solve::run(args),
     };
     match result {

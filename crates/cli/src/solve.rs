@@ -3,7 +3,7 @@
 use crate::Failure;
 use clap::{Args, ValueEnum};
 use rideheight_equations::{self as eq, EquationError, Mat, RiccatiOptions};
-use serde_json::{json, Map, Value};
+use serde_json::{Map, Value, json};
 use std::path::PathBuf;
 
 /// Which equation.
@@ -43,23 +43,42 @@ pub struct SolveArgs {
 
 fn matrix(obj: &Map<String, Value>, name: &'static str, required: bool) -> Result<Option<Mat>, Failure> {
     let Some(v) = obj.get(name) else {
-        return if required { Err(Failure::input(format!("field {name} is missing; it must be a matrix as an array of rows"))) } else { Ok(None) };
+        return if required {
+            Err(Failure::input(format!(
+                "field {name} is missing; it must be a matrix as an array of rows"
+            )))
+        } else {
+            Ok(None)
+        };
     };
     if v.is_null() && !required {
         return Ok(None);
     }
-    let rows = v.as_array().ok_or_else(|| Failure::input(format!("field {name} must be an array of rows (arrays of numbers), found {}", kind(v))))?;
+    let rows = v.as_array().ok_or_else(|| {
+        Failure::input(format!(
+            "field {name} must be an array of rows (arrays of numbers), found {}",
+            kind(v)
+        ))
+    })?;
     let mut data: Vec<Vec<f64>> = Vec::with_capacity(rows.len());
     for (i, row) in rows.iter().enumerate() {
-        let r = row.as_array().ok_or_else(|| Failure::input(format!("{name}[{i}] must be an array of numbers, found {}", kind(row))))?;
+        let r = row
+            .as_array()
+            .ok_or_else(|| Failure::input(format!("{name}[{i}] must be an array of numbers, found {}", kind(row))))?;
         let mut out = Vec::with_capacity(r.len());
         for (j, x) in r.iter().enumerate() {
-            let f = x.as_f64().ok_or_else(|| Failure::input(format!("{name}[{i}][{j}] must be a number, found {}", kind(x))))?;
+            let f = x
+                .as_f64()
+                .ok_or_else(|| Failure::input(format!("{name}[{i}][{j}] must be a number, found {}", kind(x))))?;
             out.push(f);
         }
         if let Some(first) = data.first() {
             if first.len() != out.len() {
-                return Err(Failure::input(format!("{name}[{i}] has {} entries but {name}[0] has {}; every row must have the same length", out.len(), first.len())));
+                return Err(Failure::input(format!(
+                    "{name}[{i}] has {} entries but {name}[0] has {}; every row must have the same length",
+                    out.len(),
+                    first.len()
+                )));
             }
         }
         data.push(out);
@@ -67,7 +86,9 @@ fn matrix(obj: &Map<String, Value>, name: &'static str, required: bool) -> Resul
     let nr = data.len();
     let nc = data.first().map_or(0, |r| r.len());
     if nr == 0 || nc == 0 {
-        return Err(Failure::input(format!("field {name} is empty; it must have at least one row and one column")));
+        return Err(Failure::input(format!(
+            "field {name} is empty; it must have at least one row and one column"
+        )));
     }
     Ok(Some(Mat::from_fn(nr, nc, |i, j| data[i][j])))
 }
@@ -84,10 +105,15 @@ fn kind(v: &Value) -> &'static str {
 }
 
 fn rows(m: &Mat) -> Value {
-    Value::Array((0..m.nrows()).map(|i| Value::Array((0..m.ncols()).map(|j| json!(m[(i, j)])).collect())).collect())
+    Value::Array(
+        (0..m.nrows())
+            .map(|i| Value::Array((0..m.ncols()).map(|j| json!(m[(i, j)])).collect()))
+            .collect(),
+    )
 }
 
-fn eq_err(e: EquationError) -> Failure {
+/// Maps an equation error to input (2) or computation (1) failure.
+pub fn eq_err(e: EquationError) -> Failure {
     match e {
         EquationError::Dimension { .. }
         | EquationError::NotFinite { .. }
@@ -101,9 +127,16 @@ fn eq_err(e: EquationError) -> Failure {
 
 /// Runs `rideheight solve`.
 pub fn run(args: SolveArgs) -> Result<(), Failure> {
-    let text = std::fs::read_to_string(&args.input).map_err(|e| Failure::input(format!("cannot read {}: {e}", args.input.display())))?;
-    let v: Value = serde_json::from_str(&text).map_err(|e| Failure::input(format!("{} is not valid JSON: {e}", args.input.display())))?;
-    let obj = v.as_object().ok_or_else(|| Failure::input(format!("{} must hold a JSON object with the matrices as fields", args.input.display())))?;
+    let text = std::fs::read_to_string(&args.input)
+        .map_err(|e| Failure::input(format!("cannot read {}: {e}", args.input.display())))?;
+    let v: Value = serde_json::from_str(&text)
+        .map_err(|e| Failure::input(format!("{} is not valid JSON: {e}", args.input.display())))?;
+    let obj = v.as_object().ok_or_else(|| {
+        Failure::input(format!(
+            "{} must hold a JSON object with the matrices as fields",
+            args.input.display()
+        ))
+    })?;
     let a = matrix(obj, "A", true)?.expect("required");
     let out = match args.equation {
         Equation::Care | Equation::Dare => {
@@ -138,7 +171,12 @@ pub fn run(args: SolveArgs) -> Result<(), Failure> {
         }
         Equation::Lyap | Equation::Dlyap => {
             let q = matrix(obj, "Q", true)?.expect("required");
-            let s = if matches!(args.equation, Equation::Lyap) { eq::lyapunov(&a, &q) } else { eq::dlyap(&a, &q) }.map_err(eq_err)?;
+            let s = if matches!(args.equation, Equation::Lyap) {
+                eq::lyapunov(&a, &q)
+            } else {
+                eq::dlyap(&a, &q)
+            }
+            .map_err(eq_err)?;
             json!({"equation": if matches!(args.equation, Equation::Lyap) { "lyap" } else { "dlyap" }, "X": rows(&s.x), "report": {"relative_residual": s.relative_residual, "eigenvalue_gap": s.eigenvalue_gap}})
         }
     };

@@ -11,9 +11,9 @@ pub mod lqr;
 pub mod sim;
 pub mod statespace;
 
-pub use lqr::{design_lqr_feedforward, Regulator, Weights};
+pub use lqr::{Regulator, Weights, design_lqr_feedforward};
 pub use rideheight_equations::{self as equations, Mat};
-pub use sim::{simulate, Discretized, Trajectory};
+pub use sim::{Discretized, Trajectory, simulate};
 pub use statespace::{Signal, StateSpace};
 
 /// Errors of the control layer.

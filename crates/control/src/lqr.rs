@@ -12,7 +12,7 @@
 //!   solved by [`rideheight_equations::sylvester`] (Bartels–Stewart).
 
 use crate::{ControlError, Mat, StateSpace};
-use rideheight_equations::{care, sylvester, Eig, Mode, RiccatiOptions, RiccatiReport};
+use rideheight_equations::{Eig, Mode, RiccatiOptions, RiccatiReport, care, sylvester};
 
 /// Diagonal weights `Q_y = diag(q)`, `R = diag(r)`.
 #[derive(Clone, Debug)]
@@ -26,7 +26,10 @@ pub struct Weights {
 impl Weights {
     /// The paper's choice: `R = I`, `Q_y = ρ·I` ("QR ratio" ρ).
     pub fn rho(rho: f64, outputs: usize, inputs: usize) -> Self {
-        Self { q: vec![rho; outputs], r: vec![1.0; inputs] }
+        Self {
+            q: vec![rho; outputs],
+            r: vec![1.0; inputs],
+        }
     }
 }
 
@@ -60,19 +63,35 @@ impl Regulator {
 pub fn design_lqr_feedforward(sys: &StateSpace, a_d: &Mat, w: &Weights) -> Result<Regulator, ControlError> {
     let (n, m, p) = (sys.n(), sys.m(), sys.c.nrows());
     if w.q.len() != p {
-        return Err(ControlError::Invalid { what: "number of output weights".into(), value: w.q.len().to_string(), allowed: format!("exactly {p}, one per output") });
+        return Err(ControlError::Invalid {
+            what: "number of output weights".into(),
+            value: w.q.len().to_string(),
+            allowed: format!("exactly {p}, one per output"),
+        });
     }
     if w.r.len() != m {
-        return Err(ControlError::Invalid { what: "number of input weights".into(), value: w.r.len().to_string(), allowed: format!("exactly {m}, one per input") });
+        return Err(ControlError::Invalid {
+            what: "number of input weights".into(),
+            value: w.r.len().to_string(),
+            allowed: format!("exactly {m}, one per input"),
+        });
     }
     for (i, &q) in w.q.iter().enumerate() {
         if !(q >= 0.0 && q.is_finite()) {
-            return Err(ControlError::Invalid { what: format!("output weight for {}", sys.outputs[i].name), value: q.to_string(), allowed: "a finite number ≥ 0".into() });
+            return Err(ControlError::Invalid {
+                what: format!("output weight for {}", sys.outputs[i].name),
+                value: q.to_string(),
+                allowed: "a finite number ≥ 0".into(),
+            });
         }
     }
     for (i, &r) in w.r.iter().enumerate() {
         if !(r > 0.0 && r.is_finite()) {
-            return Err(ControlError::Invalid { what: format!("input weight for {}", sys.inputs[i].name), value: r.to_string(), allowed: "a finite number > 0".into() });
+            return Err(ControlError::Invalid {
+                what: format!("input weight for {}", sys.inputs[i].name),
+                value: r.to_string(),
+                allowed: "a finite number > 0".into(),
+            });
         }
     }
     let qy = Mat::from_diagonal(&nalgebra_vec(&w.q));

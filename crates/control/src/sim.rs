@@ -30,7 +30,11 @@ impl Discretized {
     /// (n×n, ⪰ 0) entering the states directly.
     pub fn new(a: &Mat, b: &Mat, h: f64, noise: Option<&Mat>) -> Result<Self, ControlError> {
         if !(h > 0.0 && h.is_finite()) {
-            return Err(ControlError::Invalid { what: "time step".into(), value: format!("{h} s"), allowed: "a finite number of seconds > 0".into() });
+            return Err(ControlError::Invalid {
+                what: "time step".into(),
+                value: format!("{h} s"),
+                allowed: "a finite number of seconds > 0".into(),
+            });
         }
         let (phi, gamma) = zoh(a, b, h)?;
         let noise_factor = match noise {
@@ -40,7 +44,12 @@ impl Discretized {
                 Some(psd_factor(&wd))
             }
         };
-        Ok(Self { phi, gamma, noise_factor, h })
+        Ok(Self {
+            phi,
+            gamma,
+            noise_factor,
+            h,
+        })
     }
 }
 
@@ -63,7 +72,13 @@ pub struct Trajectory {
 
 /// Simulates `steps` steps from `x0`; `input(k)` gives `v_k` (held over step k); with noise,
 /// `seed` seeds the Gaussian increments (ChaCha8, Box–Muller), so a run is reproducible.
-pub fn simulate(d: &Discretized, x0: &[f64], steps: usize, mut input: impl FnMut(usize, f64) -> Vec<f64>, seed: u64) -> Trajectory {
+pub fn simulate(
+    d: &Discretized,
+    x0: &[f64],
+    steps: usize,
+    mut input: impl FnMut(usize, f64) -> Vec<f64>,
+    seed: u64,
+) -> Trajectory {
     let n = d.phi.nrows();
     assert_eq!(x0.len(), n, "initial state has the wrong length");
     let mut x = Mat::zeros(n, steps + 1);
@@ -88,7 +103,10 @@ pub fn simulate(d: &Discretized, x0: &[f64], steps: usize, mut input: impl FnMut
         x.column_mut(k + 1).copy_from(&next);
         std::mem::swap(&mut cur, &mut next);
     }
-    Trajectory { t: (0..=steps).map(|k| k as f64 * d.h).collect(), x }
+    Trajectory {
+        t: (0..=steps).map(|k| k as f64 * d.h).collect(),
+        x,
+    }
 }
 
 /// A standard normal sample (Box–Muller on two uniforms).

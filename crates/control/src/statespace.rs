@@ -17,7 +17,11 @@ pub struct Signal {
 impl Signal {
     /// A signal from its parts.
     pub fn new(name: &str, unit: &str, description: &str) -> Self {
-        Self { name: name.into(), unit: unit.into(), description: description.into() }
+        Self {
+            name: name.into(),
+            unit: unit.into(),
+            description: description.into(),
+        }
     }
 }
 

@@ -2,10 +2,10 @@
 //! the paper's half-car at ρ = 1e6. The same systems are timed against scipy and
 //! python-control by `bench/care_peers.py`.
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rideheight_equations::{care, Mat, RiccatiOptions};
+use rideheight_equations::{Mat, RiccatiOptions, care};
 
 /// Same generator as `examples/care_timing.rs`.
 fn system(n: usize) -> (Mat, Mat, Mat, Mat) {
@@ -17,10 +17,19 @@ fn system(n: usize) -> (Mat, Mat, Mat, Mat) {
 }
 
 fn halfcar() -> (Mat, Mat, Mat, Mat) {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/carex/paper_halfcar_rho1e+06.json")).unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/carex/paper_halfcar_rho1e+06.json"
+    ))
+    .unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     let mat = |f: &str| {
-        let r: Vec<Vec<f64>> = v[f].as_array().unwrap().iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect();
+        let r: Vec<Vec<f64>> = v[f]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+            .collect();
         Mat::from_fn(r.len(), r[0].len(), |i, j| r[i][j])
     };
     (mat("A"), mat("B"), mat("Q"), mat("R"))
@@ -34,10 +43,14 @@ fn bench(c: &mut Criterion) {
         if n >= 100 {
             g.sample_size(10);
         }
-        g.bench_with_input(BenchmarkId::new("random", n), &n, |bch, _| bch.iter(|| care(&a, &b, &q, &r, None, &opts).unwrap()));
+        g.bench_with_input(BenchmarkId::new("random", n), &n, |bch, _| {
+            bch.iter(|| care(&a, &b, &q, &r, None, &opts).unwrap())
+        });
     }
     let (a, b, q, r) = halfcar();
-    g.bench_function("halfcar_rho1e6", |bch| bch.iter(|| care(&a, &b, &q, &r, None, &opts).unwrap()));
+    g.bench_function("halfcar_rho1e6", |bch| {
+        bch.iter(|| care(&a, &b, &q, &r, None, &opts).unwrap())
+    });
     g.finish();
 }
 

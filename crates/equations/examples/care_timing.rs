@@ -6,15 +6,24 @@
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rideheight_equations::{care, Mat, RiccatiOptions};
+use rideheight_equations::{Mat, RiccatiOptions, care};
 use std::time::Instant;
 
 fn rows(m: &Mat) -> serde_json::Value {
-    serde_json::Value::Array((0..m.nrows()).map(|i| serde_json::Value::Array((0..m.ncols()).map(|j| serde_json::json!(m[(i, j)])).collect())).collect())
+    serde_json::Value::Array(
+        (0..m.nrows())
+            .map(|i| serde_json::Value::Array((0..m.ncols()).map(|j| serde_json::json!(m[(i, j)])).collect()))
+            .collect(),
+    )
 }
 
 fn mat(v: &serde_json::Value) -> Mat {
-    let r: Vec<Vec<f64>> = v.as_array().unwrap().iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect();
+    let r: Vec<Vec<f64>> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+        .collect();
     Mat::from_fn(r.len(), r[0].len(), |i, j| r[i][j])
 }
 
@@ -38,7 +47,10 @@ fn main() {
             let v = serde_json::json!({"name": format!("random_n{n}"), "A": rows(&a), "B": rows(&b), "Q": rows(&q), "R": rows(&r)});
             std::fs::write(dir.join(format!("random_n{n:03}.json")), v.to_string()).unwrap();
         }
-        let hc = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/carex/paper_halfcar_rho1e+06.json");
+        let hc = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/tests/data/carex/paper_halfcar_rho1e+06.json"
+        );
         std::fs::copy(hc, dir.join("halfcar_rho1e6.json")).unwrap();
         return;
     }
@@ -48,7 +60,13 @@ fn main() {
         let (a, b, q, r) = (mat(&v["A"]), mat(&v["B"]), mat(&v["Q"]), mat(&v["R"]));
         let opts = RiccatiOptions::default();
         let n = a.nrows();
-        let reps = if n >= 100 { 7 } else if n >= 30 { 50 } else { 500 };
+        let reps = if n >= 100 {
+            7
+        } else if n >= 30 {
+            50
+        } else {
+            500
+        };
         let mut times = Vec::with_capacity(reps);
         for _ in 0..reps {
             let t = Instant::now();

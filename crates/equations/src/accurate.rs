@@ -103,7 +103,9 @@ pub(crate) fn refined_solve(r: &Mat, chol: &Cholesky<f64, Dyn>, f: &Mat) -> Mat 
 /// `M·Y` for the product `G = B·(R⁻¹Bᵀ)` with compensated dot products.
 pub(crate) fn accurate_product(m: &Mat, y: &Mat) -> Mat {
     let k = m.ncols();
-    Mat::from_fn(m.nrows(), y.ncols(), |i, j| -dot2_residual(0.0, (0..k).map(|l| m[(i, l)]), (0..k).map(|l| y[(l, j)])))
+    Mat::from_fn(m.nrows(), y.ncols(), |i, j| {
+        -dot2_residual(0.0, (0..k).map(|l| m[(i, l)]), (0..k).map(|l| y[(l, j)]))
+    })
 }
 
 #[cfg(test)]
@@ -121,6 +123,9 @@ mod tests {
         let plain = (chol.solve(&f) - &exact).norm() / exact.norm();
         let refined = (refined_solve(&r, &chol, &f) - &exact).norm() / exact.norm();
         assert!(refined <= 4.0 * f64::EPSILON, "refined {refined:e}");
-        assert!(plain > 100.0 * refined.max(f64::EPSILON), "plain {plain:e} should be much worse");
+        assert!(
+            plain > 100.0 * refined.max(f64::EPSILON),
+            "plain {plain:e} should be much worse"
+        );
     }
 }

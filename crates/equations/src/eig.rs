@@ -2,7 +2,7 @@
 
 use crate::error::EquationError;
 use crate::schur::{Eig, RealSchur};
-use crate::{validate, Mat};
+use crate::{Mat, validate};
 
 /// Eigenvalues `(re, im)` of the square matrix `a`, computed from the real Schur form
 /// ([`RealSchur`]: Hessenberg reduction and Francis double-shift QR). Complex pairs appear

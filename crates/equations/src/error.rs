@@ -106,7 +106,9 @@ pub enum EquationError {
         iterations: usize,
     },
     /// Swapping two Schur blocks would have been numerically unstable.
-    #[error("reordering the Schur form failed at position {position} (relative residual {residual:e}); the eigenvalues there are too close to separate")]
+    #[error(
+        "reordering the Schur form failed at position {position} (relative residual {residual:e}); the eigenvalues there are too close to separate"
+    )]
     ReorderFailed {
         /// Position of the swap.
         position: usize,

@@ -14,19 +14,38 @@
 //! `W_d = ∫₀ʰ e^{Aτ} W e^{Aᵀτ} dτ`.
 
 use crate::error::EquationError;
-use crate::{validate, Mat};
+use crate::{Mat, validate};
 
 const B3: [f64; 4] = [120.0, 60.0, 12.0, 1.0];
 const B5: [f64; 6] = [30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0];
 const B7: [f64; 8] = [17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0];
 const B9: [f64; 10] = [
-    17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 2162160.0, 110880.0,
-    3960.0, 90.0, 1.0,
+    17643225600.0,
+    8821612800.0,
+    2075673600.0,
+    302702400.0,
+    30270240.0,
+    2162160.0,
+    110880.0,
+    3960.0,
+    90.0,
+    1.0,
 ];
 const B13: [f64; 14] = [
-    64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
-    129060195264000.0, 10559470521600.0, 670442572800.0, 33522128640.0, 1323241920.0,
-    40840800.0, 960960.0, 16380.0, 182.0, 1.0,
+    64764752532480000.0,
+    32382376266240000.0,
+    7771770303897600.0,
+    1187353796428800.0,
+    129060195264000.0,
+    10559470521600.0,
+    670442572800.0,
+    33522128640.0,
+    1323241920.0,
+    40840800.0,
+    960960.0,
+    16380.0,
+    182.0,
+    1.0,
 ];
 const THETA: [(usize, f64); 4] = [
     (3, 1.495585217958292e-2),
@@ -37,7 +56,9 @@ const THETA: [(usize, f64); 4] = [
 const THETA13: f64 = 5.371920351148152;
 
 fn norm1(a: &Mat) -> f64 {
-    (0..a.ncols()).map(|j| a.column(j).iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max)
+    (0..a.ncols())
+        .map(|j| a.column(j).iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }
 
 fn pade_solve(u: Mat, v: Mat) -> Result<Mat, EquationError> {
@@ -81,7 +102,11 @@ pub fn expm(a: &Mat) -> Result<Mat, EquationError> {
             return pade_solve(u, v);
         }
     }
-    let s = if nrm > THETA13 { (nrm / THETA13).log2().ceil().max(0.0) as i32 } else { 0 };
+    let s = if nrm > THETA13 {
+        (nrm / THETA13).log2().ceil().max(0.0) as i32
+    } else {
+        0
+    };
     let scale = 2f64.powi(-s);
     let a1 = a * scale;
     let a2 = &a2 * (scale * scale);
@@ -106,7 +131,11 @@ pub fn zoh(a: &Mat, b: &Mat, h: f64) -> Result<(Mat, Mat), EquationError> {
     let n = validate::square("A", a)?;
     validate::shape("B", b, n, b.ncols(), || format!("n×m with n = {n} (the order of A)"))?;
     if !(h > 0.0 && h.is_finite()) {
-        return Err(EquationError::BadOption { option: "sample period h", value: h, allowed: "a finite number > 0" });
+        return Err(EquationError::BadOption {
+            option: "sample period h",
+            value: h,
+            allowed: "a finite number > 0",
+        });
     }
     let m = b.ncols();
     let mut big = Mat::zeros(n + m, n + m);
@@ -123,7 +152,11 @@ pub fn van_loan_noise(a: &Mat, w: &Mat, h: f64) -> Result<(Mat, Mat), EquationEr
     let n = validate::square("A", a)?;
     validate::shape("W", w, n, n, || format!("{n}×{n} (the order of A)"))?;
     if !(h > 0.0 && h.is_finite()) {
-        return Err(EquationError::BadOption { option: "sample period h", value: h, allowed: "a finite number > 0" });
+        return Err(EquationError::BadOption {
+            option: "sample period h",
+            value: h,
+            allowed: "a finite number > 0",
+        });
     }
     let w = validate::symmetric("W", w)?;
     let mut big = Mat::zeros(2 * n, 2 * n);

@@ -12,8 +12,8 @@
 
 use crate::error::EquationError;
 use crate::schur::RealSchur;
-use crate::sylvester::{check_gap, quasi_stein, quasi_sylvester, LinearSolution, Op};
-use crate::{validate, Mat};
+use crate::sylvester::{LinearSolution, Op, check_gap, quasi_stein, quasi_sylvester};
+use crate::{Mat, validate};
 
 /// Solves `Mᵀ·X + X·M = C` given the Schur form of `M` (used by Newton refinement with the
 /// closed-loop matrix). `C` need not be symmetric.
@@ -58,7 +58,11 @@ pub fn lyapunov(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
     let x = sym(lyap_transposed_from_schur(&s, &(-&q)));
     let res = a * &x + &x * a.transpose() + &q;
     let denom = 2.0 * a.norm() * x.norm() + q.norm();
-    Ok(LinearSolution { relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE), x, eigenvalue_gap: gap })
+    Ok(LinearSolution {
+        relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE),
+        x,
+        eigenvalue_gap: gap,
+    })
 }
 
 /// Solves the discrete Lyapunov (Stein) equation `A·X·Aᵀ − X + Q = 0` for symmetric `Q`.
@@ -74,7 +78,11 @@ pub fn dlyap(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
     let x = sym(stein_from_schur(&s, &(-&q)));
     let res = a * &x * a.transpose() - &x + &q;
     let denom = (an * an + 1.0) * x.norm() + q.norm();
-    Ok(LinearSolution { relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE), x, eigenvalue_gap: gap })
+    Ok(LinearSolution {
+        relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE),
+        x,
+        eigenvalue_gap: gap,
+    })
 }
 
 #[cfg(test)]
@@ -101,10 +109,18 @@ mod tests {
             let f = Mat::from_fn(n, n, |_, _| rng.random::<f64>() - 0.5);
             let q = &f * f.transpose();
             let s = lyapunov(&a, &q).unwrap();
-            assert!(s.relative_residual < 20.0 * (n as f64) * f64::EPSILON, "n={n}: {:e}", s.relative_residual);
+            assert!(
+                s.relative_residual < 20.0 * (n as f64) * f64::EPSILON,
+                "n={n}: {:e}",
+                s.relative_residual
+            );
             let ad = &a * (0.9 / crate::eig::spectral_radius(&a).unwrap());
             let d = dlyap(&ad, &q).unwrap();
-            assert!(d.relative_residual < 50.0 * (n as f64) * f64::EPSILON, "n={n}: {:e}", d.relative_residual);
+            assert!(
+                d.relative_residual < 50.0 * (n as f64) * f64::EPSILON,
+                "n={n}: {:e}",
+                d.relative_residual
+            );
             assert!(validate::min_eigenvalue(&d.x) > -1e-12 * d.x.norm());
         }
     }

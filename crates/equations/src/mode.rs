@@ -1,8 +1,8 @@
 //! Modes (eigenvalues of a system matrix) described the way an engineer reads them:
 //! eigenvalue, frequency in Hz, damping ratio, and the states the mode lives in.
 
-use crate::schur::RealSchur;
 use crate::Mat;
+use crate::schur::RealSchur;
 use serde::Serialize;
 use std::fmt;
 
@@ -60,9 +60,19 @@ impl fmt::Display for Mode {
         if self.im == 0.0 {
             write!(f, "λ = {:.6e}", self.re)?;
         } else {
-            write!(f, "λ = {:.6e} {} {:.6e}i", self.re, if self.im < 0.0 { "−" } else { "+" }, self.im.abs())?;
+            write!(
+                f,
+                "λ = {:.6e} {} {:.6e}i",
+                self.re,
+                if self.im < 0.0 { "−" } else { "+" },
+                self.im.abs()
+            )?;
         }
-        write!(f, " ({:.4} Hz, damping ratio {:.3e}", self.frequency_hz, self.damping_ratio)?;
+        write!(
+            f,
+            " ({:.4} Hz, damping ratio {:.3e}",
+            self.frequency_hz, self.damping_ratio
+        )?;
         if !self.states.is_empty() {
             write!(f, ", in states ")?;
             for (k, (i, _)) in self.states.iter().enumerate() {
@@ -104,7 +114,7 @@ pub fn describe(a_sub: &Mat, basis: &Mat, cluster_tol: f64, reason: Option<ModeR
         let (r0, i0) = eigs[i];
         let close = |re: f64, im: f64| (re - r0).hypot(im.abs() - i0.abs()) <= cluster_tol * (1.0 + r0.hypot(i0));
         let mut s = schur.clone();
-        let dim = s.reorder(|re, im| close(re, im)).unwrap_or(0);
+        let dim = s.reorder(close).unwrap_or(0);
         let states = if dim > 0 {
             let v = basis * s.z.columns(0, dim);
             let mut w: Vec<(usize, f64)> = (0..v.nrows()).map(|r| (r, v.row(r).norm_squared())).collect();
@@ -113,7 +123,11 @@ pub fn describe(a_sub: &Mat, basis: &Mat, cluster_tol: f64, reason: Option<ModeR
             for x in &mut w {
                 x.1 /= wmax;
             }
-            w.sort_by(|a, b| b.1.partial_cmp(&a.1).unwrap_or(std::cmp::Ordering::Equal).then(a.0.cmp(&b.0)));
+            w.sort_by(|a, b| {
+                b.1.partial_cmp(&a.1)
+                    .unwrap_or(std::cmp::Ordering::Equal)
+                    .then(a.0.cmp(&b.0))
+            });
             w
         } else {
             Vec::new()

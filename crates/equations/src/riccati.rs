@@ -47,13 +47,13 @@
 //!    condition estimate `‖Ω⁻¹‖·Σ‖terms‖/‖X‖`, and the first-order forward-error estimate
 //!    `‖Ω⁻¹‖·‖Res‖/‖X‖`.
 
-use crate::accurate::{accurate_product, refined_solve, Acc};
+use crate::accurate::{Acc, accurate_product, refined_solve};
 use crate::error::EquationError;
 use crate::lyapunov::{lyap_transposed_from_schur, stein_from_schur};
 use crate::mode::Mode;
 use crate::schur::{Eig, RealSchur};
 use crate::structure::{controllability, observability};
-use crate::{validate, Mat};
+use crate::{Mat, validate};
 use nalgebra::Cholesky;
 use serde::Serialize;
 
@@ -73,7 +73,12 @@ pub struct RiccatiOptions {
 
 impl Default for RiccatiOptions {
     fn default() -> Self {
-        Self { allow_indefinite_q: false, rank_tolerance: None, max_refinement_steps: 12, estimate_condition: true }
+        Self {
+            allow_indefinite_q: false,
+            rank_tolerance: None,
+            max_refinement_steps: 12,
+            estimate_condition: true,
+        }
     }
 }
 
@@ -167,7 +172,12 @@ fn prepare(
     validate::shape("B", b, n, b.ncols(), || format!("n×m with n = {n} (the order of A)"))?;
     let m = b.ncols();
     if m == 0 {
-        return Err(EquationError::Dimension { argument: "B", expected: format!("{n}×m with m ≥ 1"), rows: b.nrows(), cols: 0 });
+        return Err(EquationError::Dimension {
+            argument: "B",
+            expected: format!("{n}×m with m ≥ 1"),
+            rows: b.nrows(),
+            cols: 0,
+        });
     }
     validate::shape("Q", q, n, n, || format!("{n}×{n} (the order of A)"))?;
     validate::shape("R", r, m, m, || format!("{m}×{m} (the number of columns of B)"))?;
@@ -182,7 +192,11 @@ fn prepare(
     }
     if let Some(t) = opts.rank_tolerance {
         if !(t >= 0.0 && t.is_finite()) {
-            return Err(EquationError::BadOption { option: "rank_tolerance", value: t, allowed: "a finite number ≥ 0" });
+            return Err(EquationError::BadOption {
+                option: "rank_tolerance",
+                value: t,
+                allowed: "a finite number ≥ 0",
+            });
         }
     }
     let q = validate::symmetric("Q", q)?;
@@ -213,7 +227,16 @@ fn prepare(
     } else {
         q_psd = validate::positive_semidefinite("Q", &q_hat).is_ok();
     }
-    Ok(Problem { a_hat, b: b.clone(), q_hat, r, r_chol, g, n_cross: n_cross.cloned(), q_psd })
+    Ok(Problem {
+        a_hat,
+        b: b.clone(),
+        q_hat,
+        r,
+        r_chol,
+        g,
+        n_cross: n_cross.cloned(),
+        q_psd,
+    })
 }
 
 /// Tolerance for "on the stability boundary" for eigenvalues of `a`.
@@ -337,7 +360,10 @@ fn care_schur(a: &Mat, g: &Mat, q: &Mat) -> Result<Mat, EquationError> {
         return Err(EquationError::NoStabilizingSolution {
             reason: format!(
                 "the Hamiltonian matrix has {k} eigenvalues with negative real part where {n} are needed; its eigenvalues closest to the imaginary axis are {}",
-                e.iter().map(|v| format!("{:.6e}{:+.6e}i", v.0, v.1)).collect::<Vec<_>>().join(", ")
+                e.iter()
+                    .map(|v| format!("{:.6e}{:+.6e}i", v.0, v.1))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
             eigenvalues: e,
         });
@@ -500,7 +526,10 @@ fn closed_loop(time: Time, p: &Sub, x: &Mat) -> Mat {
         Time::Continuous => &p.a - &p.g * x,
         Time::Discrete => {
             let s = &p.r + p.b.transpose() * x * &p.b;
-            let k = s.lu().solve(&(p.b.transpose() * x * &p.a)).unwrap_or_else(|| Mat::zeros(p.b.ncols(), p.a.ncols()));
+            let k = s
+                .lu()
+                .solve(&(p.b.transpose() * x * &p.a))
+                .unwrap_or_else(|| Mat::zeros(p.b.ncols(), p.a.ncols()));
             &p.a - &p.b * k
         }
     }
@@ -639,17 +668,33 @@ fn solve(
             reduce_to = Some((obs.staircase.z.clone(), obs.staircase.n_controllable));
         }
     }
-    let kind = if reduce_to.is_some() { SolutionKind::MinimalPsd } else { SolutionKind::Stabilizing };
+    let kind = if reduce_to.is_some() {
+        SolutionKind::MinimalPsd
+    } else {
+        SolutionKind::Stabilizing
+    };
     // The subproblem actually solved.
     let sub = match &reduce_to {
-        None => Sub { a: p.a_hat.clone(), b: p.b.clone(), g: p.g.clone(), q: p.q_hat.clone(), r: p.r.clone() },
+        None => Sub {
+            a: p.a_hat.clone(),
+            b: p.b.clone(),
+            g: p.g.clone(),
+            q: p.q_hat.clone(),
+            r: p.r.clone(),
+        },
         Some((z, no)) => {
             let z1 = z.columns(0, *no);
             let a11 = z1.transpose() * &p.a_hat * z1;
             let b1 = z1.transpose() * &p.b;
             let q11 = z1.transpose() * &p.q_hat * z1;
             let g11 = z1.transpose() * &p.g * z1;
-            Sub { a: a11, b: b1, g: (&g11 + g11.transpose()) * 0.5, q: (&q11 + q11.transpose()) * 0.5, r: p.r.clone() }
+            Sub {
+                a: a11,
+                b: b1,
+                g: (&g11 + g11.transpose()) * 0.5,
+                q: (&q11 + q11.transpose()) * 0.5,
+                r: p.r.clone(),
+            }
         }
     };
     let solved_order = sub.a.nrows();
@@ -728,7 +773,9 @@ fn solve(
                 let xn = x_sub.norm().max(f64::MIN_POSITIVE);
                 let (res_sub, _) = residual(time, &sub.a, &sub.g, &sub.q, &sub.b, &sub.r, &x_sub);
                 let terms = match time {
-                    Time::Continuous => 2.0 * (&x_sub * &sub.a).norm() + (&x_sub * &sub.g * &x_sub).norm() + sub.q.norm(),
+                    Time::Continuous => {
+                        2.0 * (&x_sub * &sub.a).norm() + (&x_sub * &sub.g * &x_sub).norm() + sub.q.norm()
+                    }
                     Time::Discrete => (sub.a.transpose() * &x_sub * &sub.a).norm() + xn + sub.q.norm(),
                 };
                 (Some(om * terms / xn), Some(om * res_sub.norm() / xn))
@@ -740,8 +787,27 @@ fn solve(
     };
     let uncertainty = ferr.map(|fe| {
         let xs = &x * (1.0 + fe);
-        let d = closed_loop(time, &Sub { a: p.a_hat.clone(), b: p.b.clone(), g: p.g.clone(), q: p.q_hat.clone(), r: p.r.clone() }, &xs)
-            - closed_loop(time, &Sub { a: p.a_hat.clone(), b: p.b.clone(), g: p.g.clone(), q: p.q_hat.clone(), r: p.r.clone() }, &x);
+        let d = closed_loop(
+            time,
+            &Sub {
+                a: p.a_hat.clone(),
+                b: p.b.clone(),
+                g: p.g.clone(),
+                q: p.q_hat.clone(),
+                r: p.r.clone(),
+            },
+            &xs,
+        ) - closed_loop(
+            time,
+            &Sub {
+                a: p.a_hat.clone(),
+                b: p.b.clone(),
+                g: p.g.clone(),
+                q: p.q_hat.clone(),
+                r: p.r.clone(),
+            },
+            &x,
+        );
         d.norm()
     });
     let distance = match time {
@@ -750,10 +816,18 @@ fn solve(
     };
     let certified = stable && uncertainty.is_some_and(|u| distance > u);
     let method = match (time, kind) {
-        (Time::Continuous, SolutionKind::Stabilizing) => format!("Schur method on the scaled Hamiltonian (Laub 1979) + {steps} Newton–Kleinman step(s) with line search"),
-        (Time::Continuous, SolutionKind::MinimalPsd) => format!("restriction to the observable part (order {solved_order} of {n}), Schur method (Laub 1979) + {steps} Newton–Kleinman step(s)"),
-        (Time::Discrete, SolutionKind::Stabilizing) => format!("structure-preserving doubling (Chu, Fan & Lin 2005) + {steps} Hewer step(s)"),
-        (Time::Discrete, SolutionKind::MinimalPsd) => format!("restriction to the observable part (order {solved_order} of {n}), structure-preserving doubling + {steps} Hewer step(s)"),
+        (Time::Continuous, SolutionKind::Stabilizing) => format!(
+            "Schur method on the scaled Hamiltonian (Laub 1979) + {steps} Newton–Kleinman step(s) with line search"
+        ),
+        (Time::Continuous, SolutionKind::MinimalPsd) => format!(
+            "restriction to the observable part (order {solved_order} of {n}), Schur method (Laub 1979) + {steps} Newton–Kleinman step(s)"
+        ),
+        (Time::Discrete, SolutionKind::Stabilizing) => {
+            format!("structure-preserving doubling (Chu, Fan & Lin 2005) + {steps} Hewer step(s)")
+        }
+        (Time::Discrete, SolutionKind::MinimalPsd) => format!(
+            "restriction to the observable part (order {solved_order} of {n}), structure-preserving doubling + {steps} Hewer step(s)"
+        ),
     };
     let boundary = match time {
         Time::Continuous => "on the imaginary axis",
@@ -764,7 +838,10 @@ fn solve(
             if stable && !certified {
                 format!(
                     "the closed loop is asymptotically stable as computed, but its margin ({}) is within the estimated accuracy of the computation (±{:.1e}): the problem is at the limit of what float64 can decide, so the solution is NOT certified as stabilizing",
-                    match time { Time::Continuous => format!("max Re λ = {margin:.3e}"), Time::Discrete => format!("max |λ| = {margin:.12}") },
+                    match time {
+                        Time::Continuous => format!("max Re λ = {margin:.3e}"),
+                        Time::Discrete => format!("max |λ| = {margin:.12}"),
+                    },
                     uncertainty.unwrap_or(f64::INFINITY)
                 )
             } else if stable {
@@ -777,7 +854,14 @@ fn solve(
                     )
                 }
             } else {
-                format!("the computed solution does not stabilize the closed loop within rounding (largest closed-loop {} = {margin:.3e}): it is ill-conditioned", if time == Time::Continuous { "real part" } else { "modulus" })
+                format!(
+                    "the computed solution does not stabilize the closed loop within rounding (largest closed-loop {} = {margin:.3e}): it is ill-conditioned",
+                    if time == Time::Continuous {
+                        "real part"
+                    } else {
+                        "modulus"
+                    }
+                )
             }
         }
         SolutionKind::MinimalPsd => {
@@ -785,7 +869,11 @@ fn solve(
             format!(
                 "no stabilizing solution exists: {} mode(s) that the cost does not see are not asymptotically stable ({}); this is the minimal positive semidefinite solution, the optimal regulator for what the cost sees, with zero gain on the unseen part. The closed loop is NOT asymptotically stable: it keeps {}",
                 bad.len(),
-                if bad.iter().any(|m| on_boundary(time, (m.re, m.im), tol_b)) { boundary } else { "outside the stability region" },
+                if bad.iter().any(|m| on_boundary(time, (m.re, m.im), tol_b)) {
+                    boundary
+                } else {
+                    "outside the stability region"
+                },
                 crate::mode::list(&bad.into_iter().cloned().collect::<Vec<_>>())
             )
         }

@@ -20,8 +20,8 @@
 //! All steps are backward stable: the computed `T`, `Z` satisfy `A + E = Z T Zᵀ` with
 //! `‖E‖ ≈ n·ε·‖A‖`.
 
-use crate::error::EquationError;
 use crate::Mat;
+use crate::error::EquationError;
 
 /// A real Schur decomposition `A = Z·T·Zᵀ`.
 #[derive(Clone, Debug)]
@@ -493,8 +493,7 @@ fn francis_qr(h: &mut Mat, z: &mut Mat) -> Result<(), EquationError> {
                 let h21s0 = h[(m + 1, m)];
                 let s = (h[(m, m)] - rt2r).abs() + rt2i.abs() + h21s0.abs();
                 let h21s = h21s0 / s;
-                v[0] = h21s * h[(m, m + 1)] + (h[(m, m)] - rt1r) * ((h[(m, m)] - rt2r) / s)
-                    - rt1i * (rt2i / s);
+                v[0] = h21s * h[(m, m + 1)] + (h[(m, m)] - rt1r) * ((h[(m, m)] - rt2r) / s) - rt1i * (rt2i / s);
                 v[1] = h21s * (h[(m, m)] + h[(m + 1, m + 1)] - rt1r - rt2r);
                 v[2] = h21s * h[(m + 2, m + 1)];
                 let s = v[0].abs() + v[1].abs() + v[2].abs();
@@ -589,16 +588,7 @@ fn apply2_cols(mt: &mut Mat, k: usize, rows: std::ops::Range<usize>, v2: f64, t1
 
 /// Columns `k, k+1, k+2` of rows `rows`: `M ← M·(I − τ v vᵀ)` with `v = [1, v2, v3]`.
 #[allow(clippy::too_many_arguments)]
-fn apply3_cols(
-    mt: &mut Mat,
-    k: usize,
-    rows: std::ops::Range<usize>,
-    v2: f64,
-    v3: f64,
-    t1: f64,
-    t2: f64,
-    t3: f64,
-) {
+fn apply3_cols(mt: &mut Mat, k: usize, rows: std::ops::Range<usize>, v2: f64, v3: f64, t1: f64, t2: f64, t3: f64) {
     let nr = mt.nrows();
     let data = mt.as_mut_slice();
     let (c0, rest) = data[k * nr..].split_at_mut(nr);
@@ -615,13 +605,7 @@ fn apply3_cols(
 
 /// Swaps the adjacent diagonal blocks of sizes `p` (at `k`) and `q` (at `k + p`) of the Schur
 /// form `T`, updating `Z` (Bai & Demmel 1993, direct swapping).
-pub(crate) fn swap_blocks(
-    t: &mut Mat,
-    z: &mut Mat,
-    k: usize,
-    p: usize,
-    q: usize,
-) -> Result<(), EquationError> {
+pub(crate) fn swap_blocks(t: &mut Mat, z: &mut Mat, k: usize, p: usize, q: usize) -> Result<(), EquationError> {
     let n = t.nrows();
     let nz = z.nrows();
     if p == 1 && q == 1 {
@@ -687,9 +671,7 @@ pub(crate) fn swap_blocks(
         }
         let mut vv = [0.0f64; 4];
         vv[j] = 1.0;
-        for i in j + 1..nb {
-            vv[i] = col[i - j];
-        }
+        vv[j + 1..nb].copy_from_slice(&col[1..nb - j]);
         mm[j][j] = beta;
         for i in j + 1..nb {
             mm[i][j] = 0.0;
@@ -896,7 +878,9 @@ mod tests {
         let a = Mat::from_row_slice(
             4,
             4,
-            &[3.0, -3.0, 3.0, -2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+            &[
+                3.0, -3.0, 3.0, -2.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+            ],
         );
         let s = RealSchur::new(&a).unwrap();
         let mut e = s.eigenvalues();

@@ -21,8 +21,8 @@
 //! `(A, C)` is controllability of `(Aᵀ, Cᵀ)`.
 
 use crate::error::EquationError;
-use crate::mode::{describe, Mode, ModeReason};
-use crate::{validate, Mat};
+use crate::mode::{Mode, ModeReason, describe};
+use crate::{Mat, validate};
 
 /// An orthogonal controllability staircase `Ã = Zᵀ A Z`, `B̃ = Zᵀ B`.
 #[derive(Clone, Debug)]
@@ -174,11 +174,18 @@ pub fn controllability_staircase(a: &Mat, b: &Mat, tol: Option<f64>) -> Result<S
     validate::finite("A", a)?;
     validate::finite("B", b)?;
     let reach = structurally_reachable(a, b);
-    let perm: Vec<usize> = (0..n).filter(|&i| reach[i]).chain((0..n).filter(|&i| !reach[i])).collect();
+    let perm: Vec<usize> = (0..n)
+        .filter(|&i| reach[i])
+        .chain((0..n).filter(|&i| !reach[i]))
+        .collect();
     let nr = reach.iter().filter(|&&r| r).count();
     let tol_v = match tol {
         Some(t) if !(t >= 0.0) || !t.is_finite() => {
-            return Err(EquationError::BadOption { option: "rank tolerance", value: t, allowed: "a finite number ≥ 0" });
+            return Err(EquationError::BadOption {
+                option: "rank tolerance",
+                value: t,
+                allowed: "a finite number ≥ 0",
+            });
         }
         Some(t) => t,
         None => default_tolerance(a, b),
@@ -210,7 +217,14 @@ pub fn controllability_staircase(a: &Mat, b: &Mat, tol: Option<f64>) -> Result<S
             bt[(i, j)] = 0.0;
         }
     }
-    Ok(Staircase { a: at, b: bt, z, n_controllable: nc, block_sizes: inner.block_sizes, tolerance: tol_v })
+    Ok(Staircase {
+        a: at,
+        b: bt,
+        z,
+        n_controllable: nc,
+        block_sizes: inner.block_sizes,
+        tolerance: tol_v,
+    })
 }
 
 /// The numerical staircase on a structurally reachable system.
@@ -232,7 +246,11 @@ fn numerical_staircase(a: &Mat, b: &Mat, tol: f64) -> Staircase {
         let refl = pivoted_qr(w, tol);
         let r = refl.len();
         for h in &refl {
-            let h = Reflector { off: h.off + offset, v: h.v.clone(), tau: h.tau };
+            let h = Reflector {
+                off: h.off + offset,
+                v: h.v.clone(),
+                tau: h.tau,
+            };
             h.left(&mut at);
             h.right(&mut at);
             h.left(&mut bt);
@@ -260,7 +278,14 @@ fn numerical_staircase(a: &Mat, b: &Mat, tol: f64) -> Staircase {
         offset += r;
         first = false;
     }
-    Staircase { a: at, b: bt, z, n_controllable: offset, block_sizes: sizes, tolerance: tol }
+    Staircase {
+        a: at,
+        b: bt,
+        z,
+        n_controllable: offset,
+        block_sizes: sizes,
+        tolerance: tol,
+    }
 }
 
 fn cluster_tol() -> f64 {
@@ -273,7 +298,12 @@ pub fn controllability(a: &Mat, b: &Mat, tol: Option<f64>) -> Result<Decompositi
     let nc = s.n_controllable;
     let n = a.nrows();
     let basis = s.z.columns(nc, n - nc).into_owned();
-    let modes = describe(&s.uncontrollable_block(), &basis, cluster_tol(), Some(ModeReason::Unreachable));
+    let modes = describe(
+        &s.uncontrollable_block(),
+        &basis,
+        cluster_tol(),
+        Some(ModeReason::Unreachable),
+    );
     Ok(Decomposition { staircase: s, modes })
 }
 
@@ -319,7 +349,13 @@ mod tests {
     #[test]
     fn unobservable_modes_of_decoupled_block() {
         // Two decoupled oscillators; the weight sees only the first.
-        let a = Mat::from_row_slice(4, 4, &[0.0, 1.0, 0.0, 0.0, -4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -9.0, 0.0]);
+        let a = Mat::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 1.0, 0.0, 0.0, -4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -9.0, 0.0,
+            ],
+        );
         let q = Mat::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 0.0, 0.0, 0.0]));
         let d = observability(&a, &q, None).unwrap();
         assert_eq!(d.staircase.n_controllable, 2);

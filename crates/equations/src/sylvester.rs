@@ -16,8 +16,8 @@
 //! checks cover that.)
 
 use crate::error::EquationError;
-use crate::schur::{blocks_of, small_solve, Eig, RealSchur};
-use crate::{validate, Mat};
+use crate::schur::{Eig, RealSchur, blocks_of, small_solve};
+use crate::{Mat, validate};
 
 /// Whether the left factor enters as `T` or `Tᵀ`.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -64,7 +64,11 @@ pub(crate) fn quasi_sylvester(t: &Mat, op: Op, s: &Mat, c: &mut Mat) {
             if p * q == 1 {
                 // 1×1 by 1×1: a scalar division, perturbed like the small solver if tiny.
                 let d = k[0][0];
-                let d = if d.abs() < f64::MIN_POSITIVE * 1e3 { f64::MIN_POSITIVE * 1e3 } else { d };
+                let d = if d.abs() < f64::MIN_POSITIVE * 1e3 {
+                    f64::MIN_POSITIVE * 1e3
+                } else {
+                    d
+                };
                 y[0] = rhs[0] / d;
             } else {
                 small_solve(&mut k, &mut rhs, p * q, &mut y);
@@ -199,11 +203,7 @@ pub(crate) fn quasi_stein(t: &Mat, c: &mut Mat) {
 
 /// Pairs of eigenvalues `(λ, μ)` with `|λ + μ| ≤ tol` (continuous) or `|λ·μ − 1| ≤ tol`
 /// (discrete); the closest pair if any.
-pub(crate) fn closest_pair(
-    ea: &[Eig],
-    eb: &[Eig],
-    discrete: bool,
-) -> Option<(f64, Eig, Eig)> {
+pub(crate) fn closest_pair(ea: &[Eig], eb: &[Eig], discrete: bool) -> Option<(f64, Eig, Eig)> {
     let mut best: Option<(f64, Eig, Eig)> = None;
     for &l in ea {
         for &m in eb {
@@ -234,7 +234,11 @@ pub struct LinearSolution {
 }
 
 fn fmt_eig(e: Eig) -> String {
-    if e.1 == 0.0 { format!("{:.6e}", e.0) } else { format!("{:.6e}{:+.6e}i", e.0, e.1) }
+    if e.1 == 0.0 {
+        format!("{:.6e}", e.0)
+    } else {
+        format!("{:.6e}{:+.6e}i", e.0, e.1)
+    }
 }
 
 /// Solves the Sylvester equation `A·X + X·B = C` (`A` m×m, `B` n×n, `C` m×n) by the
@@ -252,13 +256,17 @@ pub fn sylvester(a: &Mat, b: &Mat, c: &Mat) -> Result<LinearSolution, EquationEr
     let sa = RealSchur::new(a)?;
     let sb = RealSchur::new(b)?;
     let tol = 1e3 * f64::EPSILON * (a.norm() + b.norm());
-    let (gap, l, mu) = closest_pair(&sa.eigenvalues(), &sb.eigenvalues(), false).unwrap_or((f64::INFINITY, (0.0, 0.0), (0.0, 0.0)));
+    let (gap, l, mu) =
+        closest_pair(&sa.eigenvalues(), &sb.eigenvalues(), false).unwrap_or((f64::INFINITY, (0.0, 0.0), (0.0, 0.0)));
     if gap <= tol {
         return Err(EquationError::Singular {
             equation: "Sylvester",
             detail: format!(
                 "A has the eigenvalue {} and B has {}, so λ(A) + λ(B) = {:.3e} (tolerance {:.3e}); A and −B must not share an eigenvalue",
-                fmt_eig(l), fmt_eig(mu), gap, tol
+                fmt_eig(l),
+                fmt_eig(mu),
+                gap,
+                tol
             ),
         });
     }
@@ -267,27 +275,32 @@ pub fn sylvester(a: &Mat, b: &Mat, c: &Mat) -> Result<LinearSolution, EquationEr
     let x = &sa.z * y * sb.z.transpose();
     let res = a * &x + &x * b - c;
     let denom = (a.norm() + b.norm()) * x.norm() + c.norm();
-    Ok(LinearSolution { relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE), x, eigenvalue_gap: gap })
+    Ok(LinearSolution {
+        relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE),
+        x,
+        eigenvalue_gap: gap,
+    })
 }
 
 /// Checks the eigenvalue gap of a Lyapunov-type equation from a Schur form.
-pub(crate) fn check_gap(
-    equation: &'static str,
-    e: &[Eig],
-    discrete: bool,
-    tol: f64,
-) -> Result<f64, EquationError> {
+pub(crate) fn check_gap(equation: &'static str, e: &[Eig], discrete: bool, tol: f64) -> Result<f64, EquationError> {
     let (gap, l, mu) = closest_pair(e, e, discrete).unwrap_or((f64::INFINITY, (0.0, 0.0), (0.0, 0.0)));
     if gap <= tol {
         let why = if discrete {
             format!(
                 "A has eigenvalues {} and {} whose product is 1 to within {:.3e} (tolerance {:.3e}); no two eigenvalues of A may multiply to 1 (e.g. none on the unit circle)",
-                fmt_eig(l), fmt_eig(mu), gap, tol
+                fmt_eig(l),
+                fmt_eig(mu),
+                gap,
+                tol
             )
         } else {
             format!(
                 "A has eigenvalues {} and {} that sum to {:.3e} (tolerance {:.3e}); no two eigenvalues of A may sum to 0 (e.g. none on the imaginary axis)",
-                fmt_eig(l), fmt_eig(mu), gap, tol
+                fmt_eig(l),
+                fmt_eig(mu),
+                gap,
+                tol
             )
         };
         return Err(EquationError::Singular { equation, detail: why });

@@ -1,7 +1,7 @@
 //! Input checks shared by the solvers: shapes, finiteness, symmetry, definiteness.
 
-use crate::error::EquationError;
 use crate::Mat;
+use crate::error::EquationError;
 use nalgebra::SymmetricEigen;
 
 /// Checks that `m` is `rows × cols`; `expected` describes the shape for the message.
@@ -42,7 +42,12 @@ pub fn finite(argument: &'static str, m: &Mat) -> Result<(), EquationError> {
         for i in 0..m.nrows() {
             let v = m[(i, j)];
             if !v.is_finite() {
-                return Err(EquationError::NotFinite { argument, row: i, col: j, value: v });
+                return Err(EquationError::NotFinite {
+                    argument,
+                    row: i,
+                    col: j,
+                    value: v,
+                });
             }
         }
     }
@@ -81,7 +86,11 @@ pub fn min_eigenvalue(m: &Mat) -> f64 {
     if m.nrows() == 0 {
         return 0.0;
     }
-    SymmetricEigen::new(m.clone()).eigenvalues.iter().copied().fold(f64::INFINITY, f64::min)
+    SymmetricEigen::new(m.clone())
+        .eigenvalues
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Checks positive definiteness: `λ_min > n·ε·‖M‖₂`.
@@ -91,7 +100,11 @@ pub fn positive_definite(argument: &'static str, m: &Mat) -> Result<(), Equation
     let lmin = eig.iter().copied().fold(f64::INFINITY, f64::min);
     let tol = (m.nrows() as f64) * f64::EPSILON * lmax;
     if lmin <= tol {
-        return Err(EquationError::NotPositiveDefinite { argument, min_eigenvalue: lmin, tolerance: tol });
+        return Err(EquationError::NotPositiveDefinite {
+            argument,
+            min_eigenvalue: lmin,
+            tolerance: tol,
+        });
     }
     Ok(())
 }
@@ -106,7 +119,11 @@ pub fn positive_semidefinite(argument: &'static str, m: &Mat) -> Result<(), Equa
     let lmin = eig.iter().copied().fold(f64::INFINITY, f64::min);
     let tol = 1e3 * (m.nrows() as f64) * f64::EPSILON * lmax;
     if lmin < -tol {
-        return Err(EquationError::NotPositiveSemidefinite { argument, min_eigenvalue: lmin, tolerance: tol });
+        return Err(EquationError::NotPositiveSemidefinite {
+            argument,
+            min_eigenvalue: lmin,
+            tolerance: tol,
+        });
     }
     Ok(())
 }

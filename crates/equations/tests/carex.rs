@@ -6,7 +6,7 @@
 //! with the peers' errors as measured in `shared/carex/README.md`; where no peer succeeds,
 //! `max(1e-12, cond_est·1e-15)`.
 
-use rideheight_equations::{care, EquationError, Mat, RiccatiOptions, SolutionKind};
+use rideheight_equations::{EquationError, Mat, RiccatiOptions, SolutionKind, care};
 use serde_json::Value;
 use std::path::PathBuf;
 
@@ -15,7 +15,12 @@ fn data_dir() -> PathBuf {
 }
 
 fn mat(v: &Value) -> Mat {
-    let rows: Vec<Vec<f64>> = v.as_array().unwrap().iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect();
+    let rows: Vec<Vec<f64>> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
+        .collect();
     let (nr, nc) = (rows.len(), rows.first().map_or(0, |r| r.len()));
     Mat::from_fn(nr, nc, |i, j| rows[i][j])
 }
@@ -52,14 +57,20 @@ fn best_peer(name: &str) -> Option<f64> {
         ("carex_4_3_l10", [Some(2.7e-14), Some(3.1e-14), Some(1.4e-14)]),
         ("carex_4_4_L10", [Some(1.4e-07), Some(8.8e-05), None]),
     ];
-    let row = table.iter().find(|r| r.0 == name).unwrap_or_else(|| panic!("{name} missing from the peer table"));
+    let row = table
+        .iter()
+        .find(|r| r.0 == name)
+        .unwrap_or_else(|| panic!("{name} missing from the peer table"));
     row.1.iter().flatten().copied().reduce(f64::min)
 }
 
 fn opts_for(case: &Value) -> RiccatiOptions {
     let q = mat(&case["Q"]);
     let indefinite = rideheight_equations::validate::positive_semidefinite("Q", &q).is_err();
-    RiccatiOptions { allow_indefinite_q: indefinite, ..RiccatiOptions::default() }
+    RiccatiOptions {
+        allow_indefinite_q: indefinite,
+        ..RiccatiOptions::default()
+    }
 }
 
 fn all_cases() -> Vec<String> {
@@ -85,7 +96,11 @@ fn every_stabilizing_case_meets_its_bound() {
         }
         seen += 1;
         let (a, b, q, r) = (mat(&case["A"]), mat(&case["B"]), mat(&case["Q"]), mat(&case["R"]));
-        let xref = if case.get("X_ref_data").is_some_and(|v| !v.is_null()) { mat(&case["X_ref_data"]) } else { mat(&case["X_ref"]) };
+        let xref = if case.get("X_ref_data").is_some_and(|v| !v.is_null()) {
+            mat(&case["X_ref_data"])
+        } else {
+            mat(&case["X_ref"])
+        };
         let bound = match best_peer(&name) {
             Some(p) => (10.0 * p).max(1e-13),
             None => (case["cond_est"].as_f64().unwrap_or(f64::INFINITY) * 1e-15).max(1e-12),
@@ -128,14 +143,22 @@ fn halfcar_minimal_psd_and_tyre_modes() {
         assert_eq!(s.report.kind, SolutionKind::MinimalPsd);
         assert!(!s.report.closed_loop_asymptotically_stable);
         // The four tyre eigenvalues ±164.6i (front and rear), named with their states.
-        let tyre: Vec<_> = s.report.unmoved_modes.iter().filter(|m| (m.im.abs() - 164.6).abs() < 0.05).collect();
+        let tyre: Vec<_> = s
+            .report
+            .unmoved_modes
+            .iter()
+            .filter(|m| (m.im.abs() - 164.6).abs() < 0.05)
+            .collect();
         assert_eq!(tyre.len(), 4, "{:?}", s.report.unmoved_modes);
         for m in &tyre {
             assert!(m.re.abs() < 1e-9);
             assert!((m.frequency_hz - 26.2).abs() < 0.05);
             let states: Vec<usize> = m.states.iter().map(|s| s.0).collect();
             for st in [0, 1, 4, 5] {
-                assert!(states.contains(&st), "tyre mode should live in x1, x2, x5, x6: {states:?}");
+                assert!(
+                    states.contains(&st),
+                    "tyre mode should live in x1, x2, x5, x6: {states:?}"
+                );
             }
         }
         assert!(s.report.statement.contains("NOT asymptotically stable"));
@@ -154,12 +177,25 @@ fn carex_2_5_eps0_is_flagged() {
     let (a, b, q, r) = (mat(&case["A"]), mat(&case["B"]), mat(&case["Q"]), mat(&case["R"]));
     // Q is indefinite: refused by default, with the argument named.
     let e = care(&a, &b, &q, &r, None, &RiccatiOptions::default()).unwrap_err();
-    assert!(matches!(e, EquationError::NotPositiveSemidefinite { argument: "Q", .. }), "{e}");
-    let opts = RiccatiOptions { allow_indefinite_q: true, ..RiccatiOptions::default() };
+    assert!(
+        matches!(e, EquationError::NotPositiveSemidefinite { argument: "Q", .. }),
+        "{e}"
+    );
+    let opts = RiccatiOptions {
+        allow_indefinite_q: true,
+        ..RiccatiOptions::default()
+    };
     match care(&a, &b, &q, &r, None, &opts) {
         Ok(s) => {
-            eprintln!("2.5 eps0: {} margin {:e}", s.report.statement, s.report.stability_margin);
-            assert!(!s.report.stabilizing_certified, "limit solution must be flagged: {}", s.report.statement);
+            eprintln!(
+                "2.5 eps0: {} margin {:e}",
+                s.report.statement, s.report.stability_margin
+            );
+            assert!(
+                !s.report.stabilizing_certified,
+                "limit solution must be flagged: {}",
+                s.report.statement
+            );
             assert!(s.report.statement.contains("NOT certified"));
             // It is the limit solution X = [[2, 1], [1, 1]] to the accuracy the data allow.
             let xref = mat(&case["X_ref"]);

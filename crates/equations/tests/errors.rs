@@ -14,7 +14,10 @@ fn opts() -> RiccatiOptions {
 fn r_not_positive_definite() {
     let a = m(1, 1, &[1.0]);
     let e = care(&a, &a, &a, &m(1, 1, &[0.0]), None, &opts()).unwrap_err();
-    assert!(matches!(e, EquationError::NotPositiveDefinite { argument: "R", .. }), "{e}");
+    assert!(
+        matches!(e, EquationError::NotPositiveDefinite { argument: "R", .. }),
+        "{e}"
+    );
     assert!(e.to_string().contains("R must be symmetric positive definite"));
     let e = care(&a, &a, &a, &m(1, 1, &[-2.0]), None, &opts()).unwrap_err();
     assert!(e.to_string().contains("-2e0"), "{e}");
@@ -31,7 +34,10 @@ fn q_psd_judged_relative_to_its_norm() {
     // A clearly negative eigenvalue is refused, with the value.
     let q = m(2, 2, &[1.0, 0.0, 0.0, -1e-3]);
     let e = care(&a, &b, &q, &r, None, &opts()).unwrap_err();
-    assert!(matches!(e, EquationError::NotPositiveSemidefinite { argument: "Q", .. }), "{e}");
+    assert!(
+        matches!(e, EquationError::NotPositiveSemidefinite { argument: "Q", .. }),
+        "{e}"
+    );
     assert!(e.to_string().contains("-1e-3"), "{e}");
 }
 
@@ -41,17 +47,63 @@ fn not_symmetric_named() {
     let b = m(2, 1, &[0.0, 1.0]);
     let q = m(2, 2, &[1.0, 0.5, 0.0, 1.0]);
     let e = care(&a, &b, &q, &m(1, 1, &[1.0]), None, &opts()).unwrap_err();
-    assert!(matches!(e, EquationError::NotSymmetric { argument: "Q", row: 1, col: 0, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            EquationError::NotSymmetric {
+                argument: "Q",
+                row: 1,
+                col: 0,
+                ..
+            }
+        ),
+        "{e}"
+    );
 }
 
 #[test]
 fn dimensions_named() {
     let a = m(2, 2, &[0.0, 1.0, 0.0, 0.0]);
-    let e = care(&a, &m(3, 1, &[0.0, 1.0, 0.0]), &Mat::identity(2, 2), &m(1, 1, &[1.0]), None, &opts()).unwrap_err();
-    assert!(matches!(e, EquationError::Dimension { argument: "B", rows: 3, cols: 1, .. }), "{e}");
-    let e = care(&a, &m(2, 1, &[0.0, 1.0]), &Mat::identity(2, 2), &Mat::identity(2, 2), None, &opts()).unwrap_err();
+    let e = care(
+        &a,
+        &m(3, 1, &[0.0, 1.0, 0.0]),
+        &Mat::identity(2, 2),
+        &m(1, 1, &[1.0]),
+        None,
+        &opts(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EquationError::Dimension {
+                argument: "B",
+                rows: 3,
+                cols: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = care(
+        &a,
+        &m(2, 1, &[0.0, 1.0]),
+        &Mat::identity(2, 2),
+        &Mat::identity(2, 2),
+        None,
+        &opts(),
+    )
+    .unwrap_err();
     assert!(matches!(e, EquationError::Dimension { argument: "R", .. }), "{e}");
-    let e = care(&m(2, 3, &[0.0; 6]), &m(2, 1, &[0.0, 1.0]), &Mat::identity(2, 2), &m(1, 1, &[1.0]), None, &opts()).unwrap_err();
+    let e = care(
+        &m(2, 3, &[0.0; 6]),
+        &m(2, 1, &[0.0, 1.0]),
+        &Mat::identity(2, 2),
+        &m(1, 1, &[1.0]),
+        None,
+        &opts(),
+    )
+    .unwrap_err();
     assert!(matches!(e, EquationError::Dimension { argument: "A", .. }), "{e}");
     let e = sylvester(&Mat::identity(2, 2), &Mat::identity(3, 3), &Mat::zeros(3, 2)).unwrap_err();
     assert!(matches!(e, EquationError::Dimension { argument: "C", .. }), "{e}");
@@ -62,9 +114,31 @@ fn nan_and_infinity_named() {
     let a = m(2, 2, &[0.0, f64::NAN, 0.0, 0.0]);
     let b = m(2, 1, &[0.0, 1.0]);
     let e = care(&a, &b, &Mat::identity(2, 2), &m(1, 1, &[1.0]), None, &opts()).unwrap_err();
-    assert!(matches!(e, EquationError::NotFinite { argument: "A", row: 0, col: 1, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            EquationError::NotFinite {
+                argument: "A",
+                row: 0,
+                col: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
     let e = lyapunov(&Mat::identity(2, 2), &m(2, 2, &[1.0, 0.0, 0.0, f64::INFINITY])).unwrap_err();
-    assert!(matches!(e, EquationError::NotFinite { argument: "Q", row: 1, col: 1, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            EquationError::NotFinite {
+                argument: "Q",
+                row: 1,
+                col: 1,
+                ..
+            }
+        ),
+        "{e}"
+    );
     assert!(expm(&m(1, 1, &[f64::NAN])).is_err());
 }
 
@@ -130,7 +204,10 @@ fn singular_equations_name_the_eigenvalues() {
 #[test]
 fn bad_options_refused() {
     let a = m(1, 1, &[1.0]);
-    let o = RiccatiOptions { rank_tolerance: Some(-1.0), ..RiccatiOptions::default() };
+    let o = RiccatiOptions {
+        rank_tolerance: Some(-1.0),
+        ..RiccatiOptions::default()
+    };
     let e = care(&a, &a, &a, &a, None, &o).unwrap_err();
     assert!(matches!(e, EquationError::BadOption { .. }), "{e}");
     assert!(zoh(&a, &a, 0.0).is_err());

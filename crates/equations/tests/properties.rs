@@ -31,7 +31,11 @@ fn system(n: usize, seed: u64) -> (Mat, Mat, Mat, Mat) {
 }
 
 fn min_eig(x: &Mat) -> f64 {
-    SymmetricEigen::new(x.clone()).eigenvalues.iter().copied().fold(f64::INFINITY, f64::min)
+    SymmetricEigen::new(x.clone())
+        .eigenvalues
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
 }
 
 proptest! {
@@ -149,8 +153,10 @@ fn van_loan_noise_against_stationary_identity() {
     for h in [1e-3, 0.1, 1.0, 3.0] {
         let (phi, wd) = van_loan_noise(&a, &w, h).unwrap();
         let want = &p - &phi * &p * phi.transpose();
-        assert!((&wd - &want).norm() < 1e-13 * want.norm(), "h = {h}: {:e}", (&wd - &want).norm() / want.norm());
+        assert!(
+            (&wd - &want).norm() < 1e-13 * want.norm(),
+            "h = {h}: {:e}",
+            (&wd - &want).norm() / want.norm()
+        );
     }
 }
-
-

@@ -39,13 +39,16 @@ pub struct DesignNumbers {
     pub f2_max: f64,
 }
 
+/// One sweep point as the checks read it: (ρ, F1 entries row-major, max |F2|, poles).
+pub type SweepNumbers = (f64, Vec<f64>, f64, Vec<[f64; 2]>);
+
 /// What the checks read.
 #[derive(Clone, Debug)]
 pub struct ClaimInputs {
     /// The four designs, in increasing ρ.
     pub designs: Vec<DesignNumbers>,
     /// The sweep: (ρ, F1 entries, max |F2|, poles).
-    pub sweep: Vec<(f64, Vec<f64>, f64, Vec<[f64; 2]>)>,
+    pub sweep: Vec<SweepNumbers>,
 }
 
 impl ClaimInputs {
@@ -64,7 +67,14 @@ impl ClaimInputs {
                 .collect(),
             sweep: sweep
                 .iter()
-                .map(|p| (p.rho, p.f1.iter().flatten().copied().collect(), p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())), p.poles.clone()))
+                .map(|p| {
+                    (
+                        p.rho,
+                        p.f1.iter().flatten().copied().collect(),
+                        p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())),
+                        p.poles.clone(),
+                    )
+                })
                 .collect(),
         }
     }
@@ -76,7 +86,12 @@ pub fn check_all(designs: &[DesignRun], sweep: &[SweepPoint]) -> Vec<Claim> {
 }
 
 fn claim(id: &str, statement: &str, evidence: String, passed: bool) -> Claim {
-    Claim { id: id.into(), statement: statement.into(), evidence, passed }
+    Claim {
+        id: id.into(),
+        statement: statement.into(),
+        evidence,
+        passed,
+    }
 }
 
 fn rho_s(r: f64) -> String {
@@ -90,11 +105,30 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
 
     // 1. Road inputs barely move the car and need negligible force.
     {
-        let max_cpdp = d.iter().flat_map(|x| x.road.iter()).map(|r| r.max_cpdp).fold(0.0, f64::max);
-        let max_pitch = d.iter().flat_map(|x| x.road.iter()).map(|r| r.max_pitch).fold(0.0, f64::max);
-        let max_f = d.iter().flat_map(|x| x.road.iter()).map(|r| r.max_force).fold(0.0, f64::max);
-        let wheels = d.iter().flat_map(|x| x.road.iter()).map(|r| r.max_unsprung).fold(0.0, f64::max);
-        let pitch_force = d.iter().map(|x| x.metrics.peak_front_force.max(x.metrics.peak_rear_force)).fold(f64::INFINITY, f64::min);
+        let max_cpdp = d
+            .iter()
+            .flat_map(|x| x.road.iter())
+            .map(|r| r.max_cpdp)
+            .fold(0.0, f64::max);
+        let max_pitch = d
+            .iter()
+            .flat_map(|x| x.road.iter())
+            .map(|r| r.max_pitch)
+            .fold(0.0, f64::max);
+        let max_f = d
+            .iter()
+            .flat_map(|x| x.road.iter())
+            .map(|r| r.max_force)
+            .fold(0.0, f64::max);
+        let wheels = d
+            .iter()
+            .flat_map(|x| x.road.iter())
+            .map(|r| r.max_unsprung)
+            .fold(0.0, f64::max);
+        let pitch_force = d
+            .iter()
+            .map(|x| x.metrics.peak_front_force.max(x.metrics.peak_rear_force))
+            .fold(f64::INFINITY, f64::min);
         let n = d.first().map_or(0, |x| x.road.len());
         let ok = max_cpdp <= 1e-6 * 0.0254 && max_pitch <= 1e-6 && max_f <= 1e-6 * pitch_force;
         out.push(claim(
@@ -109,7 +143,11 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
     }
     // 2. F2 negligible.
     {
-        let f2 = d.iter().map(|x| x.f2_max).chain(inp.sweep.iter().map(|s| s.2)).fold(0.0, f64::max);
+        let f2 = d
+            .iter()
+            .map(|x| x.f2_max)
+            .chain(inp.sweep.iter().map(|s| s.2))
+            .fold(0.0, f64::max);
         let f1 = d.iter().map(|x| x.f1_norm).fold(f64::INFINITY, f64::min);
         out.push(claim(
             "f2-negligible",
@@ -120,19 +158,38 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
     }
     // 3–5. F1 gains over ρ.
     {
-        let norms: Vec<f64> = inp.sweep.iter().map(|s| s.1.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
-        let (lo, hi) = norms.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
+        let norms: Vec<f64> = inp
+            .sweep
+            .iter()
+            .map(|s| s.1.iter().map(|v| v * v).sum::<f64>().sqrt())
+            .collect();
+        let (lo, hi) = norms
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &v| (a.min(v), b.max(v)));
         out.push(claim(
             "f1-change-little",
             "The F1 gains change little over ρ = 1e0…1e9.",
             format!("‖F1‖_F ranges from {lo:.4e} to {hi:.4e} over the {}-point sweep, a ratio of {:.3} (criterion: ratio ≤ 2) while ρ spans nine decades.", norms.len(), hi / lo),
             norms.len() > 1 && hi / lo <= 2.0,
         ));
-        let best = d.iter().fold((0.0, 0.0), |acc: (f64, f64), x| if x.f1_norm > acc.1 { (x.rho, x.f1_norm) } else { acc });
+        let best = d.iter().fold(
+            (0.0, 0.0),
+            |acc: (f64, f64), x| {
+                if x.f1_norm > acc.1 { (x.rho, x.f1_norm) } else { acc }
+            },
+        );
         out.push(claim(
             "f1-largest-at-1e9",
             "The F1 gains are largest at ρ = 1e9.",
-            format!("‖F1‖_F at ρ = {}: {}; the largest is at ρ = {}.", d.iter().map(|x| rho_s(x.rho)).collect::<Vec<_>>().join(", "), d.iter().map(|x| format!("{:.4e}", x.f1_norm)).collect::<Vec<_>>().join(", "), rho_s(best.0)),
+            format!(
+                "‖F1‖_F at ρ = {}: {}; the largest is at ρ = {}.",
+                d.iter().map(|x| rho_s(x.rho)).collect::<Vec<_>>().join(", "),
+                d.iter()
+                    .map(|x| format!("{:.4e}", x.f1_norm))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                rho_s(best.0)
+            ),
             (best.0 - 1e9).abs() < 1.0,
         ));
         let nent = inp.sweep.first().map_or(0, |s| s.1.len());
@@ -154,7 +211,15 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
         out.push(claim(
             "f1-not-monotonic",
             "The F1 gains are not monotonic in ρ.",
-            if nonmono.is_empty() { "every nonzero F1 entry is monotonic in ρ over the sweep".to_string() } else { format!("{} of the nonzero F1 entries rise and fall over the sweep: {}", nonmono.len(), nonmono.iter().map(|&e| names(e)).collect::<Vec<_>>().join(", ")) },
+            if nonmono.is_empty() {
+                "every nonzero F1 entry is monotonic in ρ over the sweep".to_string()
+            } else {
+                format!(
+                    "{} of the nonzero F1 entries rise and fall over the sweep: {}",
+                    nonmono.len(),
+                    nonmono.iter().map(|&e| names(e)).collect::<Vec<_>>().join(", ")
+                )
+            },
             !nonmono.is_empty(),
         ));
     }
@@ -165,10 +230,23 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
         out.push(claim(
             "pitch-improves-with-rho",
             "With an initial pitch of 0.1 rad, the pitch response improves with ρ.",
-            format!("∫pitch² dt over 10 s at ρ = {}: {} rad²·s (criterion: strictly decreasing).", d.iter().map(|x| rho_s(x.rho)).collect::<Vec<_>>().join(", "), ise.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>().join(", ")),
+            format!(
+                "∫pitch² dt over 10 s at ρ = {}: {} rad²·s (criterion: strictly decreasing).",
+                d.iter().map(|x| rho_s(x.rho)).collect::<Vec<_>>().join(", "),
+                ise.iter().map(|v| format!("{v:.3e}")).collect::<Vec<_>>().join(", ")
+            ),
             dec,
         ));
-        let settle: Vec<String> = d.iter().map(|x| if x.metrics.pitch_settling.is_finite() { format!("{:.2} s", x.metrics.pitch_settling) } else { "not within 10 s".into() }).collect();
+        let settle: Vec<String> = d
+            .iter()
+            .map(|x| {
+                if x.metrics.pitch_settling.is_finite() {
+                    format!("{:.2} s", x.metrics.pitch_settling)
+                } else {
+                    "not within 10 s".into()
+                }
+            })
+            .collect();
         let acceptable = |x: &DesignNumbers| x.metrics.pitch_settling.is_finite();
         let ok = d.iter().all(|x| acceptable(x) == (x.rho >= 1e6 * (1.0 - 1e-12)));
         out.push(claim(
@@ -251,7 +329,10 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
         let mut tyre_ok = true;
         for s in &inp.sweep {
             let chassis: Vec<&[f64; 2]> = s.3.iter().filter(|p| p[1].abs() < 100.0).collect();
-            let tyres = s.3.iter().filter(|p| (p[1].abs() - 164.56).abs() < 0.05 && p[0].abs() < 1e-6).count();
+            let tyres =
+                s.3.iter()
+                    .filter(|p| (p[1].abs() - 164.56).abs() < 0.05 && p[0].abs() < 1e-6)
+                    .count();
             tyre_ok &= tyres == 4;
             for p in chassis {
                 worst_chassis = worst_chassis.max(p[0]);

@@ -42,8 +42,9 @@ pub struct ScatterChart {
     pub y_label: String,
     /// Points `(x, y, c)`; `c` in [0, 1] picks the colour.
     pub points: Vec<(f64, f64, f64)>,
-    /// Highlighted points `(x, y, label)` drawn larger, with a legend.
-    pub marked: Vec<(f64, f64, String)>,
+    /// Highlighted groups of points `(label, points)`, drawn as crosses, one legend entry
+    /// and colour per group.
+    pub marked: Vec<(String, Vec<(f64, f64)>)>,
     /// What the colour means, for the caption.
     pub colour_note: String,
 }
@@ -77,12 +78,22 @@ fn colour(i: usize) -> RGBColor {
 fn ramp(c: f64) -> RGBColor {
     // viridis-like ramp from dark blue to yellow
     let c = c.clamp(0.0, 1.0);
-    let stops = [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    let stops = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
     let s = c * (stops.len() - 1) as f64;
     let i = (s.floor() as usize).min(stops.len() - 2);
     let f = s - i as f64;
     let l = |a: f64, b: f64| (a + (b - a) * f) as u8;
-    RGBColor(l(stops[i].0, stops[i + 1].0), l(stops[i].1, stops[i + 1].1), l(stops[i].2, stops[i + 1].2))
+    RGBColor(
+        l(stops[i].0, stops[i + 1].0),
+        l(stops[i].1, stops[i + 1].1),
+        l(stops[i].2, stops[i + 1].2),
+    )
 }
 
 fn bounds(it: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -165,17 +176,33 @@ fn format_tick(v: f64) -> String {
     } else if a >= 100.0 {
         format!("{v:.0}")
     } else {
-        format!("{v:.3}").trim_end_matches('0').trim_end_matches('.').to_string()
+        format!("{v:.3}")
+            .trim_end_matches('0')
+            .trim_end_matches('.')
+            .to_string()
     }
 }
 
-fn draw_scatter<DB: DrawingBackend>(root: DrawingArea<DB, plotters::coord::Shift>, c: &ScatterChart) -> Result<(), String>
+fn draw_scatter<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    c: &ScatterChart,
+) -> Result<(), String>
 where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let (x0, x1) = bounds(c.points.iter().map(|p| p.0).chain(c.marked.iter().map(|p| p.0)));
-    let (y0, y1) = bounds(c.points.iter().map(|p| p.1).chain(c.marked.iter().map(|p| p.1)));
+    let (x0, x1) = bounds(
+        c.points
+            .iter()
+            .map(|p| p.0)
+            .chain(c.marked.iter().flat_map(|g| g.1.iter().map(|p| p.0))),
+    );
+    let (y0, y1) = bounds(
+        c.points
+            .iter()
+            .map(|p| p.1)
+            .chain(c.marked.iter().flat_map(|g| g.1.iter().map(|p| p.1))),
+    );
     let mut chart = ChartBuilder::on(&root)
         .caption(&c.title, ("sans-serif", 20))
         .margin(12)
@@ -183,14 +210,24 @@ where
         .y_label_area_size(70)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
-    chart.configure_mesh().x_desc(&c.x_label).y_desc(&c.y_label).label_style(("sans-serif", 14)).draw().map_err(|e| e.to_string())?;
     chart
-        .draw_series(c.points.iter().map(|&(x, y, v)| Circle::new((x, y), 2, ramp(v).filled())))
+        .configure_mesh()
+        .x_desc(&c.x_label)
+        .y_desc(&c.y_label)
+        .label_style(("sans-serif", 14))
+        .draw()
         .map_err(|e| e.to_string())?;
-    for (i, (x, y, label)) in c.marked.iter().enumerate() {
+    chart
+        .draw_series(
+            c.points
+                .iter()
+                .map(|&(x, y, v)| Circle::new((x, y), 2, ramp(v).filled())),
+        )
+        .map_err(|e| e.to_string())?;
+    for (i, (label, pts)) in c.marked.iter().enumerate() {
         let col = colour(i);
         chart
-            .draw_series(std::iter::once(Cross::new((*x, *y), 6, col.stroke_width(2))))
+            .draw_series(pts.iter().map(|&(x, y)| Cross::new((x, y), 6, col.stroke_width(2))))
             .map_err(|e| e.to_string())?
             .label(label.clone())
             .legend(move |(px, py)| Cross::new((px + 10, py), 6, col.stroke_width(2)));
@@ -201,7 +238,7 @@ where
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(SeriesLabelPosition::UpperMiddle)
             .draw()
             .map_err(|e| e.to_string())?;
     }

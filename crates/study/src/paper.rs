@@ -1,12 +1,12 @@
 //! The paper's study (Metz & Maddock 1986, section 4): the four weight ratios, the dense
 //! sweep for the pole map, the road and initial-pitch responses, and the claims.
 
-use crate::claims::{check_all, Claim};
-use crate::scenario::{run, Metrics, Response, Scenario};
-use crate::sweep::{logspace, sweep, SweepPoint};
 use crate::StudyError;
-use rideheight_control::{design_lqr_feedforward, Mat, Regulator, StateSpace, Weights};
-use rideheight_vehicle::{model_from, road_filter, HalfCarParams, MatrixSource};
+use crate::claims::{Claim, check_all};
+use crate::scenario::{Metrics, Response, Scenario, run};
+use crate::sweep::{SweepPoint, logspace, sweep};
+use rideheight_control::{Mat, Regulator, StateSpace, Weights, design_lqr_feedforward};
+use rideheight_vehicle::{HalfCarParams, MatrixSource, model_from, road_filter};
 
 /// The paper's four QR ratios.
 pub const PAPER_RHOS: [f64; 4] = [1e0, 1e3, 1e6, 1e9];
@@ -30,7 +30,12 @@ pub struct StudyOptions {
 
 impl Default for StudyOptions {
     fn default() -> Self {
-        Self { source: MatrixSource::Derived, step: 1e-3, duration: 10.0, sweep_points: 200 }
+        Self {
+            source: MatrixSource::Derived,
+            step: 1e-3,
+            duration: 10.0,
+            sweep_points: 200,
+        }
     }
 }
 
@@ -98,19 +103,34 @@ pub struct PaperStudy {
 }
 
 /// Runs the study; `progress(done, total)` reports the sweep.
-pub fn run_study(car: &HalfCarParams, opts: &StudyOptions, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<PaperStudy, StudyError> {
+pub fn run_study(
+    car: &HalfCarParams,
+    opts: &StudyOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<PaperStudy, StudyError> {
     let sys = model_from(car, opts.source);
     let a_d = road_filter(car);
     let delay = car.wheelbase() / car.speed;
     let mut designs = Vec::new();
     for &rho in &PAPER_RHOS {
         let reg = design_lqr_feedforward(&sys, &a_d, &Weights::rho(rho, 2, 2))?;
-        let initial = run(&sys, &a_d, &reg, &Scenario::InitialPitch { theta0: THETA0 }, opts.duration, opts.step)?;
+        let initial = run(
+            &sys,
+            &a_d,
+            &reg,
+            &Scenario::InitialPitch { theta0: THETA0 },
+            opts.duration,
+            opts.step,
+        )?;
         let metrics = Metrics::of(&initial, THETA0);
         let mut road = Vec::new();
         let mut road_examples = Vec::new();
         for &f in &ROAD_FREQUENCIES {
-            let sc = Scenario::RoadSine { amplitude: 0.0254, frequency: f, delay };
+            let sc = Scenario::RoadSine {
+                amplitude: 0.0254,
+                frequency: f,
+                delay,
+            };
             let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
             road.push(RoadSummary::of(sc.label(), &r));
             if f == 5.0 {
@@ -119,14 +139,25 @@ pub fn run_study(car: &HalfCarParams, opts: &StudyOptions, progress: &(dyn Fn(us
         }
         for sc in [
             Scenario::RoadStep { height: 0.0254, delay },
-            Scenario::RoadBump { height: 0.0254, duration: 0.05, delay },
+            Scenario::RoadBump {
+                height: 0.0254,
+                duration: 0.05,
+                delay,
+            },
             Scenario::WhiteNoiseRoad { rms: 0.01, seed: 1983 },
         ] {
             let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
             road.push(RoadSummary::of(sc.label(), &r));
             road_examples.push((sc, r));
         }
-        designs.push(DesignRun { rho, reg, initial, metrics, road, road_examples });
+        designs.push(DesignRun {
+            rho,
+            reg,
+            initial,
+            metrics,
+            road,
+            road_examples,
+        });
     }
     let rhos = logspace(1e0, 1e9, opts.sweep_points);
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -137,5 +168,14 @@ pub fn run_study(car: &HalfCarParams, opts: &StudyOptions, progress: &(dyn Fn(us
     })?;
     let sweep: Vec<SweepPoint> = points.into_iter().map(|(p, _)| p).collect();
     let claims = check_all(&designs, &sweep);
-    Ok(PaperStudy { car: car.clone(), source: opts.source, sys, a_d, designs, sweep, claims, options: opts.clone() })
+    Ok(PaperStudy {
+        car: car.clone(),
+        source: opts.source,
+        sys,
+        a_d,
+        designs,
+        sweep,
+        claims,
+        options: opts.clone(),
+    })
 }

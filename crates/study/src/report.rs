@@ -1,10 +1,10 @@
 //! Writes a study: figures (SVG and PNG), tables (CSV, JSON, Markdown), time series (CSV),
 //! `claims.json` and one self-contained `report.html`.
 
-use crate::figures::{line_png, line_svg, scatter_png, scatter_svg, LineChart, ScatterChart, Series};
-use crate::output::{csv, OutputDir};
-use crate::paper::{PaperStudy, PAPER_RHOS};
 use crate::StudyError;
+use crate::figures::{LineChart, ScatterChart, Series, line_png, line_svg, scatter_png, scatter_svg};
+use crate::output::{OutputDir, csv};
+use crate::paper::{PAPER_RHOS, PaperStudy};
 use rideheight_control::Mat;
 use rideheight_vehicle::MatrixSource;
 use serde_json::json;
@@ -12,7 +12,10 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 fn io(path: &Path, e: std::io::Error) -> StudyError {
-    StudyError::Io { path: path.display().to_string(), source: e }
+    StudyError::Io {
+        path: path.display().to_string(),
+        source: e,
+    }
 }
 
 fn rho_label(r: f64) -> String {
@@ -48,17 +51,32 @@ struct Figures {
 
 impl Figures {
     fn line(&mut self, out: &OutputDir, stem: &str, chart: LineChart) -> Result<(), StudyError> {
-        let svg = line_svg(&chart).map_err(|e| StudyError::Figure { figure: stem.into(), reason: e })?;
-        out.write(&format!("{stem}.svg"), &svg).map_err(|e| io(&out.path(stem), e))?;
-        line_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure { figure: stem.into(), reason: e })?;
+        let svg = line_svg(&chart).map_err(|e| StudyError::Figure {
+            figure: stem.into(),
+            reason: e,
+        })?;
+        out.write(&format!("{stem}.svg"), &svg)
+            .map_err(|e| io(&out.path(stem), e))?;
+        line_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure {
+            figure: stem.into(),
+            reason: e,
+        })?;
         self.items.push((stem.into(), chart.title.clone(), svg));
         Ok(())
     }
     fn scatter(&mut self, out: &OutputDir, stem: &str, chart: ScatterChart) -> Result<(), StudyError> {
-        let svg = scatter_svg(&chart).map_err(|e| StudyError::Figure { figure: stem.into(), reason: e })?;
-        out.write(&format!("{stem}.svg"), &svg).map_err(|e| io(&out.path(stem), e))?;
-        scatter_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure { figure: stem.into(), reason: e })?;
-        self.items.push((stem.into(), format!("{} ({})", chart.title, chart.colour_note), svg));
+        let svg = scatter_svg(&chart).map_err(|e| StudyError::Figure {
+            figure: stem.into(),
+            reason: e,
+        })?;
+        out.write(&format!("{stem}.svg"), &svg)
+            .map_err(|e| io(&out.path(stem), e))?;
+        scatter_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure {
+            figure: stem.into(),
+            reason: e,
+        })?;
+        self.items
+            .push((stem.into(), format!("{} ({})", chart.title, chart.colour_note), svg));
         Ok(())
     }
 }
@@ -72,27 +90,81 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     let t = &d0[0].initial.t;
     // Figures 8–11.
     let per_rho = |f: &dyn Fn(&crate::paper::DesignRun, usize) -> f64| -> Vec<Series> {
-        d0.iter().map(|d| Series { label: rho_label(d.rho), x: d.initial.t.clone(), y: (0..d.initial.t.len()).map(|k| f(d, k)).collect() }).collect()
+        d0.iter()
+            .map(|d| Series {
+                label: rho_label(d.rho),
+                x: d.initial.t.clone(),
+                y: (0..d.initial.t.len()).map(|k| f(d, k)).collect(),
+            })
+            .collect()
     };
-    figs.line(&out, "fig08-pitch", LineChart { title: "Fig. 8: pitch after an initial pitch of 0.1 rad".into(), x_label: "time (s)".into(), y_label: "pitch x7 (rad)".into(), series: per_rho(&|d, k| d.initial.y[(1, k)]) })?;
-    figs.line(&out, "fig09-cpdp", LineChart { title: "Fig. 9: centre-of-pressure displacement (CPDP)".into(), x_label: "time (s)".into(), y_label: "CPDP y1 = x3 − d·x7 (m)".into(), series: per_rho(&|d, k| d.initial.y[(0, k)]) })?;
-    figs.line(&out, "fig10-front-force", LineChart { title: "Fig. 10: front suspension force F_f".into(), x_label: "time (s)".into(), y_label: "F_f (N)".into(), series: per_rho(&|d, k| d.initial.u[(0, k)]) })?;
-    figs.line(&out, "fig11-rear-force", LineChart { title: "Fig. 11: rear suspension force F_r".into(), x_label: "time (s)".into(), y_label: "F_r (N)".into(), series: per_rho(&|d, k| d.initial.u[(1, k)]) })?;
+    figs.line(
+        &out,
+        "fig08-pitch",
+        LineChart {
+            title: "Fig. 8: pitch after an initial pitch of 0.1 rad".into(),
+            x_label: "time (s)".into(),
+            y_label: "pitch x7 (rad)".into(),
+            series: per_rho(&|d, k| d.initial.y[(1, k)]),
+        },
+    )?;
+    figs.line(
+        &out,
+        "fig09-cpdp",
+        LineChart {
+            title: "Fig. 9: centre-of-pressure displacement (CPDP)".into(),
+            x_label: "time (s)".into(),
+            y_label: "CPDP y1 = x3 − d·x7 (m)".into(),
+            series: per_rho(&|d, k| d.initial.y[(0, k)]),
+        },
+    )?;
+    figs.line(
+        &out,
+        "fig10-front-force",
+        LineChart {
+            title: "Fig. 10: front suspension force F_f".into(),
+            x_label: "time (s)".into(),
+            y_label: "F_f (N)".into(),
+            series: per_rho(&|d, k| d.initial.u[(0, k)]),
+        },
+    )?;
+    figs.line(
+        &out,
+        "fig11-rear-force",
+        LineChart {
+            title: "Fig. 11: rear suspension force F_r".into(),
+            x_label: "time (s)".into(),
+            y_label: "F_r (N)".into(),
+            series: per_rho(&|d, k| d.initial.u[(1, k)]),
+        },
+    )?;
     // Figure 12: chassis poles over the sweep.
     let lo = study.sweep.first().map_or(0.0, |p| p.rho.log10());
     let hi = study.sweep.last().map_or(1.0, |p| p.rho.log10());
     let pts: Vec<(f64, f64, f64)> = study
         .sweep
         .iter()
-        .flat_map(|p| p.poles.iter().filter(|e| e[1].abs() < 100.0).map(move |e| (e[0], e[1], (p.rho.log10() - lo) / (hi - lo).max(1e-12))))
+        .flat_map(|p| {
+            p.poles
+                .iter()
+                .filter(|e| e[1].abs() < 100.0)
+                .map(move |e| (e[0], e[1], (p.rho.log10() - lo) / (hi - lo).max(1e-12)))
+        })
         .collect();
-    let marked: Vec<(f64, f64, String)> = d0
+    let marked: Vec<(String, Vec<(f64, f64)>)> = d0
         .iter()
-        .flat_map(|d| d.reg.closed_loop_poles.iter().filter(|e| e.1.abs() < 100.0).map(move |e| (e.0, e.1, rho_label(d.rho))))
+        .map(|d| {
+            (
+                rho_label(d.rho),
+                d.reg
+                    .closed_loop_poles
+                    .iter()
+                    .filter(|e| e.1.abs() < 100.0)
+                    .map(|e| (e.0, e.1))
+                    .collect(),
+            )
+        })
         .collect();
-    // One legend entry per ρ: keep the label on the first pole of each design only.
-    let mut seen = std::collections::HashSet::new();
-    let marked: Vec<(f64, f64, String)> = marked.into_iter().map(|(x, y, l)| if seen.insert(l.clone()) { (x, y, l) } else { (x, y, String::new()) }).collect();
     figs.scatter(
         &out,
         "fig12-poles",
@@ -111,15 +183,71 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
             let stem = format!("road-{}", sc.label());
             let mm = |row: &dyn Fn(usize) -> f64| (0..r.t.len()).map(row).map(|v| v * 1e3).collect::<Vec<f64>>();
             let series = vec![
-                Series { label: "road under front axle w_f".into(), x: r.t.clone(), y: mm(&|k| r.w[(0, k)]) },
-                Series { label: "front unsprung x1".into(), x: r.t.clone(), y: mm(&|k| r.x[(0, k)]) },
-                Series { label: "rear unsprung x5".into(), x: r.t.clone(), y: mm(&|k| r.x[(4, k)]) },
-                Series { label: "CPDP y1 (chassis)".into(), x: r.t.clone(), y: mm(&|k| r.y[(0, k)]) },
+                Series {
+                    label: "road under front axle w_f".into(),
+                    x: r.t.clone(),
+                    y: mm(&|k| r.w[(0, k)]),
+                },
+                Series {
+                    label: "front unsprung x1".into(),
+                    x: r.t.clone(),
+                    y: mm(&|k| r.x[(0, k)]),
+                },
+                Series {
+                    label: "rear unsprung x5".into(),
+                    x: r.t.clone(),
+                    y: mm(&|k| r.x[(4, k)]),
+                },
+                Series {
+                    label: "CPDP y1 (chassis)".into(),
+                    x: r.t.clone(),
+                    y: mm(&|k| r.y[(0, k)]),
+                },
             ];
-            figs.line(&out, &stem, LineChart { title: format!("Road input {} at ρ = 1e6: the wheels move, the chassis does not", sc.label()), x_label: "time (s)".into(), y_label: "displacement (mm)".into(), series })?;
-            let mut header = vec!["t_s".to_string(), "w_f_m".into(), "w_r_m".into(), "x1_m".into(), "x5_m".into(), "cpdp_m".into(), "pitch_rad".into(), "F_f_N".into(), "F_r_N".into()];
+            figs.line(
+                &out,
+                &stem,
+                LineChart {
+                    title: format!(
+                        "Road input {} at ρ = 1e6: the wheels move, the chassis does not",
+                        sc.label()
+                    ),
+                    x_label: "time (s)".into(),
+                    y_label: "displacement (mm)".into(),
+                    series,
+                },
+            )?;
+            let mut header = vec![
+                "t_s".to_string(),
+                "w_f_m".into(),
+                "w_r_m".into(),
+                "x1_m".into(),
+                "x5_m".into(),
+                "cpdp_m".into(),
+                "pitch_rad".into(),
+                "F_f_N".into(),
+                "F_r_N".into(),
+            ];
             header.truncate(9);
-            w(&format!("{stem}-rho1e6.csv"), &csv(&header, (0..r.t.len()).map(|k| vec![r.t[k], r.w[(0, k)], r.w[(1, k)], r.x[(0, k)], r.x[(4, k)], r.y[(0, k)], r.y[(1, k)], r.u[(0, k)], r.u[(1, k)]])))?;
+            w(
+                &format!("{stem}-rho1e6.csv"),
+                &csv(
+                    &header,
+                    (0..r.t.len()).map(|k| {
+                        vec![
+                            r.t[k],
+                            r.w[(0, k)],
+                            r.w[(1, k)],
+                            r.x[(0, k)],
+                            r.x[(4, k)],
+                            r.y[(0, k)],
+                            r.y[(1, k)],
+                            r.u[(0, k)],
+                            r.u[(1, k)],
+                        ]
+                    }),
+                ),
+            )?;
         }
     }
     // Time series of the initial-pitch case.
@@ -165,19 +293,33 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     }
     let gain_row = |rho: f64, f1: &Mat, f2: &Mat| {
         let mut r = vec![rho];
-        r.extend((0..f1.nrows()).flat_map(|i| (0..f1.ncols()).map(move |j| (i, j))).map(|(i, j)| f1[(i, j)]));
-        r.extend((0..f2.nrows()).flat_map(|i| (0..f2.ncols()).map(move |j| (i, j))).map(|(i, j)| f2[(i, j)]));
+        r.extend(
+            (0..f1.nrows())
+                .flat_map(|i| (0..f1.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| f1[(i, j)]),
+        );
+        r.extend(
+            (0..f2.nrows())
+                .flat_map(|i| (0..f2.ncols()).map(move |j| (i, j)))
+                .map(|(i, j)| f2[(i, j)]),
+        );
         r
     };
-    w("gains.csv", &csv(&gh, d0.iter().map(|d| gain_row(d.rho, &d.reg.f1, &d.reg.f2))))?;
+    w(
+        "gains.csv",
+        &csv(&gh, d0.iter().map(|d| gain_row(d.rho, &d.reg.f1, &d.reg.f2))),
+    )?;
     w(
         "sweep_gains.csv",
-        &csv(&gh, study.sweep.iter().map(|p| {
-            let mut r = vec![p.rho];
-            r.extend(p.f1.iter().flatten());
-            r.extend(p.f2.iter().flatten());
-            r
-        })),
+        &csv(
+            &gh,
+            study.sweep.iter().map(|p| {
+                let mut r = vec![p.rho];
+                r.extend(p.f1.iter().flatten());
+                r.extend(p.f2.iter().flatten());
+                r
+            }),
+        ),
     )?;
     let mut poles = String::from("rho,index,re,im\n");
     for p in &study.sweep {
@@ -196,13 +338,39 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     }
     md.push_str("---|---|\n");
     for d in d0 {
-        let chassis: Vec<String> = d.reg.closed_loop_poles.iter().filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0).map(|e| if e.1 == 0.0 { format!("{:.4}", e.0) } else { format!("{:.4} ± {:.4}i", e.0, e.1) }).collect();
+        let chassis: Vec<String> = d
+            .reg
+            .closed_loop_poles
+            .iter()
+            .filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0)
+            .map(|e| {
+                if e.1 == 0.0 {
+                    format!("{:.4}", e.0)
+                } else {
+                    format!("{:.4} ± {:.4}i", e.0, e.1)
+                }
+            })
+            .collect();
         for (i, name) in inputs.iter().enumerate() {
-            let _ = write!(md, "| {} | {name} |", if i == 0 { format!("1e{}", d.rho.log10().round() as i32) } else { String::new() });
+            let _ = write!(
+                md,
+                "| {} | {name} |",
+                if i == 0 {
+                    format!("1e{}", d.rho.log10().round() as i32)
+                } else {
+                    String::new()
+                }
+            );
             for j in 0..states.len() {
                 let _ = write!(md, " {:.6e} |", d.reg.f1[(i, j)]);
             }
-            let _ = writeln!(md, " {:.1e}, {:.1e} | {} |", d.reg.f2[(i, 0)], d.reg.f2[(i, 1)], if i == 0 { chassis.join("; ") } else { String::new() });
+            let _ = writeln!(
+                md,
+                " {:.1e}, {:.1e} | {} |",
+                d.reg.f2[(i, 0)],
+                d.reg.f2[(i, 1)],
+                if i == 0 { chassis.join("; ") } else { String::new() }
+            );
         }
     }
     w("gains.md", &md)?;
@@ -221,8 +389,15 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
             })
         })
         .collect();
-    w("gains.json", &serde_json::to_string_pretty(&json!({"states": states, "inputs": inputs, "designs": designs_json})).expect("serializable"))?;
-    w("claims.json", &serde_json::to_string_pretty(&study.claims).expect("serializable"))?;
+    w(
+        "gains.json",
+        &serde_json::to_string_pretty(&json!({"states": states, "inputs": inputs, "designs": designs_json}))
+            .expect("serializable"),
+    )?;
+    w(
+        "claims.json",
+        &serde_json::to_string_pretty(&study.claims).expect("serializable"),
+    )?;
     w("car.toml", &study.car.to_toml_commented())?;
     // The HTML page.
     let html = html(study, &figs, &md, elapsed_s);
@@ -248,7 +423,10 @@ td,th{{border:1px solid #ccc;padding:.25em .5em;font-size:.9em;text-align:right}
 "#,
         ver = env!("CARGO_PKG_VERSION"),
         name = esc(&study.car.name),
-        src = match study.source { MatrixSource::Derived => "derived from the parameters (eqs. 9–16)", MatrixSource::Printed => "as printed in the paper (rounded, without the (k_a/I)·d² term)" },
+        src = match study.source {
+            MatrixSource::Derived => "derived from the parameters (eqs. 9–16)",
+            MatrixSource::Printed => "as printed in the paper (rounded, without the (k_a/I)·d² term)",
+        },
         total = study.claims.len(),
         elapsed = elapsed_s,
     );
@@ -257,7 +435,8 @@ td,th{{border:1px solid #ccc;padding:.25em .5em;font-size:.9em;text-align:right}
     s.push_str(&esc(&study.car.show()));
     s.push_str("</pre>");
     // Equations.
-    s.push_str(r#"<h2>The model and the regulator</h2><pre>x1' = x2                       x2' = (k_f/m_f)(w_f − x1) + F_f/m_f
+    s.push_str(
+        r#"<h2>The model and the regulator</h2><pre>x1' = x2                       x2' = (k_f/m_f)(w_f − x1) + F_f/m_f
 x3' = x4                       x4' = (k_a/m_2)(x3 − d·x7) − (F_f + F_r)/m_2
 x5' = x6                       x6' = (k_r/m_r)(w_r − x5) + F_r/m_r
 x7' = x8                       x8' = −(k_a/I)·d·(x3 − d·x7) + (F_r·l_r − F_f·l_f)/I        (9)–(16)
@@ -266,10 +445,16 @@ road: w = x_d,  x_d' = A_d·x_d + r,  A_d = −road_pole·I, r white            
 cost: J = E{∫ yᵀQy + uᵀRu dt},  R = I,  Q = ρ·I
 u = −F1·x − F2·x_d,  F1 = R⁻¹BᵀP11,  F2 = R⁻¹BᵀP12
 (27) 0 = CᵀQC − P11·B·R⁻¹·Bᵀ·P11 + AᵀP11 + P11·A         (CARE: Schur method + Newton refinement)
-(28) 0 = P11·E + (A − B·F1)ᵀP12 + P12·A_d                (Sylvester: Bartels–Stewart)</pre>"#);
+(28) 0 = P11·E + (A − B·F1)ᵀP12 + P12·A_d                (Sylvester: Bartels–Stewart)</pre>"#,
+    );
     let states: Vec<String> = study.sys.states.iter().map(|x| x.name.clone()).collect();
     let inputs: Vec<String> = study.sys.inputs.iter().map(|x| x.name.clone()).collect();
-    let _ = write!(s, "<p>State matrix A:</p>{}<p>Input matrix B:</p>{}", mat_html(&study.sys.a, &states, &states), mat_html(&study.sys.b, &states, &inputs));
+    let _ = write!(
+        s,
+        "<p>State matrix A:</p>{}<p>Input matrix B:</p>{}",
+        mat_html(&study.sys.a, &states, &states),
+        mat_html(&study.sys.b, &states, &inputs)
+    );
     if let Some(d) = study.designs.first() {
         let tyres: Vec<String> = d.reg.unmoved_modes().iter().map(|m| esc(&m.to_string())).collect();
         let _ = write!(
@@ -282,7 +467,19 @@ u = −F1·x − F2·x_d,  F1 = R⁻¹BᵀP11,  F2 = R⁻¹BᵀP12
     // Gains.
     s.push_str("<h2>Gains and poles at the paper's four ρ</h2>");
     for d in &study.designs {
-        let chassis: Vec<String> = d.reg.closed_loop_poles.iter().filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0).map(|e| if e.1 == 0.0 { format!("{:.4}", e.0) } else { format!("{:.4} ± {:.4}i", e.0, e.1) }).collect();
+        let chassis: Vec<String> = d
+            .reg
+            .closed_loop_poles
+            .iter()
+            .filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0)
+            .map(|e| {
+                if e.1 == 0.0 {
+                    format!("{:.4}", e.0)
+                } else {
+                    format!("{:.4} ± {:.4}i", e.0, e.1)
+                }
+            })
+            .collect();
         let _ = write!(
             s,
             "<h3>{}</h3><p>F1 (N per state unit):</p>{}<p>F2: max |F2| = {:.1e}. Closed-loop chassis poles: {}. CARE relative residual {:.1e}, {}.</p>",
@@ -298,12 +495,25 @@ u = −F1·x − F2·x_d,  F1 = R⁻¹BᵀP11,  F2 = R⁻¹BᵀP12
     s.push_str("<h2>Figures</h2>");
     for (stem, title, svg) in &figs.items {
         let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-        let _ = write!(s, "<figure id=\"{stem}\">{body}<figcaption>{} — <a href=\"{stem}.svg\">SVG</a>, <a href=\"{stem}.png\">PNG</a></figcaption></figure>", esc(title));
+        let _ = write!(
+            s,
+            "<figure id=\"{stem}\">{body}<figcaption>{} — <a href=\"{stem}.svg\">SVG</a>, <a href=\"{stem}.png\">PNG</a></figcaption></figure>",
+            esc(title)
+        );
     }
     // Claims.
-    s.push_str("<h2>The paper's claims, checked</h2><table><tr><th>claim</th><th>evidence (computed)</th><th>result</th></tr>");
+    s.push_str(
+        "<h2>The paper's claims, checked</h2><table><tr><th>claim</th><th>evidence (computed)</th><th>result</th></tr>",
+    );
     for c in &study.claims {
-        let _ = write!(s, "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"{}\">{}</td></tr>", esc(&c.statement), esc(&c.evidence), if c.passed { "pass" } else { "fail" }, if c.passed { "pass" } else { "FAIL" });
+        let _ = write!(
+            s,
+            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"{}\">{}</td></tr>",
+            esc(&c.statement),
+            esc(&c.evidence),
+            if c.passed { "pass" } else { "fail" },
+            if c.passed { "pass" } else { "FAIL" }
+        );
     }
     s.push_str("</table>");
     let _ = write!(

@@ -5,7 +5,7 @@
 //! road the filter state is the road itself (`x_d = w`) and `w` is held over each step; for the
 //! random road the augmented system `[x; x_d]` is driven by white noise through `A_d`.
 
-use rideheight_control::{simulate, ControlError, Discretized, Mat, Regulator, StateSpace};
+use rideheight_control::{ControlError, Discretized, Mat, Regulator, StateSpace, simulate};
 use serde::Serialize;
 
 /// What the car is subjected to.
@@ -69,10 +69,12 @@ impl Scenario {
     fn road(&self, t: f64) -> [f64; 2] {
         let prof = |tt: f64| -> f64 {
             match *self {
-                Self::RoadSine { amplitude, frequency, .. } => amplitude * (2.0 * std::f64::consts::PI * frequency * tt).sin(),
-                Self::RoadStep { height, .. } => if tt >= 0.0 { height } else { 0.0 },
-                Self::RoadBump { height, duration, .. } => {
-                    if (0.0..=duration).contains(&tt) { 0.5 * height * (1.0 - (2.0 * std::f64::consts::PI * tt / duration).cos()) } else { 0.0 }
+                Self::RoadSine {
+                    amplitude, frequency, ..
+                } => amplitude * (2.0 * std::f64::consts::PI * frequency * tt).sin(),
+                Self::RoadStep { height, .. } if tt >= 0.0 => height,
+                Self::RoadBump { height, duration, .. } if (0.0..=duration).contains(&tt) => {
+                    0.5 * height * (1.0 - (2.0 * std::f64::consts::PI * tt / duration).cos())
                 }
                 _ => 0.0,
             }
@@ -102,12 +104,27 @@ pub struct Response {
 }
 
 /// Simulates `scenario` for `duration` seconds at step `h` (output every step).
-pub fn run(sys: &StateSpace, a_d: &Mat, reg: &Regulator, scenario: &Scenario, duration: f64, h: f64) -> Result<Response, ControlError> {
+pub fn run(
+    sys: &StateSpace,
+    a_d: &Mat,
+    reg: &Regulator,
+    scenario: &Scenario,
+    duration: f64,
+    h: f64,
+) -> Result<Response, ControlError> {
     if !(duration > 0.0 && duration.is_finite()) {
-        return Err(ControlError::Invalid { what: "duration".into(), value: format!("{duration} s"), allowed: "a finite number of seconds > 0".into() });
+        return Err(ControlError::Invalid {
+            what: "duration".into(),
+            value: format!("{duration} s"),
+            allowed: "a finite number of seconds > 0".into(),
+        });
     }
     if !(h > 0.0 && h.is_finite() && h <= duration) {
-        return Err(ControlError::Invalid { what: "time step".into(), value: format!("{h} s"), allowed: format!("a number of seconds > 0 and ≤ the duration ({duration} s)") });
+        return Err(ControlError::Invalid {
+            what: "time step".into(),
+            value: format!("{h} s"),
+            allowed: format!("a number of seconds > 0 and ≤ the duration ({duration} s)"),
+        });
     }
     let steps = (duration / h).round() as usize;
     let n = sys.n();
@@ -156,7 +173,13 @@ pub fn run(sys: &StateSpace, a_d: &Mat, reg: &Regulator, scenario: &Scenario, du
             }
             let y = &sys.c * &tr.x;
             let u = -(&reg.f1 * &tr.x) - &reg.f2 * &w;
-            Ok(Response { t: tr.t, y, u, w, x: tr.x })
+            Ok(Response {
+                t: tr.t,
+                y,
+                u,
+                w,
+                x: tr.x,
+            })
         }
     }
 }
@@ -216,7 +239,11 @@ fn settling(t: &[f64], v: impl Iterator<Item = f64> + Clone, band: f64) -> f64 {
             last = k + 1;
         }
     }
-    if last >= t.len() { f64::INFINITY } else { t[last.min(t.len() - 1)] }
+    if last >= t.len() {
+        f64::INFINITY
+    } else {
+        t[last.min(t.len() - 1)]
+    }
 }
 
 impl Metrics {
@@ -240,7 +267,11 @@ impl Metrics {
         let peak_cpdp = r.y.row(0).amax();
         let pitch_s = settling(&r.t, r.y.row(1).iter().copied(), 0.02 * theta0.abs());
         let cpdp_s = settling(&r.t, r.y.row(0).iter().copied(), 0.02 * peak_cpdp);
-        let f_s = settling(&r.t, r.u.row(0).iter().copied(), 0.02 * peak_f).max(settling(&r.t, r.u.row(1).iter().copied(), 0.02 * peak_r));
+        let f_s = settling(&r.t, r.u.row(0).iter().copied(), 0.02 * peak_f).max(settling(
+            &r.t,
+            r.u.row(1).iter().copied(),
+            0.02 * peak_r,
+        ));
         let ise = |row: usize| r.y.row(row).iter().map(|v| v * v).sum::<f64>() * h;
         Self {
             peak_front_force: peak_f,

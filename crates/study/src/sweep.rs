@@ -1,10 +1,10 @@
 //! Sweeps over the weight ratio ρ: for each ρ the design, its closed-loop poles and the 10 s
 //! initial-pitch response with its metrics. Designs run in parallel (rayon).
 
-use crate::scenario::{run, Metrics, Scenario};
 use crate::StudyError;
+use crate::scenario::{Metrics, Scenario, run};
 use rayon::prelude::*;
-use rideheight_control::{design_lqr_feedforward, Mat, Regulator, StateSpace, Weights};
+use rideheight_control::{Mat, Regulator, StateSpace, Weights, design_lqr_feedforward};
 use serde::Serialize;
 
 /// `n` log-spaced values in `[lo, hi]`.
@@ -12,7 +12,9 @@ pub fn logspace(lo: f64, hi: f64, n: usize) -> Vec<f64> {
     match n {
         0 => Vec::new(),
         1 => vec![lo],
-        _ => (0..n).map(|i| 10f64.powf(lo.log10() + (hi.log10() - lo.log10()) * i as f64 / (n - 1) as f64)).collect(),
+        _ => (0..n)
+            .map(|i| 10f64.powf(lo.log10() + (hi.log10() - lo.log10()) * i as f64 / (n - 1) as f64))
+            .collect(),
     }
 }
 
@@ -33,7 +35,9 @@ pub struct SweepPoint {
 
 /// Row-major nested vectors of a matrix.
 pub fn rows(m: &Mat) -> Vec<Vec<f64>> {
-    (0..m.nrows()).map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect()).collect()
+    (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect()
 }
 
 /// Designs (and optionally simulates) every ρ; `progress` is called once per finished point.
@@ -56,7 +60,13 @@ pub fn sweep(
             };
             progress();
             Ok((
-                SweepPoint { rho, f1: rows(&reg.f1), f2: rows(&reg.f2), poles: reg.closed_loop_poles.iter().map(|e| [e.0, e.1]).collect(), metrics },
+                SweepPoint {
+                    rho,
+                    f1: rows(&reg.f1),
+                    f2: rows(&reg.f2),
+                    poles: reg.closed_loop_poles.iter().map(|e| [e.0, e.1]).collect(),
+                    metrics,
+                },
                 reg,
             ))
         })

@@ -1,7 +1,7 @@
 //! Half-car parameters: the built-in 1983 March 83C, and car files in TOML with units.
 
-use crate::units::{parse_quantity, to_unit, units_for, Dimension, UnitError};
 use crate::VehicleError;
+use crate::units::{Dimension, UnitError, parse_quantity, to_unit, units_for};
 use serde::Serialize;
 
 /// Parameters of the Metz & Maddock half-car (section 2 of the paper). All SI.
@@ -51,19 +51,84 @@ pub struct Key {
 
 /// Every numeric key, in file order.
 pub const KEYS: &[Key] = &[
-    Key { key: "speed", dim: Dimension::Speed, paper_unit: "mph", description: "forward speed; k_a is the aero stiffness at this speed" },
-    Key { key: "k_f", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "front tyre stiffness (both tyres of the axle)" },
-    Key { key: "k_r", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "rear tyre stiffness (both tyres of the axle)" },
-    Key { key: "k_a", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "aerodynamic stiffness at the centre of pressure: the magnitude of a NEGATIVE spring (downforce grows as the floor nears the track)" },
-    Key { key: "m_f", dim: Dimension::Mass, paper_unit: "lbm", description: "front unsprung mass" },
-    Key { key: "m_r", dim: Dimension::Mass, paper_unit: "lbm", description: "rear unsprung mass" },
-    Key { key: "m_2", dim: Dimension::Mass, paper_unit: "lbm", description: "sprung (chassis) mass" },
-    Key { key: "I", dim: Dimension::Inertia, paper_unit: "lbm*in^2", description: "chassis pitch inertia about the centre of gravity" },
-    Key { key: "p_f", dim: Dimension::Length, paper_unit: "in", description: "centre of pressure to front axle" },
-    Key { key: "p_r", dim: Dimension::Length, paper_unit: "in", description: "centre of pressure to rear axle" },
-    Key { key: "l_f", dim: Dimension::Length, paper_unit: "in", description: "centre of gravity to front axle" },
-    Key { key: "l_r", dim: Dimension::Length, paper_unit: "in", description: "centre of gravity to rear axle" },
-    Key { key: "road_pole", dim: Dimension::Rate, paper_unit: "rad/s", description: "road shaping filter pole: A_d = -road_pole * I (the paper's -10 I)" },
+    Key {
+        key: "speed",
+        dim: Dimension::Speed,
+        paper_unit: "mph",
+        description: "forward speed; k_a is the aero stiffness at this speed",
+    },
+    Key {
+        key: "k_f",
+        dim: Dimension::Stiffness,
+        paper_unit: "lbf/in",
+        description: "front tyre stiffness (both tyres of the axle)",
+    },
+    Key {
+        key: "k_r",
+        dim: Dimension::Stiffness,
+        paper_unit: "lbf/in",
+        description: "rear tyre stiffness (both tyres of the axle)",
+    },
+    Key {
+        key: "k_a",
+        dim: Dimension::Stiffness,
+        paper_unit: "lbf/in",
+        description: "aerodynamic stiffness at the centre of pressure: the magnitude of a NEGATIVE spring (downforce grows as the floor nears the track)",
+    },
+    Key {
+        key: "m_f",
+        dim: Dimension::Mass,
+        paper_unit: "lbm",
+        description: "front unsprung mass",
+    },
+    Key {
+        key: "m_r",
+        dim: Dimension::Mass,
+        paper_unit: "lbm",
+        description: "rear unsprung mass",
+    },
+    Key {
+        key: "m_2",
+        dim: Dimension::Mass,
+        paper_unit: "lbm",
+        description: "sprung (chassis) mass",
+    },
+    Key {
+        key: "I",
+        dim: Dimension::Inertia,
+        paper_unit: "lbm*in^2",
+        description: "chassis pitch inertia about the centre of gravity",
+    },
+    Key {
+        key: "p_f",
+        dim: Dimension::Length,
+        paper_unit: "in",
+        description: "centre of pressure to front axle",
+    },
+    Key {
+        key: "p_r",
+        dim: Dimension::Length,
+        paper_unit: "in",
+        description: "centre of pressure to rear axle",
+    },
+    Key {
+        key: "l_f",
+        dim: Dimension::Length,
+        paper_unit: "in",
+        description: "centre of gravity to front axle",
+    },
+    Key {
+        key: "l_r",
+        dim: Dimension::Length,
+        paper_unit: "in",
+        description: "centre of gravity to rear axle",
+    },
+    Key {
+        key: "road_pole",
+        dim: Dimension::Rate,
+        paper_unit: "rad/s",
+        description: "road shaping filter pole: A_d = -road_pole * I (the paper's -10 I)",
+    },
 ];
 
 impl HalfCarParams {
@@ -140,37 +205,72 @@ impl HalfCarParams {
     /// Reads a car file. Every key of [`KEYS`] and `name` are required; a value is a number
     /// (SI) or a string with a unit. Errors name the key, the value and what is allowed.
     pub fn from_toml(text: &str) -> Result<Self, VehicleError> {
-        let table: toml::Table = text.parse().map_err(|e: toml::de::Error| VehicleError::Syntax(e.to_string().trim().replace('\n', " ")))?;
+        let table: toml::Table = text
+            .parse()
+            .map_err(|e: toml::de::Error| VehicleError::Syntax(e.to_string().trim().replace('\n', " ")))?;
         let mut allowed: Vec<&str> = KEYS.iter().map(|k| k.key).collect();
         allowed.push("name");
         for k in table.keys() {
             if !allowed.contains(&k.as_str()) {
-                return Err(VehicleError::UnknownKey { key: k.clone(), allowed: allowed.join(", ") });
+                return Err(VehicleError::UnknownKey {
+                    key: k.clone(),
+                    allowed: allowed.join(", "),
+                });
             }
         }
         let mut p = Self::march_83c();
         p.name = match table.get("name") {
             Some(toml::Value::String(s)) => s.clone(),
-            Some(other) => return Err(VehicleError::BadValue { key: "name".into(), value: other.to_string(), allowed: "a string".into() }),
-            None => return Err(VehicleError::MissingKey { key: "name".into(), what: "a name for reports".into() }),
+            Some(other) => {
+                return Err(VehicleError::BadValue {
+                    key: "name".into(),
+                    value: other.to_string(),
+                    allowed: "a string".into(),
+                });
+            }
+            None => {
+                return Err(VehicleError::MissingKey {
+                    key: "name".into(),
+                    what: "a name for reports".into(),
+                });
+            }
         };
         for k in KEYS {
-            let v = table.get(k.key).ok_or_else(|| VehicleError::MissingKey { key: k.key.into(), what: format!("{} ({}), e.g. \"{}\"", k.description, k.dim, example(k)) })?;
+            let v = table.get(k.key).ok_or_else(|| VehicleError::MissingKey {
+                key: k.key.into(),
+                what: format!("{} ({}), e.g. \"{}\"", k.description, k.dim, example(k)),
+            })?;
             let si = match v {
                 toml::Value::Integer(i) => *i as f64,
                 toml::Value::Float(f) => {
                     if !f.is_finite() {
-                        return Err(VehicleError::BadValue { key: k.key.into(), value: f.to_string(), allowed: "a finite number".into() });
+                        return Err(VehicleError::BadValue {
+                            key: k.key.into(),
+                            value: f.to_string(),
+                            allowed: "a finite number".into(),
+                        });
                     }
                     *f
                 }
                 toml::Value::String(s) => parse_quantity(s, k.dim).map_err(|e| unit_error(k, s, e))?,
                 other => {
-                    return Err(VehicleError::BadValue { key: k.key.into(), value: other.to_string(), allowed: format!("a number in {} or a string with a unit ({})", k.dim.si(), units_for(k.dim).join(", ")) });
+                    return Err(VehicleError::BadValue {
+                        key: k.key.into(),
+                        value: other.to_string(),
+                        allowed: format!(
+                            "a number in {} or a string with a unit ({})",
+                            k.dim.si(),
+                            units_for(k.dim).join(", ")
+                        ),
+                    });
                 }
             };
             if !(si > 0.0) {
-                return Err(VehicleError::BadValue { key: k.key.into(), value: v.to_string(), allowed: format!("{} greater than zero", k.dim) });
+                return Err(VehicleError::BadValue {
+                    key: k.key.into(),
+                    value: v.to_string(),
+                    allowed: format!("{} greater than zero", k.dim),
+                });
             }
             p.set(k.key, si);
         }
@@ -216,9 +316,24 @@ impl HalfCarParams {
         for k in KEYS {
             let si = self.get(k.key);
             let paper = to_unit(si, k.paper_unit).expect("paper unit known");
-            s.push_str(&format!("  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n", k.key, trim_float(paper), k.paper_unit, format!("{:.6}", si), k.dim.si(), k.description));
+            s.push_str(&format!(
+                "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
+                k.key,
+                trim_float(paper),
+                k.paper_unit,
+                format!("{:.6}", si),
+                k.dim.si(),
+                k.description
+            ));
         }
-        s.push_str(&format!("  {:10} = {:>14} {:9} = {:>14} {:7}  c.p. behind the c.g.\n", "d", trim_float(self.d() / 0.0254), "in", format!("{:.6}", self.d()), "m"));
+        s.push_str(&format!(
+            "  {:10} = {:>14} {:9} = {:>14} {:7}  c.p. behind the c.g.\n",
+            "d",
+            trim_float(self.d() / 0.0254),
+            "in",
+            format!("{:.6}", self.d()),
+            "m"
+        ));
         s
     }
 }
@@ -231,10 +346,26 @@ fn example(k: &Key) -> String {
 fn unit_error(k: &Key, s: &str, e: UnitError) -> VehicleError {
     let allowed = format!("{} in one of: {}", k.dim, units_for(k.dim).join(", "));
     match e {
-        UnitError::NoNumber => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: format!("a number followed by a unit, {allowed}") },
-        UnitError::NotFinite => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: "a finite number".into() },
-        UnitError::UnknownUnit(u) => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: format!("unit {u:?} is unknown; use {allowed}") },
-        UnitError::WrongDimension { unit, found } => VehicleError::BadValue { key: k.key.into(), value: format!("{s:?}"), allowed: format!("{unit:?} is {found}, but {} needs {allowed}", k.key) },
+        UnitError::NoNumber => VehicleError::BadValue {
+            key: k.key.into(),
+            value: format!("{s:?}"),
+            allowed: format!("a number followed by a unit, {allowed}"),
+        },
+        UnitError::NotFinite => VehicleError::BadValue {
+            key: k.key.into(),
+            value: format!("{s:?}"),
+            allowed: "a finite number".into(),
+        },
+        UnitError::UnknownUnit(u) => VehicleError::BadValue {
+            key: k.key.into(),
+            value: format!("{s:?}"),
+            allowed: format!("unit {u:?} is unknown; use {allowed}"),
+        },
+        UnitError::WrongDimension { unit, found } => VehicleError::BadValue {
+            key: k.key.into(),
+            value: format!("{s:?}"),
+            allowed: format!("{unit:?} is {found}, but {} needs {allowed}", k.key),
+        },
     }
 }
 

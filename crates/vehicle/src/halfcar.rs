@@ -46,9 +46,18 @@ pub fn states() -> Vec<Signal> {
 
 fn signals() -> (Vec<Signal>, Vec<Signal>, Vec<Signal>) {
     (
-        vec![Signal::new("F_f", "N", "front actuator force"), Signal::new("F_r", "N", "rear actuator force")],
-        vec![Signal::new("w_f", "m", "road height under the front axle"), Signal::new("w_r", "m", "road height under the rear axle")],
-        vec![Signal::new("CPDP", "m", "centre-of-pressure displacement y1 = x3 − d·x7"), Signal::new("pitch", "rad", "pitch angle y2 = x7")],
+        vec![
+            Signal::new("F_f", "N", "front actuator force"),
+            Signal::new("F_r", "N", "rear actuator force"),
+        ],
+        vec![
+            Signal::new("w_f", "m", "road height under the front axle"),
+            Signal::new("w_r", "m", "road height under the rear axle"),
+        ],
+        vec![
+            Signal::new("CPDP", "m", "centre-of-pressure displacement y1 = x3 − d·x7"),
+            Signal::new("pitch", "rad", "pitch angle y2 = x7"),
+        ],
     )
 }
 
@@ -81,7 +90,16 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
     c[(0, 6)] = -d;
     c[(1, 6)] = 1.0;
     let (inputs, disturbances, outputs) = signals();
-    let s = StateSpace { a, b, e, c, states: states(), inputs, disturbances, outputs };
+    let s = StateSpace {
+        a,
+        b,
+        e,
+        c,
+        states: states(),
+        inputs,
+        disturbances,
+        outputs,
+    };
     s.assert_consistent();
     s
 }
@@ -120,7 +138,16 @@ pub fn printed_model() -> StateSpace {
     c[(0, 6)] = -0.18;
     c[(1, 6)] = 1.0;
     let (inputs, disturbances, outputs) = signals();
-    StateSpace { a, b, e, c, states: states(), inputs, disturbances, outputs }
+    StateSpace {
+        a,
+        b,
+        e,
+        c,
+        states: states(),
+        inputs,
+        disturbances,
+        outputs,
+    }
 }
 
 /// The model from the chosen source.
@@ -153,8 +180,23 @@ pub fn augmented(sys: &StateSpace, a_d: &Mat) -> StateSpace {
     c.view_mut((0, 0), (sys.c.nrows(), n)).copy_from(&sys.c);
     let mut states = sys.states.clone();
     for (i, d) in sys.disturbances.iter().enumerate() {
-        states.push(Signal::new(&format!("x{}", n + i + 1), &d.unit, &format!("road filter state = {}", d.description)));
+        states.push(Signal::new(
+            &format!("x{}", n + i + 1),
+            &d.unit,
+            &format!("road filter state = {}", d.description),
+        ));
     }
-    let disturbances = (0..q).map(|i| Signal::new(&format!("r{}", i + 1), "m/s", "white noise driving the road filter")).collect();
-    StateSpace { a, b, e, c, states, inputs: sys.inputs.clone(), disturbances, outputs: sys.outputs.clone() }
+    let disturbances = (0..q)
+        .map(|i| Signal::new(&format!("r{}", i + 1), "m/s", "white noise driving the road filter"))
+        .collect();
+    StateSpace {
+        a,
+        b,
+        e,
+        c,
+        states,
+        inputs: sys.inputs.clone(),
+        disturbances,
+        outputs: sys.outputs.clone(),
+    }
 }

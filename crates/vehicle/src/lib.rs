@@ -12,7 +12,7 @@ pub mod halfcar;
 pub mod units;
 
 pub use car::HalfCarParams;
-pub use halfcar::{augmented, model, model_from, printed_model, road_filter, MatrixSource};
+pub use halfcar::{MatrixSource, augmented, model, model_from, printed_model, road_filter};
 
 /// A car file could not be used. Every variant names the key and says what is allowed.
 #[derive(Debug, Clone, thiserror::Error)]

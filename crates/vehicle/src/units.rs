@@ -217,8 +217,17 @@ mod tests {
     #[test]
     fn errors() {
         assert_eq!(parse_quantity("abc", Dimension::Mass), Err(UnitError::NoNumber));
-        assert_eq!(parse_quantity("3 furlongs", Dimension::Length), Err(UnitError::UnknownUnit("furlongs".into())));
-        assert_eq!(parse_quantity("3 in", Dimension::Stiffness), Err(UnitError::WrongDimension { unit: "in".into(), found: Dimension::Length }));
+        assert_eq!(
+            parse_quantity("3 furlongs", Dimension::Length),
+            Err(UnitError::UnknownUnit("furlongs".into()))
+        );
+        assert_eq!(
+            parse_quantity("3 in", Dimension::Stiffness),
+            Err(UnitError::WrongDimension {
+                unit: "in".into(),
+                found: Dimension::Length
+            })
+        );
         assert_eq!(parse_quantity("inf kg", Dimension::Mass), Err(UnitError::NotFinite));
     }
 }

@@ -9,20 +9,37 @@ fn base() -> String {
 fn with(key: &str, value: &str) -> String {
     base()
         .lines()
-        .map(|l| if l.starts_with(&format!("{key} =")) { format!("{key} = {value}") } else { l.to_string() })
+        .map(|l| {
+            if l.starts_with(&format!("{key} =")) {
+                format!("{key} = {value}")
+            } else {
+                l.to_string()
+            }
+        })
         .collect::<Vec<_>>()
         .join("\n")
 }
 
 fn without(key: &str) -> String {
-    base().lines().filter(|l| !l.starts_with(&format!("{key} ="))).collect::<Vec<_>>().join("\n")
+    base()
+        .lines()
+        .filter(|l| !l.starts_with(&format!("{key} =")))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 #[test]
 fn template_round_trips_to_the_built_in_car() {
     let p = HalfCarParams::from_toml(&base()).unwrap();
     let q = HalfCarParams::march_83c();
-    for (a, b) in [(p.k_f, q.k_f), (p.k_a, q.k_a), (p.m_2, q.m_2), (p.inertia, q.inertia), (p.l_f, q.l_f), (p.speed, q.speed)] {
+    for (a, b) in [
+        (p.k_f, q.k_f),
+        (p.k_a, q.k_a),
+        (p.m_2, q.m_2),
+        (p.inertia, q.inertia),
+        (p.l_f, q.l_f),
+        (p.speed, q.speed),
+    ] {
         assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
     }
     assert_eq!(p.name, q.name);
@@ -56,7 +73,10 @@ fn unknown_key() {
 #[test]
 fn missing_key() {
     let e = HalfCarParams::from_toml(&without("k_a")).unwrap_err();
-    assert!(matches!(e, VehicleError::MissingKey { ref key, .. } if key == "k_a"), "{e}");
+    assert!(
+        matches!(e, VehicleError::MissingKey { ref key, .. } if key == "k_a"),
+        "{e}"
+    );
     assert!(e.to_string().contains("lbf/in"));
     assert!(err(&without("name")).contains("\"name\""));
 }
@@ -64,18 +84,29 @@ fn missing_key() {
 #[test]
 fn unknown_unit() {
     let e = err(&with("k_f", "\"3500 lbf/furlong\""));
-    assert!(e.contains("k_f") && e.contains("3500 lbf/furlong") && e.contains("unknown") && e.contains("N/mm"), "{e}");
+    assert!(
+        e.contains("k_f") && e.contains("3500 lbf/furlong") && e.contains("unknown") && e.contains("N/mm"),
+        "{e}"
+    );
 }
 
 #[test]
 fn wrong_dimension() {
     let e = err(&with("k_f", "\"58 in\""));
-    assert!(e.contains("k_f") && e.contains("a length") && e.contains("a stiffness"), "{e}");
+    assert!(
+        e.contains("k_f") && e.contains("a length") && e.contains("a stiffness"),
+        "{e}"
+    );
 }
 
 #[test]
 fn non_positive_values() {
-    for (k, v) in [("m_2", "0"), ("k_r", "-3500.0"), ("I", "\"-1 kg*m^2\""), ("speed", "\"0 mph\"")] {
+    for (k, v) in [
+        ("m_2", "0"),
+        ("k_r", "-3500.0"),
+        ("I", "\"-1 kg*m^2\""),
+        ("speed", "\"0 mph\""),
+    ] {
         let e = err(&with(k, v));
         assert!(e.contains(k) && e.contains("greater than zero"), "{k}: {e}");
     }

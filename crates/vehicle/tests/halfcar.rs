@@ -1,7 +1,7 @@
 //! The half-car against the paper: its printed matrices, its parameters, and the 60-digit
 //! reference gains of `shared/paper/NOTES.md`.
 
-use rideheight_control::{design_lqr_feedforward, Discretized, Mat, Weights};
+use rideheight_control::{Discretized, Mat, Weights, design_lqr_feedforward};
 use rideheight_vehicle::*;
 
 /// Rounds to `sig` significant figures.
@@ -38,7 +38,13 @@ fn derived_matrices_match_the_printed_ones_to_their_rounding() {
     let pr = printed_model();
     // Entries printed to 2 significant figures.
     for &(i, j) in &[(1usize, 0usize), (5, 4), (3, 2), (3, 6), (7, 2)] {
-        assert_eq!(round_sig(s.a[(i, j)], 2), pr.a[(i, j)], "A[{i}][{j}] = {} prints as {}", s.a[(i, j)], pr.a[(i, j)]);
+        assert_eq!(
+            round_sig(s.a[(i, j)], 2),
+            pr.a[(i, j)],
+            "A[{i}][{j}] = {} prints as {}",
+            s.a[(i, j)],
+            pr.a[(i, j)]
+        );
     }
     for &(i, j) in &[(1usize, 0usize), (5, 1)] {
         assert_eq!(round_sig(s.e[(i, j)], 2), pr.e[(i, j)]);
@@ -49,16 +55,26 @@ fn derived_matrices_match_the_printed_ones_to_their_rounding() {
     // Documented differences (halfcar::printed_model): the dropped d² term, and B entries the
     // paper computed from rounded SI values.
     assert_eq!(pr.a[(7, 6)], 0.0);
-    assert_eq!(round_sig(1.0 / 23.0, 3), pr.b[(1, 0)], "0.0435 = 1/(23 kg), the paper's rounded m_f");
+    assert_eq!(
+        round_sig(1.0 / 23.0, 3),
+        pr.b[(1, 0)],
+        "0.0435 = 1/(23 kg), the paper's rounded m_f"
+    );
     assert!((s.b[(1, 0)] - 0.0442).abs() < 5e-5, "1/m_f from 49.9 lbm");
-    assert!((s.b[(7, 1)] - pr.b[(7, 1)]).abs() / pr.b[(7, 1)] < 0.01, "l_r/I within 1 % of the printed 0.00121");
+    assert!(
+        (s.b[(7, 1)] - pr.b[(7, 1)]).abs() / pr.b[(7, 1)] < 0.01,
+        "l_r/I within 1 % of the printed 0.00121"
+    );
 }
 
 #[test]
 fn open_loop_pitch_mode_unstable_with_the_term_and_oscillating_without() {
     let p = HalfCarParams::march_83c();
     let max_re = |a: &Mat| rideheight_equations::spectral_abscissa(a).unwrap();
-    assert!(max_re(&model(&p).a) > 1.0, "heave/pitch unstable from the negative aero spring");
+    assert!(
+        max_re(&model(&p).a) > 1.0,
+        "heave/pitch unstable from the negative aero spring"
+    );
     // Chassis block of the printed matrices: heave unstable (83), pitch ±i·sqrt(12·0.18·…)
     let pr = printed_model();
     let eig = rideheight_equations::eigenvalues(&pr.a).unwrap();

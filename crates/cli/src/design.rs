@@ -1,0 +1,456 @@
+//! `rideheight paper`, `design`, `simulate`, `sweep`.
+
+use crate::Failure;
+use crate::car::load;
+use clap::{Args, ValueEnum};
+use rideheight_control::{Regulator, Weights, design_lqr_feedforward};
+use rideheight_study::paper::{StudyOptions, run_study};
+use rideheight_study::scenario::{Metrics, Scenario, run};
+use rideheight_study::sweep::{logspace, rows, sweep as run_sweep};
+use rideheight_vehicle::units::{Dimension, parse_quantity};
+use rideheight_vehicle::{MatrixSource, model_from, road_filter};
+use serde_json::json;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Which matrices to use.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Matrices {
+    /// Derived from the parameters by eqs. (9)–(16).
+    Derived,
+    /// The paper's rounded matrices as printed (without the (k_a/I)·d² term).
+    Printed,
+}
+
+impl From<Matrices> for MatrixSource {
+    fn from(m: Matrices) -> Self {
+        match m {
+            Matrices::Derived => MatrixSource::Derived,
+            Matrices::Printed => MatrixSource::Printed,
+        }
+    }
+}
+
+/// The car and model options shared by every command.
+#[derive(Args, Clone)]
+pub struct CarArgs {
+    /// Car file (TOML); default: the built-in 1983 March 83C at 200 mph.
+    #[arg(long)]
+    car: Option<PathBuf>,
+    /// Model matrices.
+    #[arg(long, value_enum, default_value_t = Matrices::Derived)]
+    matrices: Matrices,
+}
+
+/// Weights: ρ (Q = ρ·I, R = I) or explicit diagonals.
+#[derive(Args, Clone)]
+pub struct WeightArgs {
+    /// QR ratio ρ: Q = ρ·I, R = I.
+    #[arg(long, default_value_t = 1e6, conflicts_with = "q")]
+    rho: f64,
+    /// Output weights "q_cpdp,q_pitch" (diagonal of Q); overrides --rho.
+    #[arg(long, value_delimiter = ',')]
+    q: Option<Vec<f64>>,
+    /// Input weights "r_front,r_rear" (diagonal of R; default 1,1).
+    #[arg(long, value_delimiter = ',')]
+    r: Option<Vec<f64>>,
+}
+
+impl WeightArgs {
+    fn weights(&self) -> Weights {
+        let q = self.q.clone().unwrap_or_else(|| vec![self.rho; 2]);
+        let r = self.r.clone().unwrap_or_else(|| vec![1.0; 2]);
+        Weights { q, r }
+    }
+}
+
+/// Arguments of `rideheight paper`.
+#[derive(Args)]
+pub struct PaperArgs {
+    /// Output directory (replaced atomically when the run succeeds).
+    #[arg(long, default_value = "results/paper")]
+    out: PathBuf,
+    #[command(flatten)]
+    car: CarArgs,
+    /// Simulation time step, e.g. 1e-3 or "1 ms".
+    #[arg(long, default_value = "1 ms")]
+    step: String,
+    /// Number of ρ in the dense sweep for the pole map.
+    #[arg(long, default_value_t = 200)]
+    sweep_points: usize,
+}
+
+fn time(name: &str, s: &str) -> Result<f64, Failure> {
+    let v = parse_quantity(s, Dimension::Time).map_err(|e| {
+        Failure::input(format!(
+            "--{name} {s:?} is not a time: {e:?}; write seconds, e.g. 0.001 or \"1 ms\""
+        ))
+    })?;
+    if !(v > 0.0) {
+        return Err(Failure::input(format!("--{name} {s:?} must be greater than zero")));
+    }
+    Ok(v)
+}
+
+fn length(name: &str, s: &str) -> Result<f64, Failure> {
+    parse_quantity(s, Dimension::Length).map_err(|e| {
+        Failure::input(format!(
+            "--{name} {s:?} is not a length: {e:?}; write metres, e.g. 0.0254 or \"1 in\""
+        ))
+    })
+}
+
+/// Runs `rideheight paper`.
+pub fn paper(a: PaperArgs) -> Result<(), Failure> {
+    let car = load(a.car.car.as_deref())?;
+    let step = time("step", &a.step)?;
+    if a.sweep_points < 2 {
+        return Err(Failure::input(format!(
+            "--sweep-points {} is too few; use at least 2",
+            a.sweep_points
+        )));
+    }
+    let opts = StudyOptions {
+        source: a.car.matrices.into(),
+        step,
+        sweep_points: a.sweep_points,
+        ..StudyOptions::default()
+    };
+    let t0 = std::time::Instant::now();
+    let bar = if std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(a.sweep_points as u64);
+        b.set_style(indicatif::ProgressStyle::with_template("sweep {bar:40} {pos}/{len} ρ").expect("valid template"));
+        Some(b)
+    } else {
+        None
+    };
+    let study = run_study(&car, &opts, &|d, _| {
+        if let Some(b) = &bar {
+            b.set_position(d as u64);
+        }
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let elapsed = t0.elapsed().as_secs_f64();
+    let path = rideheight_study::report::write_study(&study, &a.out, elapsed)?;
+    let passed = study.claims.iter().filter(|c| c.passed).count();
+    println!(
+        "report: {} ({passed} of {} claims supported; {:.2} s)",
+        path.display(),
+        study.claims.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// Arguments of `rideheight design`.
+#[derive(Args)]
+pub struct DesignArgs {
+    #[command(flatten)]
+    car: CarArgs,
+    #[command(flatten)]
+    weights: WeightArgs,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn make(
+    car: &CarArgs,
+    w: &WeightArgs,
+) -> Result<(rideheight_control::StateSpace, rideheight_control::Mat, Regulator), Failure> {
+    let p = load(car.car.as_deref())?;
+    let sys = model_from(&p, car.matrices.into());
+    let ad = road_filter(&p);
+    let reg = design_lqr_feedforward(&sys, &ad, &w.weights())?;
+    Ok((sys, ad, reg))
+}
+
+/// Runs `rideheight design`.
+pub fn design(a: DesignArgs) -> Result<(), Failure> {
+    let (sys, _, reg) = make(&a.car, &a.weights)?;
+    let w = a.weights.weights();
+    if a.json {
+        let v = json!({
+            "weights": {"Q_diag": w.q, "R_diag": w.r},
+            "states": sys.states.iter().map(|s| &s.name).collect::<Vec<_>>(),
+            "inputs": sys.inputs.iter().map(|s| &s.name).collect::<Vec<_>>(),
+            "F1": rows(&reg.f1),
+            "F2": rows(&reg.f2),
+            "closed_loop_poles": reg.closed_loop_poles.iter().map(|e| [e.0, e.1]).collect::<Vec<_>>(),
+            "riccati": reg.riccati,
+            "sylvester_relative_residual": reg.sylvester_residual,
+        });
+        println!("{}", serde_json::to_string_pretty(&v).expect("serializable"));
+        return Ok(());
+    }
+    println!("weights: Q = diag({:?}), R = diag({:?})", w.q, w.r);
+    print!("F1      ");
+    for s in &sys.states {
+        print!("{:>14}", s.name);
+    }
+    println!();
+    for (i, u) in sys.inputs.iter().enumerate() {
+        print!("{:8}", u.name);
+        for j in 0..sys.n() {
+            print!("{:>14.6e}", reg.f1[(i, j)]);
+        }
+        println!();
+    }
+    println!("F2 (on w_f, w_r): {:?}", rows(&reg.f2));
+    println!("closed-loop poles:");
+    for e in &reg.closed_loop_poles {
+        let m = rideheight_equations::Mode::from_eigenvalue(e.0, e.1);
+        println!(
+            "  {:>14.6e} {:+14.6e}i   {:9.4} Hz  damping {:.4}",
+            e.0, e.1, m.frequency_hz, m.damping_ratio
+        );
+    }
+    println!("{}", reg.riccati.statement);
+    for m in reg.unmoved_modes() {
+        let states: Vec<String> = m.states.iter().map(|(i, _)| sys.states[*i].name.clone()).collect();
+        println!(
+            "  left alone: {:.6e}{:+.6e}i ({:.3} Hz) in {}",
+            m.re,
+            m.im,
+            m.frequency_hz,
+            states.join(", ")
+        );
+    }
+    println!(
+        "CARE relative residual {:.2e}; Sylvester relative residual {:.2e}",
+        reg.riccati.relative_residual, reg.sylvester_residual
+    );
+    Ok(())
+}
+
+/// Scenario kinds for `simulate`.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ScenarioKind {
+    /// Initial pitch θ0 (the paper's 0.1 rad).
+    InitialPitch,
+    /// Road sine under both axles (rear delayed by wheelbase/speed).
+    RoadSine,
+    /// Road step.
+    RoadStep,
+    /// (1 − cos) road bump.
+    RoadBump,
+    /// The paper's random road: white noise through A_d.
+    WhiteNoise,
+}
+
+/// Arguments of `rideheight simulate`.
+#[derive(Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    car: CarArgs,
+    #[command(flatten)]
+    weights: WeightArgs,
+    /// What to simulate.
+    #[arg(long, value_enum, default_value_t = ScenarioKind::InitialPitch)]
+    scenario: ScenarioKind,
+    /// Initial pitch (rad) for initial-pitch.
+    #[arg(long, default_value_t = 0.1)]
+    theta0: f64,
+    /// Road amplitude / step height / bump height / random-road RMS, e.g. "1 in".
+    #[arg(long, default_value = "1 in")]
+    amplitude: String,
+    /// Sine frequency (Hz).
+    #[arg(long, default_value_t = 5.0)]
+    frequency: f64,
+    /// Bump duration under one axle, e.g. "50 ms".
+    #[arg(long, default_value = "50 ms")]
+    bump: String,
+    /// Seed of the random road.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Duration, e.g. "10 s".
+    #[arg(long, default_value = "10 s")]
+    duration: String,
+    /// Time step, e.g. "1 ms".
+    #[arg(long, default_value = "1 ms")]
+    step: String,
+    /// Write the CSV here instead of standard output.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs `rideheight simulate`.
+pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
+    let p = load(a.car.car.as_deref())?;
+    let (sys, ad, reg) = make(&a.car, &a.weights)?;
+    let amp = length("amplitude", &a.amplitude)?;
+    let delay = p.wheelbase() / p.speed;
+    if !(a.frequency > 0.0 && a.frequency.is_finite()) {
+        return Err(Failure::input(format!(
+            "--frequency {} must be a finite number of Hz > 0",
+            a.frequency
+        )));
+    }
+    if !a.theta0.is_finite() {
+        return Err(Failure::input(format!("--theta0 {} must be finite", a.theta0)));
+    }
+    let sc = match a.scenario {
+        ScenarioKind::InitialPitch => Scenario::InitialPitch { theta0: a.theta0 },
+        ScenarioKind::RoadSine => Scenario::RoadSine {
+            amplitude: amp,
+            frequency: a.frequency,
+            delay,
+        },
+        ScenarioKind::RoadStep => Scenario::RoadStep { height: amp, delay },
+        ScenarioKind::RoadBump => Scenario::RoadBump {
+            height: amp,
+            duration: time("bump", &a.bump)?,
+            delay,
+        },
+        ScenarioKind::WhiteNoise => Scenario::WhiteNoiseRoad {
+            rms: amp.abs(),
+            seed: a.seed,
+        },
+    };
+    let r = run(
+        &sys,
+        &ad,
+        &reg,
+        &sc,
+        time("duration", &a.duration)?,
+        time("step", &a.step)?,
+    )?;
+    let mut header: Vec<String> = vec!["t_s".into()];
+    header.extend(
+        sys.states
+            .iter()
+            .map(|s| format!("{}_{}", s.name, s.unit.replace('/', "per"))),
+    );
+    header.extend(
+        ["cpdp_m", "pitch_rad", "F_f_N", "F_r_N", "w_f_m", "w_r_m"]
+            .iter()
+            .map(|s| s.to_string()),
+    );
+    let text = rideheight_study::output::csv(
+        &header,
+        (0..r.t.len()).map(|k| {
+            let mut row = vec![r.t[k]];
+            row.extend(r.x.column(k).iter());
+            row.extend([
+                r.y[(0, k)],
+                r.y[(1, k)],
+                r.u[(0, k)],
+                r.u[(1, k)],
+                r.w[(0, k)],
+                r.w[(1, k)],
+            ]);
+            row
+        }),
+    );
+    match a.out {
+        Some(path) => {
+            let tmp = path.with_extension("csv.partial");
+            std::fs::write(&tmp, text)
+                .and_then(|_| std::fs::rename(&tmp, &path))
+                .map_err(|e| Failure::compute(format!("cannot write {}: {e}", path.display())))?;
+            eprintln!("wrote {} ({} samples of {})", path.display(), r.t.len(), sc.label());
+        }
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
+/// Arguments of `rideheight sweep`.
+#[derive(Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    car: CarArgs,
+    /// Number of log-spaced ρ in [1e0, 1e9].
+    #[arg(long, default_value_t = 200)]
+    points: usize,
+    /// Print JSON instead of CSV.
+    #[arg(long)]
+    json: bool,
+    /// Write here instead of standard output.
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+/// Runs `rideheight sweep`.
+pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
+    if a.points == 0 {
+        return Err(Failure::input("--points 0: give at least one point"));
+    }
+    let p = load(a.car.car.as_deref())?;
+    let sys = model_from(&p, a.car.matrices.into());
+    let ad = road_filter(&p);
+    let rhos = logspace(1e0, 1e9, a.points);
+    let bar = std::io::stderr()
+        .is_terminal()
+        .then(|| indicatif::ProgressBar::new(a.points as u64));
+    let pts = run_sweep(&sys, &ad, &rhos, Some((0.1, 10.0, 1e-3)), &|| {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let text = if a.json {
+        serde_json::to_string_pretty(&pts.iter().map(|(p, _)| p).collect::<Vec<_>>()).expect("serializable")
+    } else {
+        let mut header: Vec<String> = vec!["rho".into()];
+        for u in &sys.inputs {
+            for s in &sys.states {
+                header.push(format!("F1_{}_{}", u.name, s.name));
+            }
+        }
+        header.extend(
+            [
+                "max_re_chassis_pole",
+                "peak_F_f_N",
+                "peak_F_r_N",
+                "pitch_settling_s",
+                "cpdp_settling_s",
+                "force_settling_s",
+                "pitch_ise",
+                "cpdp_ise",
+            ]
+            .iter()
+            .map(|s| s.to_string()),
+        );
+        rideheight_study::output::csv(
+            &header,
+            pts.iter().map(|(pt, _)| {
+                let m: &Metrics = pt.metrics.as_ref().expect("simulated");
+                let mut row = vec![pt.rho];
+                row.extend(pt.f1.iter().flatten());
+                let maxre = pt
+                    .poles
+                    .iter()
+                    .filter(|e| e[1].abs() < 100.0)
+                    .map(|e| e[0])
+                    .fold(f64::NEG_INFINITY, f64::max);
+                row.extend([
+                    maxre,
+                    m.peak_front_force,
+                    m.peak_rear_force,
+                    m.pitch_settling,
+                    m.cpdp_settling,
+                    m.force_settling,
+                    m.pitch_ise,
+                    m.cpdp_ise,
+                ]);
+                row
+            }),
+        )
+    };
+    match a.out {
+        Some(path) => {
+            let tmp = path.with_extension("partial");
+            std::fs::write(&tmp, text)
+                .and_then(|_| std::fs::rename(&tmp, &path))
+                .map_err(|e| Failure::compute(format!("cannot write {}: {e}", path.display())))?;
+            eprintln!("wrote {} ({} designs)", path.display(), pts.len());
+        }
+        None => println!("{text}"),
+    }
+    Ok(())
+}
