@@ -1,0 +1,199 @@
+//! The binary as a user meets it: exit codes, one-line errors, the JSON formats.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rideheight"))
+}
+
+fn carex(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../equations/tests/data/carex")
+        .join(format!("{name}.json"))
+}
+
+#[test]
+fn solve_care_prints_the_documented_json() {
+    let out = bin()
+        .args(["solve", "care", "--input"])
+        .arg(carex("paper_halfcar_rho1e+06"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["X"].as_array().unwrap().len(), 8);
+    assert_eq!(v["K"].as_array().unwrap().len(), 2);
+    assert_eq!(v["closed_loop_eigenvalues"].as_array().unwrap().len(), 8);
+    let r = &v["report"];
+    assert_eq!(r["closed_loop_asymptotically_stable"], false);
+    assert_eq!(r["kind"], "minimal-psd");
+    assert!(r["relative_residual"].as_f64().unwrap() < 1e-14);
+    assert_eq!(r["unmoved_modes"].as_array().unwrap().len(), 4);
+    // F1 front on x3 against NOTES.md's reference.
+    let k = v["K"][0][2].as_f64().unwrap();
+    assert!((k + 42541.7793206474).abs() < 1e-6);
+}
+
+#[test]
+fn solve_other_equations() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.json");
+    std::fs::write(
+        &f,
+        r#"{"A": [[-1, 0], [0, -2]], "B": [[-3]], "C": [[1], [1]], "Q": [[1, 0], [0, 1]]}"#,
+    )
+    .unwrap();
+    for (eq, x00) in [("lyap", 0.5), ("sylvester", -0.25)] {
+        let out = bin().args(["solve", eq, "-i"]).arg(&f).output().unwrap();
+        assert!(out.status.success(), "{eq}: {}", String::from_utf8_lossy(&out.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert!((v["X"][0][0].as_f64().unwrap() - x00).abs() < 1e-15, "{eq}");
+    }
+    std::fs::write(&f, r#"{"A": [[0.5]], "B": [[1]], "Q": [[1]], "R": [[1]]}"#).unwrap();
+    let out = bin().args(["solve", "dlyap", "-i"]).arg(&f).output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!((v["X"][0][0].as_f64().unwrap() - 4.0 / 3.0).abs() < 1e-15);
+    let out = bin().args(["solve", "dare", "-i"]).arg(&f).output().unwrap();
+    assert!(out.status.success());
+}
+
+fn fails(args: &[&str], input: &str, code: i32, needle: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("in.json");
+    std::fs::write(&f, input).unwrap();
+    let out = bin().args(args).arg(&f).output().unwrap();
+    assert_eq!(out.status.code(), Some(code), "{args:?} {input}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(needle), "{err} lacks {needle}");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn solve_errors_are_one_line_and_name_the_problem() {
+    fails(&["solve", "care", "-i"], "{", 2, "not valid JSON");
+    fails(
+        &["solve", "care", "-i"],
+        r#"{"A": [[1]], "B": [[1]], "Q": [[1]]}"#,
+        2,
+        "field R is missing",
+    );
+    fails(
+        &["solve", "care", "-i"],
+        r#"{"A": [[1, 2]], "B": [[1]], "Q": [[1]], "R": [[1]]}"#,
+        2,
+        "A must be square",
+    );
+    fails(
+        &["solve", "care", "-i"],
+        r#"{"A": [[1]], "B": [[1]], "Q": [[1]], "R": [[0]]}"#,
+        2,
+        "R must be symmetric positive definite",
+    );
+    fails(
+        &["solve", "care", "-i"],
+        r#"{"A": [[1]], "B": [["x"]], "Q": [[1]], "R": [[1]]}"#,
+        2,
+        "B[0][0] must be a number",
+    );
+    fails(
+        &["solve", "care", "-i"],
+        r#"{"A": [[1, 0], [0, 2]], "B": [[1], [0]], "Q": [[1, 0], [0, 1]], "R": [[1]]}"#,
+        1,
+        "not stabilizable",
+    );
+    fails(
+        &["solve", "lyap", "-i"],
+        r#"{"A": [[0, 1], [-1, 0]], "Q": [[1, 0], [0, 1]]}"#,
+        1,
+        "singular",
+    );
+}
+
+#[test]
+fn carex_2_5_eps0_needs_the_flag_and_is_flagged() {
+    let out = bin()
+        .args(["solve", "care", "-i"])
+        .arg(carex("carex_2_5_eps0"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("positive semidefinite"));
+    let out = bin()
+        .args(["solve", "care", "--allow-indefinite-q", "-i"])
+        .arg(carex("carex_2_5_eps0"))
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["report"]["stabilizing_certified"], false);
+}
+
+#[test]
+fn car_files_errors_name_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("car.toml");
+    let out = bin().args(["car", "init"]).arg(&f).output().unwrap();
+    assert!(out.status.success());
+    let out = bin().args(["car", "init"]).arg(&f).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "refuses to overwrite");
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace("k_f = \"3500 lbf/in\"", "k_f = \"58 in\"");
+    std::fs::write(&f, text).unwrap();
+    let out = bin().args(["car", "show", "--car"]).arg(&f).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("k_f") && err.contains("58 in") && err.contains("stiffness"),
+        "{err}"
+    );
+}
+
+#[test]
+fn paper_writes_a_report_and_says_where() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["paper", "--sweep-points", "10", "--out"])
+        .arg(dir.path().join("p"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let line = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(line.trim_end().lines().count(), 1);
+    assert!(line.contains("report.html"));
+    assert!(dir.path().join("p/report.html").exists());
+}
+
+#[test]
+fn design_and_sweep_and_simulate() {
+    let out = bin().args(["design", "--json", "--rho", "1000"]).output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["F1"][0][0], 0.0);
+    let out = bin().args(["sweep", "--points", "3", "--json"]).output().unwrap();
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v.as_array().unwrap().len(), 3);
+    assert!(v[0]["metrics"]["peak_front_force"].as_f64().unwrap() > 0.0);
+    let out = bin()
+        .args([
+            "simulate",
+            "--scenario",
+            "road-sine",
+            "--duration",
+            "0.1 s",
+            "--amplitude",
+            "1 in",
+        ])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(csv.lines().count(), 102);
+    let out = bin().args(["simulate", "--step", "-1 ms"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin().args(["design", "--q", "1,2,3"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("output weights"));
+}
