@@ -13,7 +13,7 @@ pub mod statespace;
 
 pub use lqr::{Regulator, Weights, design_lqr_feedforward};
 pub use rideheight_equations::{self as equations, Mat};
-pub use sim::{Discretized, Trajectory, simulate};
+pub use sim::{Discretized, Trajectory, apply_columns, simulate};
 pub use statespace::{Signal, StateSpace};
 
 /// Errors of the control layer.

@@ -70,43 +70,136 @@ pub struct Trajectory {
     pub x: Mat,
 }
 
-/// Simulates `steps` steps from `x0`; `input(k)` gives `v_k` (held over step k); with noise,
-/// `seed` seeds the Gaussian increments (ChaCha8, Box–Muller), so a run is reproducible.
+/// Simulates `steps` steps from `x0`; `input(k, t, v)` writes `v_k` (held over step k) into
+/// `v`; with noise, `seed` seeds the Gaussian increments (ChaCha8, Box–Muller), so a run is
+/// reproducible. The step is a dense matrix–vector product on contiguous storage with no
+/// allocation inside the loop.
 pub fn simulate(
     d: &Discretized,
     x0: &[f64],
     steps: usize,
-    mut input: impl FnMut(usize, f64) -> Vec<f64>,
+    mut input: impl FnMut(usize, f64, &mut [f64]),
     seed: u64,
 ) -> Trajectory {
     let n = d.phi.nrows();
+    let m = d.gamma.ncols();
     assert_eq!(x0.len(), n, "initial state has the wrong length");
     let mut x = Mat::zeros(n, steps + 1);
-    x.column_mut(0).copy_from_slice(x0);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut cur = rideheight_equations::nalgebra::DVector::from_column_slice(x0);
-    let mut next = cur.clone();
-    let mut xi = rideheight_equations::nalgebra::DVector::zeros(n);
-    for k in 0..steps {
-        let v = input(k, k as f64 * d.h);
-        next.gemv(1.0, &d.phi, &cur, 0.0);
-        if d.gamma.ncols() > 0 {
-            let vv = rideheight_equations::nalgebra::DVector::from_column_slice(&v);
-            next.gemv(1.0, &d.gamma, &vv, 1.0);
+    let phi = d.phi.as_slice();
+    let gam = d.gamma.as_slice();
+    let noise = d.noise_factor.as_ref().map(|l| l.as_slice());
+    let mut v = vec![0.0; m];
+    let mut xi = vec![0.0; n];
+    let data = x.as_mut_slice();
+    data[..n].copy_from_slice(x0);
+    // Orders the half-car uses run through a fixed-size kernel the compiler unrolls.
+    let fixed = match n {
+        8 if noise.is_none() => {
+            step_fixed::<8>(phi, gam, m, data, steps, d.h, &mut v, &mut input);
+            true
         }
-        if let Some(l) = &d.noise_factor {
-            for i in 0..n {
-                xi[i] = gaussian(&mut rng);
+        10 if noise.is_none() => {
+            step_fixed::<10>(phi, gam, m, data, steps, d.h, &mut v, &mut input);
+            true
+        }
+        _ => false,
+    };
+    for k in 0..if fixed { 0 } else { steps } {
+        let (done, rest) = data.split_at_mut((k + 1) * n);
+        let cur = &done[k * n..];
+        let next = &mut rest[..n];
+        next.fill(0.0);
+        for (j, &xj) in cur.iter().enumerate() {
+            for (nv, pv) in next.iter_mut().zip(&phi[j * n..(j + 1) * n]) {
+                *nv += pv * xj;
             }
-            next.gemv(1.0, l, &xi, 1.0);
         }
-        x.column_mut(k + 1).copy_from(&next);
-        std::mem::swap(&mut cur, &mut next);
+        if m > 0 {
+            input(k, k as f64 * d.h, &mut v);
+            for (j, &vj) in v.iter().enumerate() {
+                for (nv, gv) in next.iter_mut().zip(&gam[j * n..(j + 1) * n]) {
+                    *nv += gv * vj;
+                }
+            }
+        }
+        if let Some(l) = noise {
+            for e in xi.iter_mut() {
+                *e = gaussian(&mut rng);
+            }
+            for (j, &e) in xi.iter().enumerate() {
+                for (nv, lv) in next.iter_mut().zip(&l[j * n..(j + 1) * n]) {
+                    *nv += lv * e;
+                }
+            }
+        }
     }
     Trajectory {
         t: (0..=steps).map(|k| k as f64 * d.h).collect(),
         x,
     }
+}
+
+/// The deterministic step with the order `N` known at compile time.
+#[allow(clippy::too_many_arguments)]
+fn step_fixed<const N: usize>(
+    phi: &[f64],
+    gam: &[f64],
+    m: usize,
+    data: &mut [f64],
+    steps: usize,
+    h: f64,
+    v: &mut [f64],
+    input: &mut impl FnMut(usize, f64, &mut [f64]),
+) {
+    let mut p = [[0.0f64; N]; N];
+    for (j, col) in p.iter_mut().enumerate() {
+        col.copy_from_slice(&phi[j * N..(j + 1) * N]);
+    }
+    let mut cur = [0.0f64; N];
+    cur.copy_from_slice(&data[..N]);
+    for k in 0..steps {
+        let mut next = [0.0f64; N];
+        for j in 0..N {
+            let xj = cur[j];
+            for i in 0..N {
+                next[i] += p[j][i] * xj;
+            }
+        }
+        if m > 0 {
+            input(k, k as f64 * h, v);
+            for (j, &vj) in v.iter().enumerate() {
+                let g = &gam[j * N..(j + 1) * N];
+                for i in 0..N {
+                    next[i] += g[i] * vj;
+                }
+            }
+        }
+        data[(k + 1) * N..(k + 2) * N].copy_from_slice(&next);
+        cur = next;
+    }
+}
+
+/// `M·X` for a short, wide `X` (one column per time step), column by column without
+/// temporaries: the outputs and forces of a trajectory.
+pub fn apply_columns(m: &Mat, x: &Mat) -> Mat {
+    let (p, n) = (m.nrows(), m.ncols());
+    assert_eq!(n, x.nrows(), "apply_columns: shapes");
+    let mut out = Mat::zeros(p, x.ncols());
+    if p == 0 || n == 0 {
+        return out;
+    }
+    // Rows of M contiguous, so each output is one dot product over a column of X.
+    let rows: Vec<f64> = (0..p)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| m[(i, j)])
+        .collect();
+    for (oc, xc) in out.as_mut_slice().chunks_exact_mut(p).zip(x.as_slice().chunks_exact(n)) {
+        for (o, row) in oc.iter_mut().zip(rows.chunks_exact(n)) {
+            *o = row.iter().zip(xc).map(|(a, b)| a * b).sum();
+        }
+    }
+    out
 }
 
 /// A standard normal sample (Box–Muller on two uniforms).
@@ -126,7 +219,7 @@ mod tests {
         let a = Mat::from_element(1, 1, -2.0);
         let b = Mat::zeros(1, 0);
         let d = Discretized::new(&a, &b, 0.01, None).unwrap();
-        let tr = simulate(&d, &[1.0], 100, |_, _| vec![], 0);
+        let tr = simulate(&d, &[1.0], 100, |_, _, _| {}, 0);
         assert!((tr.x[(0, 100)] - (-2.0f64).exp()).abs() < 1e-14);
     }
 

@@ -5,7 +5,7 @@
 //! road the filter state is the road itself (`x_d = w`) and `w` is held over each step; for the
 //! random road the augmented system `[x; x_d]` is driven by white noise through `A_d`.
 
-use rideheight_control::{ControlError, Discretized, Mat, Regulator, StateSpace, simulate};
+use rideheight_control::{ControlError, Discretized, Mat, Regulator, StateSpace, apply_columns, simulate};
 use serde::Serialize;
 
 /// What the car is subjected to.
@@ -149,21 +149,40 @@ pub fn run(
             for i in 0..q {
                 z0[n + i] = rms * rng.normal();
             }
-            let tr = simulate(&d, &z0, steps, |_, _| Vec::new(), *seed);
+            let tr = simulate(&d, &z0, steps, |_, _, _| {}, *seed);
             let x = tr.x.rows(0, n).into_owned();
             let w = tr.x.rows(n, q).into_owned();
-            let y = &sys.c * &x;
-            let u = -(&reg.f1 * &x) - &reg.f2 * &w;
+            let y = apply_columns(&sys.c, &x);
+            let u = apply_columns(&(-&reg.f1), &x) - apply_columns(&reg.f2, &w);
             Ok(Response { t: tr.t, y, u, w, x })
+        }
+        Scenario::InitialPitch { theta0 } => {
+            // No road: the autonomous closed loop.
+            let d = Discretized::new(&acl, &Mat::zeros(n, 0), h, None)?;
+            let mut x0 = vec![0.0; n];
+            x0[6] = *theta0;
+            let tr = simulate(&d, &x0, steps, |_, _, _| {}, 0);
+            let w = Mat::zeros(q, steps + 1);
+            let y = apply_columns(&sys.c, &tr.x);
+            let u = apply_columns(&(-&reg.f1), &tr.x);
+            Ok(Response {
+                t: tr.t,
+                y,
+                u,
+                w,
+                x: tr.x,
+            })
         }
         _ => {
             let ecl = &sys.e - &sys.b * &reg.f2;
             let d = Discretized::new(&acl, &ecl, h, None)?;
-            let mut x0 = vec![0.0; n];
-            if let Scenario::InitialPitch { theta0 } = scenario {
-                x0[6] = *theta0;
-            }
-            let tr = simulate(&d, &x0, steps, |_, t| scenario.road(t).to_vec(), 0);
+            let tr = simulate(
+                &d,
+                &vec![0.0; n],
+                steps,
+                |_, t, v| v.copy_from_slice(&scenario.road(t)[..q]),
+                0,
+            );
             let mut w = Mat::zeros(q, steps + 1);
             for (k, &t) in tr.t.iter().enumerate() {
                 let r = scenario.road(t);
@@ -171,8 +190,8 @@ pub fn run(
                     w[(i, k)] = r[i];
                 }
             }
-            let y = &sys.c * &tr.x;
-            let u = -(&reg.f1 * &tr.x) - &reg.f2 * &w;
+            let y = apply_columns(&sys.c, &tr.x);
+            let u = apply_columns(&(-&reg.f1), &tr.x) - apply_columns(&reg.f2, &w);
             Ok(Response {
                 t: tr.t,
                 y,
@@ -231,10 +250,9 @@ pub struct Metrics {
     pub peak_cpdp: f64,
 }
 
-fn settling(t: &[f64], v: impl Iterator<Item = f64> + Clone, band: f64) -> f64 {
-    let vals: Vec<f64> = v.collect();
+fn settling(t: &[f64], v: impl Iterator<Item = f64>, band: f64) -> f64 {
     let mut last = 0usize;
-    for (k, x) in vals.iter().enumerate() {
+    for (k, x) in v.enumerate() {
         if x.abs() > band {
             last = k + 1;
         }

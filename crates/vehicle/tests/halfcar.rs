@@ -118,7 +118,7 @@ fn road_leaves_the_outputs_untouched() {
     let acl = &s.a - &s.b * &reg.f1;
     let ecl = &s.e - &s.b * &reg.f2;
     let d = Discretized::new(&acl, &ecl, 1e-3, None).unwrap();
-    let tr = rideheight_control::simulate(&d, &[0.0; 8], 2000, |_, _| vec![0.0254, -0.0254], 0);
+    let tr = rideheight_control::simulate(&d, &[0.0; 8], 2000, |_, _, v| v.copy_from_slice(&[0.0254, -0.0254]), 0);
     let y = &s.c * &tr.x;
     assert!(y.iter().all(|&v| v == 0.0), "max |y| = {}", y.amax());
     // ... while the unsprung masses do move.
