@@ -329,7 +329,7 @@ fn residual(time: Time, a: &Mat, g: &Mat, q: &Mat, b: &Mat, r: &Mat, x: &Mat) ->
 }
 
 /// Orders up to which residuals are accumulated in compensated arithmetic.
-pub const ACCURATE_RESIDUAL_MAX_N: usize = 100;
+pub const ACCURATE_RESIDUAL_MAX_N: usize = 64;
 
 fn residual_plain(a: &Mat, g: &Mat, q: &Mat, x: &Mat) -> (Mat, f64) {
     let xa = x * a;

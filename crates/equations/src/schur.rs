@@ -239,21 +239,31 @@ fn apply_right(mt: &mut Mat, v: &[f64], tau: f64, off: usize, w: &mut [f64]) {
 
 /// Applies the rotation `[x; y] ← [c s; −s c]·[x; y]` to rows `r1`, `r2` of columns `cols`.
 fn rot_rows(t: &mut Mat, r1: usize, r2: usize, cols: std::ops::Range<usize>, c: f64, s: f64) {
-    for j in cols {
-        let x = t[(r1, j)];
-        let y = t[(r2, j)];
-        t[(r1, j)] = c * x + s * y;
-        t[(r2, j)] = c * y - s * x;
+    let n = t.nrows();
+    let data = t.as_mut_slice();
+    if cols.is_empty() {
+        return;
+    }
+    for col in data[cols.start * n..cols.end * n].chunks_exact_mut(n) {
+        let x = col[r1];
+        let y = col[r2];
+        col[r1] = c * x + s * y;
+        col[r2] = c * y - s * x;
     }
 }
 
 /// Applies the rotation to columns `c1`, `c2` of rows `rows`: `[x y] ← [x y]·[c −s; s c]`.
 fn rot_cols(t: &mut Mat, c1: usize, c2: usize, rows: std::ops::Range<usize>, c: f64, s: f64) {
-    for i in rows {
-        let x = t[(i, c1)];
-        let y = t[(i, c2)];
-        t[(i, c1)] = c * x + s * y;
-        t[(i, c2)] = c * y - s * x;
+    debug_assert!(c1 < c2);
+    let n = t.nrows();
+    let data = t.as_mut_slice();
+    let (a, b) = data.split_at_mut(c2 * n);
+    let x = &mut a[c1 * n + rows.start..c1 * n + rows.end];
+    let y = &mut b[rows.start..rows.end];
+    for (xv, yv) in x.iter_mut().zip(y.iter_mut()) {
+        let (xo, yo) = (*xv, *yv);
+        *xv = c * xo + s * yo;
+        *yv = c * yo - s * xo;
     }
 }
 
@@ -698,42 +708,22 @@ pub(crate) fn swap_blocks(t: &mut Mat, z: &mut Mat, k: usize, p: usize, q: usize
     }
     // Apply: T[k..k+nb, :] ← Qmᵀ T[k..k+nb, :] for columns k..n; T[:, k..k+nb] ← T Qm for rows 0..k+nb.
     let mut buf = [0.0f64; 4];
-    for j in k..n {
-        for i in 0..nb {
-            let mut s = 0.0;
-            for r in 0..nb {
-                s += qm[r][i] * t[(k + r, j)];
-            }
-            buf[i] = s;
-        }
-        for i in 0..nb {
-            t[(k + i, j)] = buf[i];
-        }
-    }
-    for r in 0..k + nb {
-        for j in 0..nb {
-            let mut s = 0.0;
+    {
+        let data = t.as_mut_slice();
+        for col in data[k * n..].chunks_exact_mut(n) {
+            let seg = &mut col[k..k + nb];
             for i in 0..nb {
-                s += t[(r, k + i)] * qm[i][j];
+                let mut s = 0.0;
+                for r in 0..nb {
+                    s += qm[r][i] * seg[r];
+                }
+                buf[i] = s;
             }
-            buf[j] = s;
-        }
-        for j in 0..nb {
-            t[(r, k + j)] = buf[j];
+            seg.copy_from_slice(&buf[..nb]);
         }
     }
-    for r in 0..nz {
-        for j in 0..nb {
-            let mut s = 0.0;
-            for i in 0..nb {
-                s += z[(r, k + i)] * qm[i][j];
-            }
-            buf[j] = s;
-        }
-        for j in 0..nb {
-            z[(r, k + j)] = buf[j];
-        }
-    }
+    right_apply_small(t, k, nb, &qm, k + nb);
+    right_apply_small(z, k, nb, &qm, nz);
     // The new lower-left block (rows k+q.., cols k..k+q) must be negligible.
     let mut lower = 0.0f64;
     let mut tnorm = 0.0f64;
@@ -765,6 +755,27 @@ pub(crate) fn swap_blocks(t: &mut Mat, z: &mut Mat, k: usize, p: usize, q: usize
         standardize_block(t, z, k + q);
     }
     Ok(())
+}
+
+/// `M[0..rows, k..k+nb] ← M[0..rows, k..k+nb]·Qm` for a small orthogonal `Qm` (nb ≤ 4),
+/// on contiguous column segments.
+fn right_apply_small(mt: &mut Mat, k: usize, nb: usize, qm: &[[f64; 4]; 4], rows: usize) {
+    let n = mt.nrows();
+    let data = mt.as_mut_slice();
+    let block = &mut data[k * n..(k + nb) * n];
+    let mut old = [[0.0f64; 4]; 1];
+    for r in 0..rows {
+        for i in 0..nb {
+            old[0][i] = block[i * n + r];
+        }
+        for j in 0..nb {
+            let mut s = 0.0;
+            for i in 0..nb {
+                s += old[0][i] * qm[i][j];
+            }
+            block[j * n + r] = s;
+        }
+    }
 }
 
 /// Solves the `n`×`n` system (n ≤ 4) by Gaussian elimination with complete pivoting; tiny
