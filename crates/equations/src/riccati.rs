@@ -435,7 +435,15 @@ fn refine(
     let (mut res, mut rel) = res_fn(&x0);
     let mut hist = vec![rel];
     let mut x = x0;
-    let floor = f64::EPSILON;
+    // Below this the residual is rounding noise of its own evaluation: no step can help.
+    // Compensated residuals (n ≤ ACCURATE_RESIDUAL_MAX_N) resolve down to ε; plain ones
+    // carry noise of order n·ε, and measured stalls sit near 10·n·ε.
+    let n = p.a.nrows() as f64;
+    let floor = if p.a.nrows() <= ACCURATE_RESIDUAL_MAX_N {
+        f64::EPSILON * (n / 4.0).max(1.0)
+    } else {
+        20.0 * n * f64::EPSILON
+    };
     let mut steps = 0;
     let mut stalls = 0;
     while steps < max_steps && rel > floor {

@@ -67,30 +67,39 @@ struct Reflector {
 }
 
 impl Reflector {
+    /// `M ← (I − τ v vᵀ)·M` on rows `off..off+len`, column by column (contiguous).
     fn left(&self, m: &mut Mat) {
-        for j in 0..m.ncols() {
-            let mut s = 0.0;
-            for (i, vi) in self.v.iter().enumerate() {
-                s += vi * m[(self.off + i, j)];
-            }
-            s *= self.tau;
+        let nr = m.nrows();
+        let len = self.v.len();
+        for col in m.as_mut_slice().chunks_exact_mut(nr.max(1)) {
+            let seg = &mut col[self.off..self.off + len];
+            let s: f64 = self.tau * seg.iter().zip(&self.v).map(|(a, b)| a * b).sum::<f64>();
             if s != 0.0 {
-                for (i, vi) in self.v.iter().enumerate() {
-                    m[(self.off + i, j)] -= s * vi;
+                for (x, vi) in seg.iter_mut().zip(&self.v) {
+                    *x -= s * vi;
                 }
             }
         }
     }
+    /// `M ← M·(I − τ v vᵀ)` on columns `off..off+len`: `w = M v`, then `M −= τ w vᵀ`.
     fn right(&self, m: &mut Mat) {
-        for r in 0..m.nrows() {
-            let mut s = 0.0;
-            for (i, vi) in self.v.iter().enumerate() {
-                s += m[(r, self.off + i)] * vi;
+        let nr = m.nrows();
+        let data = m.as_mut_slice();
+        let mut w = vec![0.0; nr];
+        for (i, vi) in self.v.iter().enumerate() {
+            if *vi != 0.0 {
+                let col = &data[(self.off + i) * nr..(self.off + i + 1) * nr];
+                for (wr, c) in w.iter_mut().zip(col) {
+                    *wr += c * vi;
+                }
             }
-            s *= self.tau;
-            if s != 0.0 {
-                for (i, vi) in self.v.iter().enumerate() {
-                    m[(r, self.off + i)] -= s * vi;
+        }
+        for (i, vi) in self.v.iter().enumerate() {
+            let f = self.tau * vi;
+            if f != 0.0 {
+                let col = &mut data[(self.off + i) * nr..(self.off + i + 1) * nr];
+                for (c, wr) in col.iter_mut().zip(&w) {
+                    *c -= wr * f;
                 }
             }
         }

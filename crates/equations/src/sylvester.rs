@@ -34,6 +34,8 @@ pub(crate) fn quasi_sylvester(t: &Mat, op: Op, s: &Mat, c: &mut Mat) {
     let tb = blocks_of(t);
     let sb = blocks_of(s);
     let n = s.nrows();
+    // For op = T the updates read rows of T: keep Tᵀ so that they are contiguous columns.
+    let tt = if op == Op::T { Some(t.transpose()) } else { None };
     for (jb, &(j0, q)) in sb.iter().enumerate() {
         // Solve op(T) Y_J + Y_J S_JJ = C_J (m×q), C_J already holds the updated right side.
         let order: Vec<usize> = match op {
@@ -102,12 +104,16 @@ pub(crate) fn quasi_sylvester(t: &Mat, op: Op, s: &Mat, c: &mut Mat) {
                 Op::T => {
                     let pe = p0 + p;
                     if pe < m {
+                        let td = tt.as_ref().expect("transpose kept for Op::T").as_slice();
+                        let cd = c.as_mut_slice();
                         for j in 0..q {
+                            let ccol = &mut cd[(j0 + j) * m + pe..(j0 + j + 1) * m];
                             for i2 in 0..p {
                                 let yv = y[i2 + p * j];
                                 if yv != 0.0 {
-                                    for r in pe..m {
-                                        c[(r, j0 + j)] -= t[(p0 + i2, r)] * yv;
+                                    let tcol = &td[(p0 + i2) * m + pe..(p0 + i2 + 1) * m];
+                                    for (cv, tv) in ccol.iter_mut().zip(tcol) {
+                                        *cv -= tv * yv;
                                     }
                                 }
                             }
