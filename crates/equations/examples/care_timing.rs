@@ -4,10 +4,12 @@
 //! paper's half-car as JSON (fields A, B, Q, R as in the CAREX files) into DIR;
 //! `care_timing FILE...` prints one JSON object `{file: median seconds}`.
 
-use rand::{RngExt, SeedableRng};
-use rand_chacha::ChaCha8Rng;
 use rideheight_equations::{Mat, RiccatiOptions, care};
 use std::time::Instant;
+
+#[path = "../benches/systems.rs"]
+mod systems;
+use systems::{from_json, system};
 
 fn rows(m: &Mat) -> serde_json::Value {
     serde_json::Value::Array(
@@ -15,26 +17,6 @@ fn rows(m: &Mat) -> serde_json::Value {
             .map(|i| serde_json::Value::Array((0..m.ncols()).map(|j| serde_json::json!(m[(i, j)])).collect()))
             .collect(),
     )
-}
-
-fn mat(v: &serde_json::Value) -> Mat {
-    let r: Vec<Vec<f64>> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect())
-        .collect();
-    Mat::from_fn(r.len(), r[0].len(), |i, j| r[i][j])
-}
-
-/// The seeded random benchmark system of order `n`: `A` with entries uniform in [−1, 1]
-/// scaled by 1/√n, `m = max(1, n/4)` inputs, `Q = I`, `R = I`.
-pub fn system(n: usize) -> (Mat, Mat, Mat, Mat) {
-    let mut rng = ChaCha8Rng::seed_from_u64(1000 + n as u64);
-    let m = (n / 4).max(1);
-    let a = Mat::from_fn(n, n, |_, _| (rng.random::<f64>() * 2.0 - 1.0) / (n as f64).sqrt());
-    let b = Mat::from_fn(n, m, |_, _| rng.random::<f64>() * 2.0 - 1.0);
-    (a, b, Mat::identity(n, n), Mat::identity(m, m))
 }
 
 fn main() {
@@ -57,7 +39,7 @@ fn main() {
     let mut out = serde_json::Map::new();
     for f in &args {
         let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
-        let (a, b, q, r) = (mat(&v["A"]), mat(&v["B"]), mat(&v["Q"]), mat(&v["R"]));
+        let (a, b, q, r) = from_json(&v);
         let opts = RiccatiOptions::default();
         let n = a.nrows();
         let reps = if n >= 100 {

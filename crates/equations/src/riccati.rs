@@ -794,29 +794,14 @@ fn solve(
         (None, None)
     };
     let uncertainty = ferr.map(|fe| {
-        let xs = &x * (1.0 + fe);
-        let d = closed_loop(
-            time,
-            &Sub {
-                a: p.a_hat.clone(),
-                b: p.b.clone(),
-                g: p.g.clone(),
-                q: p.q_hat.clone(),
-                r: p.r.clone(),
-            },
-            &xs,
-        ) - closed_loop(
-            time,
-            &Sub {
-                a: p.a_hat.clone(),
-                b: p.b.clone(),
-                g: p.g.clone(),
-                q: p.q_hat.clone(),
-                r: p.r.clone(),
-            },
-            &x,
-        );
-        d.norm()
+        let full = Sub {
+            a: p.a_hat.clone(),
+            b: p.b.clone(),
+            g: p.g.clone(),
+            q: p.q_hat.clone(),
+            r: p.r.clone(),
+        };
+        (closed_loop(time, &full, &(&x * (1.0 + fe))) - closed_loop(time, &full, &x)).norm()
     });
     let distance = match time {
         Time::Continuous => -margin,
