@@ -5,6 +5,7 @@
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use rideheight_equations::{RiccatiOptions, care};
 
+#[path = "common/systems.rs"]
 mod systems;
 use systems::{halfcar, system};
 

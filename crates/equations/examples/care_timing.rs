@@ -7,7 +7,7 @@
 use rideheight_equations::{Mat, RiccatiOptions, care};
 use std::time::Instant;
 
-#[path = "../benches/systems.rs"]
+#[path = "../benches/common/systems.rs"]
 mod systems;
 use systems::{from_json, system};
 
