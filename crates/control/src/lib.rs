@@ -10,6 +10,7 @@
 pub mod lqr;
 pub mod sim;
 pub mod statespace;
+pub mod stochastic;
 
 pub use lqr::{Regulator, Weights, design_lqr_feedforward};
 pub use rideheight_equations::{self as equations, Mat};

@@ -8,6 +8,7 @@
 
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod claims;
 pub mod figures;
 pub mod output;

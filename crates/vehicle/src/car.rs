@@ -35,7 +35,39 @@ pub struct HalfCarParams {
     pub l_r: f64,
     /// Road shaping-filter pole: `A_d = −road_pole·I` (rad/s).
     pub road_pole: f64,
+    /// Passive suspension spring in parallel with the front actuator (N/m; 0 in the paper).
+    pub k_sf: f64,
+    /// Passive suspension spring in parallel with the rear actuator (N/m; 0 in the paper).
+    pub k_sr: f64,
+    /// Passive damper in parallel with the front actuator (N·s/m; 0 in the paper).
+    pub c_sf: f64,
+    /// Passive damper in parallel with the rear actuator (N·s/m; 0 in the paper).
+    pub c_sr: f64,
+    /// Static ride height of the floor at the centre of pressure (m), if known: the floor
+    /// touches the track when the c.p. comes down by this much.
+    pub ride_height: Option<f64>,
 }
+
+/// An optional key of the car file: absent means the paper's value (zero, or unknown).
+pub struct OptionalKey {
+    /// The key.
+    pub key: &'static str,
+    /// Its dimension.
+    pub dim: Dimension,
+    /// Unit for `car init`/`car show`.
+    pub paper_unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
+}
+
+/// Optional keys (values ≥ 0; `ride_height` > 0).
+pub const OPTIONAL_KEYS: &[OptionalKey] = &[
+    OptionalKey { key: "k_sf", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "passive spring in parallel with the front actuator (default 0: the paper's ideal actuators; 1980s cars ran about 10000 lbf/in)" },
+    OptionalKey { key: "k_sr", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "passive spring in parallel with the rear actuator (default 0)" },
+    OptionalKey { key: "c_sf", dim: Dimension::Damping, paper_unit: "lbf*s/in", description: "passive damper in parallel with the front actuator (default 0)" },
+    OptionalKey { key: "c_sr", dim: Dimension::Damping, paper_unit: "lbf*s/in", description: "passive damper in parallel with the rear actuator (default 0)" },
+    OptionalKey { key: "ride_height", dim: Dimension::Length, paper_unit: "in", description: "static ride height of the floor at the centre of pressure (default: unknown; needed for the floor-contact probability)" },
+];
 
 /// One key of the car file: name, dimension, paper unit, description.
 pub struct Key {
@@ -151,6 +183,11 @@ impl HalfCarParams {
             l_f: q("58 in", Dimension::Length),
             l_r: q("38 in", Dimension::Length),
             road_pole: 10.0,
+            k_sf: 0.0,
+            k_sr: 0.0,
+            c_sf: 0.0,
+            c_sr: 0.0,
+            ride_height: None,
         }
     }
 
@@ -209,6 +246,7 @@ impl HalfCarParams {
             .parse()
             .map_err(|e: toml::de::Error| VehicleError::Syntax(e.to_string().trim().replace('\n', " ")))?;
         let mut allowed: Vec<&str> = KEYS.iter().map(|k| k.key).collect();
+        allowed.extend(OPTIONAL_KEYS.iter().map(|k| k.key));
         allowed.push("name");
         for k in table.keys() {
             if !allowed.contains(&k.as_str()) {
@@ -274,8 +312,47 @@ impl HalfCarParams {
             }
             p.set(k.key, si);
         }
+        for k in OPTIONAL_KEYS {
+            let Some(v) = table.get(k.key) else { continue };
+            let as_key = Key { key: k.key, dim: k.dim, paper_unit: k.paper_unit, description: k.description };
+            let si = match v {
+                toml::Value::Integer(i) => *i as f64,
+                toml::Value::Float(f) if f.is_finite() => *f,
+                toml::Value::Float(f) => {
+                    return Err(VehicleError::BadValue { key: k.key.into(), value: f.to_string(), allowed: "a finite number".into() });
+                }
+                toml::Value::String(s) => parse_quantity(s, k.dim).map_err(|e| unit_error(&as_key, s, e))?,
+                other => {
+                    return Err(VehicleError::BadValue {
+                        key: k.key.into(),
+                        value: other.to_string(),
+                        allowed: format!("a number in {} or a string with a unit ({})", k.dim.si(), units_for(k.dim).join(", ")),
+                    });
+                }
+            };
+            let ride = k.key == "ride_height";
+            if !(si >= 0.0) || (ride && si == 0.0) {
+                return Err(VehicleError::BadValue {
+                    key: k.key.into(),
+                    value: v.to_string(),
+                    allowed: if ride { "a length greater than zero".into() } else { format!("{} of zero or more", k.dim) },
+                });
+            }
+            match k.key {
+                "k_sf" => p.k_sf = si,
+                "k_sr" => p.k_sr = si,
+                "c_sf" => p.c_sf = si,
+                "c_sr" => p.c_sr = si,
+                _ => p.ride_height = Some(si),
+            }
+        }
         p.check()?;
         Ok(p)
+    }
+
+    /// Whether the car has passive elements in parallel with the actuators.
+    pub fn has_passive_suspension(&self) -> bool {
+        self.k_sf > 0.0 || self.k_sr > 0.0 || self.c_sf > 0.0 || self.c_sr > 0.0
     }
 
     /// Checks the geometry: `p_f + p_r` and `l_f + l_r` are both the wheelbase.
@@ -307,7 +384,27 @@ impl HalfCarParams {
             let v = to_unit(self.get(k.key), k.paper_unit).expect("paper unit known");
             s.push_str(&format!("{} = \"{} {}\"\n\n", k.key, trim_float(v), k.paper_unit));
         }
+        s.push_str("# Optional keys (absent: the paper's model).\n");
+        for k in OPTIONAL_KEYS {
+            let units = units_for(k.dim).join(", ");
+            s.push_str(&format!("# {} [{}]\n", k.description, units));
+            match self.optional(k.key) {
+                Some(v) => s.push_str(&format!("{} = \"{} {}\"\n\n", k.key, trim_float(to_unit(v, k.paper_unit).expect("known")), k.paper_unit)),
+                None => s.push_str(&format!("# {} = \"...\"\n\n", k.key)),
+            }
+        }
         s
+    }
+
+    fn optional(&self, key: &str) -> Option<f64> {
+        let v = match key {
+            "k_sf" => self.k_sf,
+            "k_sr" => self.k_sr,
+            "c_sf" => self.c_sf,
+            "c_sr" => self.c_sr,
+            _ => return self.ride_height,
+        };
+        (v > 0.0).then_some(v)
     }
 
     /// A table of the parameters with units, for `car show`.
@@ -334,6 +431,20 @@ impl HalfCarParams {
             format!("{:.6}", self.d()),
             "m"
         ));
+        for k in OPTIONAL_KEYS {
+            if let Some(si) = self.optional(k.key) {
+                let v = to_unit(si, k.paper_unit).expect("known");
+                s.push_str(&format!(
+                    "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
+                    k.key,
+                    trim_float(v),
+                    k.paper_unit,
+                    format!("{si:.6}"),
+                    k.dim.si(),
+                    k.description
+                ));
+            }
+        }
         s
     }
 }

@@ -89,19 +89,50 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
     c[(0, 2)] = 1.0;
     c[(0, 6)] = -d;
     c[(1, 6)] = 1.0;
+    // Optional passive spring and damper in parallel with each actuator: in the actuator's
+    // sign convention they add F_p = −k_s·s − c_s·ṡ, with suspension travel s (unsprung minus
+    // chassis at the axle), so A gains B·[row_f; row_r].
+    if p.has_passive_suspension() {
+        let (sf, sr) = suspension_travel_rows(p);
+        let (vf, vr) = suspension_velocity_rows(p);
+        let row_f = -(&sf * p.k_sf) - &vf * p.c_sf;
+        let row_r = -(&sr * p.k_sr) - &vr * p.c_sr;
+        let bf = b.column(0).into_owned();
+        let br = b.column(1).into_owned();
+        a += &bf * &row_f + &br * &row_r;
+    }
     let (inputs, disturbances, outputs) = signals();
-    let s = StateSpace {
-        a,
-        b,
-        e,
-        c,
-        states: states(),
-        inputs,
-        disturbances,
-        outputs,
-    };
+    let s = StateSpace { a, b, e, c, states: states(), inputs, disturbances, outputs };
     s.assert_consistent();
     s
+}
+
+/// Suspension travel (actuator stroke) at the front and rear axle as rows over the 8 states:
+/// unsprung displacement minus chassis displacement at the axle, `s_f = x1 − (x3 + l_f·x7)`,
+/// `s_r = x5 − (x3 − l_r·x7)` (pitch nose-up raises the front).
+pub fn suspension_travel_rows(p: &HalfCarParams) -> (Mat, Mat) {
+    let mut f = Mat::zeros(1, 8);
+    f[(0, 0)] = 1.0;
+    f[(0, 2)] = -1.0;
+    f[(0, 6)] = -p.l_f;
+    let mut r = Mat::zeros(1, 8);
+    r[(0, 4)] = 1.0;
+    r[(0, 2)] = -1.0;
+    r[(0, 6)] = p.l_r;
+    (f, r)
+}
+
+/// Suspension travel rates `ṡ_f`, `ṡ_r` as rows over the 8 states.
+pub fn suspension_velocity_rows(p: &HalfCarParams) -> (Mat, Mat) {
+    let mut f = Mat::zeros(1, 8);
+    f[(0, 1)] = 1.0;
+    f[(0, 3)] = -1.0;
+    f[(0, 7)] = -p.l_f;
+    let mut r = Mat::zeros(1, 8);
+    r[(0, 5)] = 1.0;
+    r[(0, 3)] = -1.0;
+    r[(0, 7)] = p.l_r;
+    (f, r)
 }
 
 /// The matrices as printed in the paper (section 2, after eq. (16), and eq. (17ff)).

@@ -141,3 +141,24 @@ fn inconsistent_geometry() {
     let e = err(&with("p_r", "\"40 in\""));
     assert!(e.contains("p_f + p_r") && e.contains("wheelbase"), "{e}");
 }
+
+#[test]
+fn optional_passive_suspension_and_ride_height() {
+    let text = format!("{}\nk_sf = \"10000 lbf/in\"\nc_sr = \"30 lbf*s/in\"\nride_height = \"1.5 in\"\n", base());
+    let p = HalfCarParams::from_toml(&text).unwrap();
+    assert!((p.k_sf - 1.751e6).abs() < 1e3);
+    assert_eq!(p.k_sr, 0.0);
+    assert!((p.c_sr - 30.0 * 4.4482216152605 / 0.0254).abs() < 1e-9);
+    assert!((p.ride_height.unwrap() - 0.0381).abs() < 1e-12);
+    assert!(p.has_passive_suspension());
+    // The template of a car with them round-trips.
+    let q = HalfCarParams::from_toml(&p.to_toml_commented()).unwrap();
+    assert!((q.k_sf - p.k_sf).abs() < 1e-6 * p.k_sf && q.ride_height.is_some());
+    // Negative damping, zero ride height, wrong dimension: errors naming the key.
+    let e = err(&format!("{}\nc_sf = \"-3 N*s/m\"\n", base()));
+    assert!(e.contains("c_sf") && e.contains("zero or more"), "{e}");
+    let e = err(&format!("{}\nride_height = 0\n", base()));
+    assert!(e.contains("ride_height") && e.contains("greater than zero"), "{e}");
+    let e = err(&format!("{}\nk_sr = \"3 in\"\n", base()));
+    assert!(e.contains("k_sr") && e.contains("a length"), "{e}");
+}

@@ -1,0 +1,246 @@
+//! Stationary stochastic analysis of one design on the paper's random road, exactly, by
+//! Lyapunov equation ([`rideheight_control::stochastic`]), with a seeded Monte Carlo
+//! cross-check.
+//!
+//! The road under each axle is the paper's filtered white noise `x_d' = A_d·x_d + r`, scaled
+//! so that each road height has standard deviation `road_rms`: `W = 2·p·road_rms²·I` for
+//! `A_d = −p·I`. The closed loop `z = [x; x_d]`, `z' = [[A − B·F1, E − B·F2], [0, A_d]]·z +
+//! [0; I]·r` gives RMS values of the chassis outputs, suspension travel (actuator stroke),
+//! dynamic tyre load `k·(w − x_unsprung)`, actuator forces, the mean actuator power, the
+//! expected cost `J = E{yᵀQy + uᵀRu}`, and — with a static ride height — the probability
+//! that the floor touches the track (Gaussian) and the expected rate of touches (Rice's
+//! formula, S. O. Rice, "Mathematical analysis of random noise", Bell Syst. Tech. J. 23
+//! (1944) §3.3: `ν = σ_ẏ/(2π·σ_y)·exp(−h²/(2σ_y²))`).
+
+use crate::scenario::{run, Scenario};
+use crate::StudyError;
+use rayon::prelude::*;
+use rideheight_control::stochastic::{gaussian_tail, mean_abs_product, output_covariance, Stationary};
+use rideheight_control::{Mat, Regulator, StateSpace, Weights};
+use rideheight_vehicle::halfcar::{suspension_travel_rows, suspension_velocity_rows};
+use rideheight_vehicle::HalfCarParams;
+use serde::Serialize;
+
+/// One stationary quantity: its RMS (or mean), or why it has none.
+#[derive(Clone, Debug, Serialize)]
+pub struct Quantity {
+    /// Name, e.g. `rms_cpdp`.
+    pub name: String,
+    /// Unit.
+    pub unit: String,
+    /// The value, if bounded.
+    pub value: Option<f64>,
+    /// Why it is unbounded, if it is.
+    pub unbounded_because: Option<String>,
+}
+
+/// The stationary statistics of one design.
+#[derive(Clone, Debug, Serialize)]
+pub struct Analysis {
+    /// What was analysed.
+    pub design: String,
+    /// Road RMS (m).
+    pub road_rms: f64,
+    /// The quantities.
+    pub quantities: Vec<Quantity>,
+}
+
+impl Analysis {
+    /// A quantity's value by name.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        self.quantities.iter().find(|q| q.name == name).and_then(|q| q.value)
+    }
+}
+
+/// The closed loop with the road filter: `(A_z, G, W)`.
+pub fn closed_loop_with_road(sys: &StateSpace, a_d: &Mat, reg: &Regulator, road_rms: f64) -> (Mat, Mat, Mat) {
+    let (n, q) = (sys.n(), a_d.nrows());
+    let mut az = Mat::zeros(n + q, n + q);
+    az.view_mut((0, 0), (n, n)).copy_from(&(&sys.a - &sys.b * &reg.f1));
+    az.view_mut((0, n), (n, q)).copy_from(&(&sys.e - &sys.b * &reg.f2));
+    az.view_mut((n, n), (q, q)).copy_from(a_d);
+    let mut g = Mat::zeros(n + q, q);
+    g.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
+    let w = Mat::from_fn(q, q, |i, j| if i == j { 2.0 * (-a_d[(i, i)]).max(0.0) * road_rms * road_rms } else { 0.0 });
+    (az, g, w)
+}
+
+/// Output rows over `[x; x_d]` for the analysed quantities, with names and units.
+fn rows(p: &HalfCarParams, sys: &StateSpace, reg: &Regulator) -> Vec<(&'static str, &'static str, Mat)> {
+    let n = sys.n();
+    let ext = |r: Mat| {
+        let mut m = Mat::zeros(1, n + 2);
+        m.view_mut((0, 0), (1, n)).copy_from(&r);
+        m
+    };
+    let (sf, sr) = suspension_travel_rows(p);
+    let (vf, vr) = suspension_velocity_rows(p);
+    let mut tyre_f = Mat::zeros(1, n + 2);
+    tyre_f[(0, 0)] = -p.k_f;
+    tyre_f[(0, n)] = p.k_f;
+    let mut tyre_r = Mat::zeros(1, n + 2);
+    tyre_r[(0, 4)] = -p.k_r;
+    tyre_r[(0, n + 1)] = p.k_r;
+    let force = |i: usize| {
+        let mut m = Mat::zeros(1, n + 2);
+        for j in 0..n {
+            m[(0, j)] = -reg.f1[(i, j)];
+        }
+        for j in 0..2 {
+            m[(0, n + j)] = -reg.f2[(i, j)];
+        }
+        m
+    };
+    let mut cpdp_rate = Mat::zeros(1, n + 2);
+    cpdp_rate[(0, 3)] = 1.0;
+    cpdp_rate[(0, 7)] = -p.d();
+    vec![
+        ("cpdp", "m", ext(sys.c.rows(0, 1).into_owned())),
+        ("pitch", "rad", ext(sys.c.rows(1, 1).into_owned())),
+        ("suspension_travel_front", "m", ext(sf)),
+        ("suspension_travel_rear", "m", ext(sr)),
+        ("dynamic_tyre_load_front", "N", tyre_f),
+        ("dynamic_tyre_load_rear", "N", tyre_r),
+        ("actuator_force_front", "N", force(0)),
+        ("actuator_force_rear", "N", force(1)),
+        ("suspension_rate_front", "m/s", ext(vf)),
+        ("suspension_rate_rear", "m/s", ext(vr)),
+        ("cpdp_rate", "m/s", cpdp_rate),
+    ]
+}
+
+fn why(modes: &[rideheight_equations::Mode], states: &[String]) -> String {
+    let list: Vec<String> = modes
+        .iter()
+        .filter(|m| m.im >= 0.0)
+        .map(|m| {
+            let st: Vec<String> = m.states.iter().map(|(i, _)| states.get(*i).cloned().unwrap_or_else(|| format!("x{}", i + 1))).collect();
+            format!("λ = {:.4e}{:+.4e}i ({:.2} Hz, damping {:.2e}) in {}", m.re, m.im, m.frequency_hz, m.damping_ratio, st.join(", "))
+        })
+        .collect();
+    format!("the road excites modes that this quantity sees and that are not asymptotically stable: {}", list.join("; "))
+}
+
+/// Analyses one design (`weights` only labels it; `reg` is the regulator).
+pub fn analyze(p: &HalfCarParams, sys: &StateSpace, a_d: &Mat, reg: &Regulator, label: &str, w: Option<&Weights>, road_rms: f64) -> Result<Analysis, StudyError> {
+    let (az, g, wn) = closed_loop_with_road(sys, a_d, reg, road_rms);
+    let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
+    names.extend(["w_f (road filter)".to_string(), "w_r (road filter)".to_string()]);
+    let rs = rows(p, sys, reg);
+    let mut qs = Vec::new();
+    let mut var = std::collections::HashMap::new();
+    for (name, unit, row) in &rs {
+        let s = output_covariance(&az, &g, &wn, row)?;
+        let q = match &s {
+            Stationary::Bounded(m) => {
+                var.insert(*name, m[(0, 0)]);
+                Quantity { name: format!("rms_{name}"), unit: (*unit).into(), value: Some(m[(0, 0)].max(0.0).sqrt()), unbounded_because: None }
+            }
+            Stationary::Unbounded(modes) => Quantity { name: format!("rms_{name}"), unit: (*unit).into(), value: None, unbounded_because: Some(why(modes, &names)) },
+        };
+        qs.push(q);
+    }
+    // Mean actuator power per axle from the joint covariance of force and stroke rate.
+    for (axle, fi, vi) in [("front", 6usize, 8usize), ("rear", 7, 9)] {
+        let mut c2 = Mat::zeros(2, az.nrows());
+        c2.row_mut(0).copy_from(&rs[fi].2.row(0));
+        c2.row_mut(1).copy_from(&rs[vi].2.row(0));
+        let s = output_covariance(&az, &g, &wn, &c2)?;
+        match s {
+            Stationary::Bounded(m) => {
+                qs.push(Quantity { name: format!("mean_abs_power_{axle}"), unit: "W".into(), value: Some(mean_abs_product(m[(0, 0)], m[(0, 1)], m[(1, 1)])), unbounded_because: None });
+                qs.push(Quantity { name: format!("mean_net_power_{axle}"), unit: "W".into(), value: Some(m[(0, 1)]), unbounded_because: None });
+            }
+            Stationary::Unbounded(modes) => {
+                qs.push(Quantity { name: format!("mean_abs_power_{axle}"), unit: "W".into(), value: None, unbounded_because: Some(why(&modes, &names)) });
+            }
+        }
+    }
+    // Expected cost J = E{yᵀQy + uᵀRu} (diagonal weights).
+    if let Some(w) = w {
+        let parts = [(var.get("cpdp"), w.q[0]), (var.get("pitch"), w.q[1]), (var.get("actuator_force_front"), w.r[0]), (var.get("actuator_force_rear"), w.r[1])];
+        let j = parts.iter().try_fold(0.0, |acc, (v, wt)| v.map(|v| acc + v * wt));
+        qs.push(Quantity {
+            name: "expected_cost".into(),
+            unit: "(weighted)".into(),
+            value: j,
+            unbounded_because: if j.is_none() { Some("an output or force in the cost has unbounded variance".into()) } else { None },
+        });
+    }
+    // Floor contact.
+    if let Some(h) = p.ride_height {
+        match (var.get("cpdp"), var.get("cpdp_rate")) {
+            (Some(&vy), vdy) => {
+                let sy = vy.max(0.0).sqrt();
+                qs.push(Quantity { name: "floor_contact_probability".into(), unit: "1".into(), value: Some(gaussian_tail(h, sy)), unbounded_because: None });
+                if let Some(&vd) = vdy {
+                    let rate = if sy > 0.0 { vd.max(0.0).sqrt() / (2.0 * std::f64::consts::PI * sy) * (-(h * h) / (2.0 * vy)).exp() } else { 0.0 };
+                    qs.push(Quantity { name: "floor_contact_rate".into(), unit: "1/s".into(), value: Some(rate), unbounded_because: None });
+                }
+            }
+            _ => qs.push(Quantity { name: "floor_contact_probability".into(), unit: "1".into(), value: None, unbounded_because: Some("the c.p. displacement has unbounded variance".into()) }),
+        }
+    }
+    Ok(Analysis { design: label.into(), road_rms, quantities: qs })
+}
+
+/// The passive car as a design of its own: no actuator force (`F1 = 0`, `F2 = 0`).
+pub fn passive(sys: &StateSpace) -> Regulator {
+    let (m, n) = (sys.m(), sys.n());
+    let eig = rideheight_equations::eigenvalues(&sys.a).unwrap_or_default();
+    Regulator {
+        f1: Mat::zeros(m, n),
+        f2: Mat::zeros(m, sys.e.ncols()),
+        p11: Mat::zeros(n, n),
+        p12: Mat::zeros(n, sys.e.ncols()),
+        closed_loop_poles: eig,
+        riccati: rideheight_equations::RiccatiReport {
+            kind: rideheight_equations::SolutionKind::Stabilizing,
+            method: "passive car: no actuator force".into(),
+            relative_residual: 0.0,
+            condition_estimate: None,
+            forward_error_estimate: None,
+            closed_loop_asymptotically_stable: false,
+            stability_margin: f64::NAN,
+            margin_uncertainty: None,
+            stabilizing_certified: false,
+            unmoved_modes: Vec::new(),
+            solved_order: 0,
+            refinement_steps: 0,
+            residual_history: Vec::new(),
+            statement: "passive car: springs and dampers only".into(),
+        },
+        sylvester_residual: 0.0,
+    }
+}
+
+/// Sample RMS of CPDP, pitch and front suspension travel from `runs` seeded simulations of
+/// `duration` s at step `h` (in parallel); returns `(mean RMS, standard error)` for each.
+pub fn monte_carlo(p: &HalfCarParams, sys: &StateSpace, a_d: &Mat, reg: &Regulator, road_rms: f64, runs: usize, duration: f64, h: f64, seed: u64) -> Result<Vec<(String, f64, f64)>, StudyError> {
+    let (sf, _) = suspension_travel_rows(p);
+    let per: Vec<[f64; 3]> = (0..runs)
+        .into_par_iter()
+        .map(|k| -> Result<[f64; 3], StudyError> {
+            let r = run(sys, a_d, reg, &Scenario::WhiteNoiseRoad { rms: road_rms, seed: seed + k as u64 }, duration, h)?;
+            let ms = |it: &mut dyn Iterator<Item = f64>| {
+                let (mut s, mut c) = (0.0, 0usize);
+                for v in it {
+                    s += v * v;
+                    c += 1;
+                }
+                (s / c.max(1) as f64).sqrt()
+            };
+            let travel = &sf * &r.x;
+            Ok([ms(&mut r.y.row(0).iter().copied()), ms(&mut r.y.row(1).iter().copied()), ms(&mut travel.iter().copied())])
+        })
+        .collect::<Result<_, _>>()?;
+    let names = ["rms_cpdp", "rms_pitch", "rms_suspension_travel_front"];
+    Ok((0..3)
+        .map(|i| {
+            let v: Vec<f64> = per.iter().map(|r| r[i]).collect();
+            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len().max(2) - 1) as f64;
+            (names[i].to_string(), mean, (var / v.len() as f64).sqrt())
+        })
+        .collect())
+}

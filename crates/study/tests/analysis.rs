@@ -1,0 +1,72 @@
+//! Stationary analysis: Lyapunov against seeded Monte Carlo, unbounded variance on the
+//! paper's undamped tyres, and the passive car.
+
+use rideheight_control::{design_lqr_feedforward, Weights};
+use rideheight_study::analysis::{analyze, monte_carlo, passive};
+use rideheight_vehicle::{model, road_filter, HalfCarParams};
+
+fn passive_car() -> HalfCarParams {
+    let mut p = HalfCarParams::march_83c();
+    p.k_sf = 10000.0 * 4.4482216152605 / 0.0254; // 10 000 lbf/in, as the 1980s cars ran
+    p.k_sr = p.k_sf;
+    p.c_sf = 5000.0;
+    p.c_sr = 5000.0;
+    p.ride_height = Some(0.02);
+    p
+}
+
+#[test]
+fn lyapunov_agrees_with_monte_carlo() {
+    let p = passive_car();
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let w = Weights::rho(1e6, 2, 2);
+    let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
+    assert!(reg.riccati.closed_loop_asymptotically_stable);
+    let a = analyze(&p, &s, &ad, &reg, "rho 1e6", Some(&w), 0.01).unwrap();
+    // 8 seeded runs of 100 s at 1 ms each; the sample RMS must lie within 4 standard errors
+    // of the exact stationary value (the standard error is measured from the runs).
+    let mc = monte_carlo(&p, &s, &ad, &reg, 0.01, 8, 100.0, 1e-3, 11).unwrap();
+    for (name, mean, se) in mc {
+        let exact = a.value(&name).unwrap();
+        assert!(se > 0.0 && se < 0.1 * exact, "{name}: standard error {se:e}");
+        assert!((mean - exact).abs() <= 4.0 * se, "{name}: Monte Carlo {mean:e} ± {se:e} vs Lyapunov {exact:e}");
+    }
+    // Floor contact: the Gaussian tail at the static ride height, a number in (0, 1).
+    let pc = a.value("floor_contact_probability").unwrap();
+    assert!(pc > 0.0 && pc < 1.0);
+}
+
+#[test]
+fn undamped_tyres_make_tyre_quantities_unbounded_and_say_why() {
+    let p = HalfCarParams::march_83c();
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let w = Weights::rho(1e6, 2, 2);
+    let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
+    let a = analyze(&p, &s, &ad, &reg, "rho 1e6", Some(&w), 0.01).unwrap();
+    for (name, state) in [("rms_suspension_travel_front", "x1"), ("rms_dynamic_tyre_load_rear", "x5"), ("mean_abs_power_front", "x1")] {
+        let q = a.quantities.iter().find(|q| q.name == name).unwrap();
+        assert!(q.value.is_none(), "{name} must be unbounded");
+        let why = q.unbounded_because.as_ref().unwrap();
+        assert!(why.contains("26.19 Hz") && why.contains(state), "{name}: {why}");
+    }
+    // The chassis does not see the road at all: zero variance, exactly.
+    assert_eq!(a.value("rms_cpdp"), Some(0.0));
+    assert_eq!(a.value("rms_pitch"), Some(0.0));
+    assert_eq!(a.value("expected_cost"), Some(0.0));
+}
+
+#[test]
+fn passive_car_is_a_design_of_its_own() {
+    let p = passive_car();
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let a = analyze(&p, &s, &ad, &passive(&s), "passive", None, 0.01).unwrap();
+    assert_eq!(a.value("rms_actuator_force_front"), Some(0.0));
+    assert!(a.value("rms_cpdp").unwrap() > 0.0);
+    // Twice the road, twice the RMS (linearity).
+    let b = analyze(&p, &s, &ad, &passive(&s), "passive", None, 0.02).unwrap();
+    let (r1, r2) = (a.value("rms_pitch").unwrap(), b.value("rms_pitch").unwrap());
+    assert!((r2 / r1 - 2.0).abs() < 1e-12);
+}
