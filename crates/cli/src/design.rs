@@ -454,3 +454,98 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     }
     Ok(())
 }
+
+/// Arguments of `rideheight analyze`.
+#[derive(Args)]
+pub struct AnalyzeArgs {
+    #[command(flatten)]
+    car: CarArgs,
+    #[command(flatten)]
+    weights: WeightArgs,
+    /// Analyse the passive car (springs and dampers only, no actuator force) instead.
+    #[arg(long)]
+    passive: bool,
+    /// RMS road height of the paper's filtered white-noise road, e.g. "1 cm".
+    #[arg(long, default_value = "1 cm")]
+    road_rms: String,
+    /// Also run this many seeded Monte Carlo simulations (in parallel) and compare.
+    #[arg(long, default_value_t = 0)]
+    monte_carlo: usize,
+    /// Length of each Monte Carlo run, e.g. "100 s".
+    #[arg(long, default_value = "100 s")]
+    mc_duration: String,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Runs `rideheight analyze`.
+pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
+    use rideheight_study::analysis::{analyze as run_analysis, monte_carlo, passive};
+    let p = load(a.car.car.as_deref())?;
+    let sys = model_from(&p, a.car.matrices.into());
+    let ad = road_filter(&p);
+    let rms = length("road-rms", &a.road_rms)?;
+    if !(rms > 0.0) {
+        return Err(Failure::input(format!(
+            "--road-rms {:?} must be greater than zero",
+            a.road_rms
+        )));
+    }
+    let w = a.weights.weights();
+    let (reg, label) = if a.passive {
+        (passive(&sys), "passive car".to_string())
+    } else {
+        (
+            design_lqr_feedforward(&sys, &ad, &w)?,
+            format!("LQR, Q = diag({:?}), R = diag({:?})", w.q, w.r),
+        )
+    };
+    let an = run_analysis(&p, &sys, &ad, &reg, &label, (!a.passive).then_some(&w), rms)?;
+    let mc = if a.monte_carlo > 0 {
+        Some(monte_carlo(
+            &p,
+            &sys,
+            &ad,
+            &reg,
+            rms,
+            a.monte_carlo,
+            time("mc-duration", &a.mc_duration)?,
+            1e-3,
+            1,
+        )?)
+    } else {
+        None
+    };
+    if a.json {
+        let v = json!({"analysis": an, "monte_carlo": mc.as_ref().map(|m| m.iter().map(|(n, mean, se)| json!({"name": n, "mean": mean, "standard_error": se})).collect::<Vec<_>>())});
+        println!("{}", serde_json::to_string_pretty(&v).expect("serializable"));
+        return Ok(());
+    }
+    println!(
+        "{} on a {} m RMS road (the paper's filtered white noise), stationary, exact:",
+        an.design, rms
+    );
+    for q in &an.quantities {
+        match q.value {
+            Some(v) => println!("  {:32} {:>14.6e} {}", q.name, v, q.unit),
+            None => println!(
+                "  {:32} {:>14} ({})",
+                q.name,
+                "unbounded",
+                q.unbounded_because.as_deref().unwrap_or("")
+            ),
+        }
+    }
+    if let Some(mc) = mc {
+        println!("Monte Carlo ({} seeded runs of {}):", a.monte_carlo, a.mc_duration);
+        for (n, mean, se) in mc {
+            let exact = an
+                .value(&n)
+                .map(|v| format!("{v:.6e}"))
+                .unwrap_or_else(|| "unbounded".into());
+            println!("  {:32} {:>14.6e} ± {:.1e}   (Lyapunov {exact})", n, mean, se);
+        }
+    }
+    Ok(())
+}

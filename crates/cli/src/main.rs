@@ -32,6 +32,8 @@ enum Command {
     Simulate(design::SimulateArgs),
     /// Sweep N log-spaced ρ in [1e0, 1e9]: design, poles, 10 s initial-pitch metrics.
     Sweep(design::SweepArgs),
+    /// Stationary statistics of one design on the random road (exact, by Lyapunov equation).
+    Analyze(design::AnalyzeArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -93,6 +95,7 @@ fn main() -> ExitCode {
         Command::Design(a) => design::design(a),
         Command::Simulate(a) => design::simulate(a),
         Command::Sweep(a) => design::sweep(a),
+        Command::Analyze(a) => design::analyze(a),
         Command::Solve(args) => solve::run(args),
     };
     match result {

@@ -197,3 +197,22 @@ fn design_and_sweep_and_simulate() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("output weights"));
 }
+
+#[test]
+fn analyze_reports_unbounded_tyre_quantities_on_the_paper_car() {
+    let out = bin().args(["analyze", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let qs = v["analysis"]["quantities"].as_array().unwrap();
+    let find = |n: &str| qs.iter().find(|q| q["name"] == n).unwrap().clone();
+    assert_eq!(find("rms_cpdp")["value"], 0.0);
+    assert!(find("rms_suspension_travel_front")["value"].is_null());
+    assert!(
+        find("rms_suspension_travel_front")["unbounded_because"]
+            .as_str()
+            .unwrap()
+            .contains("26.19 Hz")
+    );
+    let out = bin().args(["analyze", "--road-rms", "3 furlongs"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

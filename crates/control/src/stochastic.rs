@@ -17,7 +17,7 @@
 //! outputs, which the tyres do not reach, do.
 
 use crate::{ControlError, Mat};
-use rideheight_equations::{controllability, lyapunov, observability, Mode};
+use rideheight_equations::{Mode, controllability, lyapunov, observability};
 
 /// The stationary covariance of some outputs, or why there is none.
 #[derive(Clone, Debug)]
@@ -71,7 +71,10 @@ pub fn output_covariance(a: &Mat, g: &Mat, w: &Mat, c: &Mat) -> Result<Stationar
     if eig.iter().any(|e| e.0 >= -tol) {
         // Describe the offending modes in the original states.
         let basis = &z1 * &zo;
-        let modes = rideheight_equations::mode::describe(&ao, &basis, 1e-8, None).into_iter().filter(|m| m.re >= -tol).collect();
+        let modes = rideheight_equations::mode::describe(&ao, &basis, 1e-8, None)
+            .into_iter()
+            .filter(|m| m.re >= -tol)
+            .collect();
         return Ok(Stationary::Unbounded(modes));
     }
     let q = &go * w * go.transpose();
@@ -112,7 +115,9 @@ pub fn erfc(x: f64) -> f64 {
             + t * (1.00002368
                 + t * (0.37409196
                     + t * (0.09678418
-                        + t * (-0.18628806 + t * (0.27886807 + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+                        + t * (-0.18628806
+                            + t * (0.27886807
+                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
             .exp();
     if x >= 0.0 { r } else { 2.0 - r }
 }

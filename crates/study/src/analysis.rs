@@ -12,13 +12,13 @@
 //! formula, S. O. Rice, "Mathematical analysis of random noise", Bell Syst. Tech. J. 23
 //! (1944) §3.3: `ν = σ_ẏ/(2π·σ_y)·exp(−h²/(2σ_y²))`).
 
-use crate::scenario::{run, Scenario};
 use crate::StudyError;
+use crate::scenario::{Scenario, run};
 use rayon::prelude::*;
-use rideheight_control::stochastic::{gaussian_tail, mean_abs_product, output_covariance, Stationary};
+use rideheight_control::stochastic::{Stationary, gaussian_tail, mean_abs_product, output_covariance};
 use rideheight_control::{Mat, Regulator, StateSpace, Weights};
-use rideheight_vehicle::halfcar::{suspension_travel_rows, suspension_velocity_rows};
 use rideheight_vehicle::HalfCarParams;
+use rideheight_vehicle::halfcar::{suspension_travel_rows, suspension_velocity_rows};
 use serde::Serialize;
 
 /// One stationary quantity: its RMS (or mean), or why it has none.
@@ -61,7 +61,13 @@ pub fn closed_loop_with_road(sys: &StateSpace, a_d: &Mat, reg: &Regulator, road_
     az.view_mut((n, n), (q, q)).copy_from(a_d);
     let mut g = Mat::zeros(n + q, q);
     g.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
-    let w = Mat::from_fn(q, q, |i, j| if i == j { 2.0 * (-a_d[(i, i)]).max(0.0) * road_rms * road_rms } else { 0.0 });
+    let w = Mat::from_fn(q, q, |i, j| {
+        if i == j {
+            2.0 * (-a_d[(i, i)]).max(0.0) * road_rms * road_rms
+        } else {
+            0.0
+        }
+    });
     (az, g, w)
 }
 
@@ -114,29 +120,79 @@ fn why(modes: &[rideheight_equations::Mode], states: &[String]) -> String {
         .iter()
         .filter(|m| m.im >= 0.0)
         .map(|m| {
-            let st: Vec<String> = m.states.iter().map(|(i, _)| states.get(*i).cloned().unwrap_or_else(|| format!("x{}", i + 1))).collect();
-            format!("λ = {:.4e}{:+.4e}i ({:.2} Hz, damping {:.2e}) in {}", m.re, m.im, m.frequency_hz, m.damping_ratio, st.join(", "))
+            let st: Vec<String> = m
+                .states
+                .iter()
+                .map(|(i, _)| states.get(*i).cloned().unwrap_or_else(|| format!("x{}", i + 1)))
+                .collect();
+            format!(
+                "λ = {:.4e}{:+.4e}i ({:.2} Hz, damping {:.2e}) in {}",
+                m.re,
+                m.im,
+                m.frequency_hz,
+                m.damping_ratio,
+                st.join(", ")
+            )
         })
         .collect();
-    format!("the road excites modes that this quantity sees and that are not asymptotically stable: {}", list.join("; "))
+    format!(
+        "the road excites modes that this quantity sees and that are not asymptotically stable: {}",
+        list.join("; ")
+    )
 }
 
 /// Analyses one design (`weights` only labels it; `reg` is the regulator).
-pub fn analyze(p: &HalfCarParams, sys: &StateSpace, a_d: &Mat, reg: &Regulator, label: &str, w: Option<&Weights>, road_rms: f64) -> Result<Analysis, StudyError> {
+pub fn analyze(
+    p: &HalfCarParams,
+    sys: &StateSpace,
+    a_d: &Mat,
+    reg: &Regulator,
+    label: &str,
+    w: Option<&Weights>,
+    road_rms: f64,
+) -> Result<Analysis, StudyError> {
     let (az, g, wn) = closed_loop_with_road(sys, a_d, reg, road_rms);
     let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
     names.extend(["w_f (road filter)".to_string(), "w_r (road filter)".to_string()]);
     let rs = rows(p, sys, reg);
     let mut qs = Vec::new();
     let mut var = std::collections::HashMap::new();
+    // Fast path: a Hurwitz closed loop has one stationary covariance P for every output
+    // (one Lyapunov solve); otherwise each output is reduced to its minimal part.
+    let tol = 1e2 * (az.nrows() as f64) * f64::EPSILON * az.norm();
+    let full = match rideheight_equations::spectral_abscissa(&az) {
+        Ok(m) if m < -tol => {
+            let q = &g * &wn * g.transpose();
+            rideheight_equations::lyapunov(&az, &((&q + q.transpose()) * 0.5))
+                .ok()
+                .map(|s| s.x)
+        }
+        _ => None,
+    };
+    let cov = |c: &Mat| -> Result<Stationary, StudyError> {
+        Ok(match &full {
+            Some(pm) => Stationary::Bounded(c * pm * c.transpose()),
+            None => output_covariance(&az, &g, &wn, c)?,
+        })
+    };
     for (name, unit, row) in &rs {
-        let s = output_covariance(&az, &g, &wn, row)?;
+        let s = cov(row)?;
         let q = match &s {
             Stationary::Bounded(m) => {
                 var.insert(*name, m[(0, 0)]);
-                Quantity { name: format!("rms_{name}"), unit: (*unit).into(), value: Some(m[(0, 0)].max(0.0).sqrt()), unbounded_because: None }
+                Quantity {
+                    name: format!("rms_{name}"),
+                    unit: (*unit).into(),
+                    value: Some(m[(0, 0)].max(0.0).sqrt()),
+                    unbounded_because: None,
+                }
             }
-            Stationary::Unbounded(modes) => Quantity { name: format!("rms_{name}"), unit: (*unit).into(), value: None, unbounded_because: Some(why(modes, &names)) },
+            Stationary::Unbounded(modes) => Quantity {
+                name: format!("rms_{name}"),
+                unit: (*unit).into(),
+                value: None,
+                unbounded_because: Some(why(modes, &names)),
+            },
         };
         qs.push(q);
     }
@@ -145,26 +201,50 @@ pub fn analyze(p: &HalfCarParams, sys: &StateSpace, a_d: &Mat, reg: &Regulator, 
         let mut c2 = Mat::zeros(2, az.nrows());
         c2.row_mut(0).copy_from(&rs[fi].2.row(0));
         c2.row_mut(1).copy_from(&rs[vi].2.row(0));
-        let s = output_covariance(&az, &g, &wn, &c2)?;
+        let s = cov(&c2)?;
         match s {
             Stationary::Bounded(m) => {
-                qs.push(Quantity { name: format!("mean_abs_power_{axle}"), unit: "W".into(), value: Some(mean_abs_product(m[(0, 0)], m[(0, 1)], m[(1, 1)])), unbounded_because: None });
-                qs.push(Quantity { name: format!("mean_net_power_{axle}"), unit: "W".into(), value: Some(m[(0, 1)]), unbounded_because: None });
+                qs.push(Quantity {
+                    name: format!("mean_abs_power_{axle}"),
+                    unit: "W".into(),
+                    value: Some(mean_abs_product(m[(0, 0)], m[(0, 1)], m[(1, 1)])),
+                    unbounded_because: None,
+                });
+                qs.push(Quantity {
+                    name: format!("mean_net_power_{axle}"),
+                    unit: "W".into(),
+                    value: Some(m[(0, 1)]),
+                    unbounded_because: None,
+                });
             }
             Stationary::Unbounded(modes) => {
-                qs.push(Quantity { name: format!("mean_abs_power_{axle}"), unit: "W".into(), value: None, unbounded_because: Some(why(&modes, &names)) });
+                qs.push(Quantity {
+                    name: format!("mean_abs_power_{axle}"),
+                    unit: "W".into(),
+                    value: None,
+                    unbounded_because: Some(why(&modes, &names)),
+                });
             }
         }
     }
     // Expected cost J = E{yᵀQy + uᵀRu} (diagonal weights).
     if let Some(w) = w {
-        let parts = [(var.get("cpdp"), w.q[0]), (var.get("pitch"), w.q[1]), (var.get("actuator_force_front"), w.r[0]), (var.get("actuator_force_rear"), w.r[1])];
+        let parts = [
+            (var.get("cpdp"), w.q[0]),
+            (var.get("pitch"), w.q[1]),
+            (var.get("actuator_force_front"), w.r[0]),
+            (var.get("actuator_force_rear"), w.r[1]),
+        ];
         let j = parts.iter().try_fold(0.0, |acc, (v, wt)| v.map(|v| acc + v * wt));
         qs.push(Quantity {
             name: "expected_cost".into(),
             unit: "(weighted)".into(),
             value: j,
-            unbounded_because: if j.is_none() { Some("an output or force in the cost has unbounded variance".into()) } else { None },
+            unbounded_because: if j.is_none() {
+                Some("an output or force in the cost has unbounded variance".into())
+            } else {
+                None
+            },
         });
     }
     // Floor contact.
@@ -172,16 +252,39 @@ pub fn analyze(p: &HalfCarParams, sys: &StateSpace, a_d: &Mat, reg: &Regulator, 
         match (var.get("cpdp"), var.get("cpdp_rate")) {
             (Some(&vy), vdy) => {
                 let sy = vy.max(0.0).sqrt();
-                qs.push(Quantity { name: "floor_contact_probability".into(), unit: "1".into(), value: Some(gaussian_tail(h, sy)), unbounded_because: None });
+                qs.push(Quantity {
+                    name: "floor_contact_probability".into(),
+                    unit: "1".into(),
+                    value: Some(gaussian_tail(h, sy)),
+                    unbounded_because: None,
+                });
                 if let Some(&vd) = vdy {
-                    let rate = if sy > 0.0 { vd.max(0.0).sqrt() / (2.0 * std::f64::consts::PI * sy) * (-(h * h) / (2.0 * vy)).exp() } else { 0.0 };
-                    qs.push(Quantity { name: "floor_contact_rate".into(), unit: "1/s".into(), value: Some(rate), unbounded_because: None });
+                    let rate = if sy > 0.0 {
+                        vd.max(0.0).sqrt() / (2.0 * std::f64::consts::PI * sy) * (-(h * h) / (2.0 * vy)).exp()
+                    } else {
+                        0.0
+                    };
+                    qs.push(Quantity {
+                        name: "floor_contact_rate".into(),
+                        unit: "1/s".into(),
+                        value: Some(rate),
+                        unbounded_because: None,
+                    });
                 }
             }
-            _ => qs.push(Quantity { name: "floor_contact_probability".into(), unit: "1".into(), value: None, unbounded_because: Some("the c.p. displacement has unbounded variance".into()) }),
+            _ => qs.push(Quantity {
+                name: "floor_contact_probability".into(),
+                unit: "1".into(),
+                value: None,
+                unbounded_because: Some("the c.p. displacement has unbounded variance".into()),
+            }),
         }
     }
-    Ok(Analysis { design: label.into(), road_rms, quantities: qs })
+    Ok(Analysis {
+        design: label.into(),
+        road_rms,
+        quantities: qs,
+    })
 }
 
 /// The passive car as a design of its own: no actuator force (`F1 = 0`, `F2 = 0`).
@@ -216,12 +319,32 @@ pub fn passive(sys: &StateSpace) -> Regulator {
 
 /// Sample RMS of CPDP, pitch and front suspension travel from `runs` seeded simulations of
 /// `duration` s at step `h` (in parallel); returns `(mean RMS, standard error)` for each.
-pub fn monte_carlo(p: &HalfCarParams, sys: &StateSpace, a_d: &Mat, reg: &Regulator, road_rms: f64, runs: usize, duration: f64, h: f64, seed: u64) -> Result<Vec<(String, f64, f64)>, StudyError> {
+pub fn monte_carlo(
+    p: &HalfCarParams,
+    sys: &StateSpace,
+    a_d: &Mat,
+    reg: &Regulator,
+    road_rms: f64,
+    runs: usize,
+    duration: f64,
+    h: f64,
+    seed: u64,
+) -> Result<Vec<(String, f64, f64)>, StudyError> {
     let (sf, _) = suspension_travel_rows(p);
     let per: Vec<[f64; 3]> = (0..runs)
         .into_par_iter()
         .map(|k| -> Result<[f64; 3], StudyError> {
-            let r = run(sys, a_d, reg, &Scenario::WhiteNoiseRoad { rms: road_rms, seed: seed + k as u64 }, duration, h)?;
+            let r = run(
+                sys,
+                a_d,
+                reg,
+                &Scenario::WhiteNoiseRoad {
+                    rms: road_rms,
+                    seed: seed + k as u64,
+                },
+                duration,
+                h,
+            )?;
             let ms = |it: &mut dyn Iterator<Item = f64>| {
                 let (mut s, mut c) = (0.0, 0usize);
                 for v in it {
@@ -231,7 +354,11 @@ pub fn monte_carlo(p: &HalfCarParams, sys: &StateSpace, a_d: &Mat, reg: &Regulat
                 (s / c.max(1) as f64).sqrt()
             };
             let travel = &sf * &r.x;
-            Ok([ms(&mut r.y.row(0).iter().copied()), ms(&mut r.y.row(1).iter().copied()), ms(&mut travel.iter().copied())])
+            Ok([
+                ms(&mut r.y.row(0).iter().copied()),
+                ms(&mut r.y.row(1).iter().copied()),
+                ms(&mut travel.iter().copied()),
+            ])
         })
         .collect::<Result<_, _>>()?;
     let names = ["rms_cpdp", "rms_pitch", "rms_suspension_travel_front"];

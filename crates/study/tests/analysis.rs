@@ -1,9 +1,9 @@
 //! Stationary analysis: Lyapunov against seeded Monte Carlo, unbounded variance on the
 //! paper's undamped tyres, and the passive car.
 
-use rideheight_control::{design_lqr_feedforward, Weights};
+use rideheight_control::{Weights, design_lqr_feedforward};
 use rideheight_study::analysis::{analyze, monte_carlo, passive};
-use rideheight_vehicle::{model, road_filter, HalfCarParams};
+use rideheight_vehicle::{HalfCarParams, model, road_filter};
 
 fn passive_car() -> HalfCarParams {
     let mut p = HalfCarParams::march_83c();
@@ -30,7 +30,10 @@ fn lyapunov_agrees_with_monte_carlo() {
     for (name, mean, se) in mc {
         let exact = a.value(&name).unwrap();
         assert!(se > 0.0 && se < 0.1 * exact, "{name}: standard error {se:e}");
-        assert!((mean - exact).abs() <= 4.0 * se, "{name}: Monte Carlo {mean:e} ± {se:e} vs Lyapunov {exact:e}");
+        assert!(
+            (mean - exact).abs() <= 4.0 * se,
+            "{name}: Monte Carlo {mean:e} ± {se:e} vs Lyapunov {exact:e}"
+        );
     }
     // Floor contact: the Gaussian tail at the static ride height, a number in (0, 1).
     let pc = a.value("floor_contact_probability").unwrap();
@@ -45,7 +48,11 @@ fn undamped_tyres_make_tyre_quantities_unbounded_and_say_why() {
     let w = Weights::rho(1e6, 2, 2);
     let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
     let a = analyze(&p, &s, &ad, &reg, "rho 1e6", Some(&w), 0.01).unwrap();
-    for (name, state) in [("rms_suspension_travel_front", "x1"), ("rms_dynamic_tyre_load_rear", "x5"), ("mean_abs_power_front", "x1")] {
+    for (name, state) in [
+        ("rms_suspension_travel_front", "x1"),
+        ("rms_dynamic_tyre_load_rear", "x5"),
+        ("mean_abs_power_front", "x1"),
+    ] {
         let q = a.quantities.iter().find(|q| q.name == name).unwrap();
         assert!(q.value.is_none(), "{name} must be unbounded");
         let why = q.unbounded_because.as_ref().unwrap();

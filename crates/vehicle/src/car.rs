@@ -62,11 +62,36 @@ pub struct OptionalKey {
 
 /// Optional keys (values ≥ 0; `ride_height` > 0).
 pub const OPTIONAL_KEYS: &[OptionalKey] = &[
-    OptionalKey { key: "k_sf", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "passive spring in parallel with the front actuator (default 0: the paper's ideal actuators; 1980s cars ran about 10000 lbf/in)" },
-    OptionalKey { key: "k_sr", dim: Dimension::Stiffness, paper_unit: "lbf/in", description: "passive spring in parallel with the rear actuator (default 0)" },
-    OptionalKey { key: "c_sf", dim: Dimension::Damping, paper_unit: "lbf*s/in", description: "passive damper in parallel with the front actuator (default 0)" },
-    OptionalKey { key: "c_sr", dim: Dimension::Damping, paper_unit: "lbf*s/in", description: "passive damper in parallel with the rear actuator (default 0)" },
-    OptionalKey { key: "ride_height", dim: Dimension::Length, paper_unit: "in", description: "static ride height of the floor at the centre of pressure (default: unknown; needed for the floor-contact probability)" },
+    OptionalKey {
+        key: "k_sf",
+        dim: Dimension::Stiffness,
+        paper_unit: "lbf/in",
+        description: "passive spring in parallel with the front actuator (default 0: the paper's ideal actuators; 1980s cars ran about 10000 lbf/in)",
+    },
+    OptionalKey {
+        key: "k_sr",
+        dim: Dimension::Stiffness,
+        paper_unit: "lbf/in",
+        description: "passive spring in parallel with the rear actuator (default 0)",
+    },
+    OptionalKey {
+        key: "c_sf",
+        dim: Dimension::Damping,
+        paper_unit: "lbf*s/in",
+        description: "passive damper in parallel with the front actuator (default 0)",
+    },
+    OptionalKey {
+        key: "c_sr",
+        dim: Dimension::Damping,
+        paper_unit: "lbf*s/in",
+        description: "passive damper in parallel with the rear actuator (default 0)",
+    },
+    OptionalKey {
+        key: "ride_height",
+        dim: Dimension::Length,
+        paper_unit: "in",
+        description: "static ride height of the floor at the centre of pressure (default: unknown; needed for the floor-contact probability)",
+    },
 ];
 
 /// One key of the car file: name, dimension, paper unit, description.
@@ -314,19 +339,32 @@ impl HalfCarParams {
         }
         for k in OPTIONAL_KEYS {
             let Some(v) = table.get(k.key) else { continue };
-            let as_key = Key { key: k.key, dim: k.dim, paper_unit: k.paper_unit, description: k.description };
+            let as_key = Key {
+                key: k.key,
+                dim: k.dim,
+                paper_unit: k.paper_unit,
+                description: k.description,
+            };
             let si = match v {
                 toml::Value::Integer(i) => *i as f64,
                 toml::Value::Float(f) if f.is_finite() => *f,
                 toml::Value::Float(f) => {
-                    return Err(VehicleError::BadValue { key: k.key.into(), value: f.to_string(), allowed: "a finite number".into() });
+                    return Err(VehicleError::BadValue {
+                        key: k.key.into(),
+                        value: f.to_string(),
+                        allowed: "a finite number".into(),
+                    });
                 }
                 toml::Value::String(s) => parse_quantity(s, k.dim).map_err(|e| unit_error(&as_key, s, e))?,
                 other => {
                     return Err(VehicleError::BadValue {
                         key: k.key.into(),
                         value: other.to_string(),
-                        allowed: format!("a number in {} or a string with a unit ({})", k.dim.si(), units_for(k.dim).join(", ")),
+                        allowed: format!(
+                            "a number in {} or a string with a unit ({})",
+                            k.dim.si(),
+                            units_for(k.dim).join(", ")
+                        ),
                     });
                 }
             };
@@ -335,7 +373,11 @@ impl HalfCarParams {
                 return Err(VehicleError::BadValue {
                     key: k.key.into(),
                     value: v.to_string(),
-                    allowed: if ride { "a length greater than zero".into() } else { format!("{} of zero or more", k.dim) },
+                    allowed: if ride {
+                        "a length greater than zero".into()
+                    } else {
+                        format!("{} of zero or more", k.dim)
+                    },
                 });
             }
             match k.key {
@@ -389,7 +431,12 @@ impl HalfCarParams {
             let units = units_for(k.dim).join(", ");
             s.push_str(&format!("# {} [{}]\n", k.description, units));
             match self.optional(k.key) {
-                Some(v) => s.push_str(&format!("{} = \"{} {}\"\n\n", k.key, trim_float(to_unit(v, k.paper_unit).expect("known")), k.paper_unit)),
+                Some(v) => s.push_str(&format!(
+                    "{} = \"{} {}\"\n\n",
+                    k.key,
+                    trim_float(to_unit(v, k.paper_unit).expect("known")),
+                    k.paper_unit
+                )),
                 None => s.push_str(&format!("# {} = \"...\"\n\n", k.key)),
             }
         }

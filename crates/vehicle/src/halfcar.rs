@@ -102,7 +102,16 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
         a += &bf * &row_f + &br * &row_r;
     }
     let (inputs, disturbances, outputs) = signals();
-    let s = StateSpace { a, b, e, c, states: states(), inputs, disturbances, outputs };
+    let s = StateSpace {
+        a,
+        b,
+        e,
+        c,
+        states: states(),
+        inputs,
+        disturbances,
+        outputs,
+    };
     s.assert_consistent();
     s
 }

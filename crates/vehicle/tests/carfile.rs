@@ -144,7 +144,10 @@ fn inconsistent_geometry() {
 
 #[test]
 fn optional_passive_suspension_and_ride_height() {
-    let text = format!("{}\nk_sf = \"10000 lbf/in\"\nc_sr = \"30 lbf*s/in\"\nride_height = \"1.5 in\"\n", base());
+    let text = format!(
+        "{}\nk_sf = \"10000 lbf/in\"\nc_sr = \"30 lbf*s/in\"\nride_height = \"1.5 in\"\n",
+        base()
+    );
     let p = HalfCarParams::from_toml(&text).unwrap();
     assert!((p.k_sf - 1.751e6).abs() < 1e3);
     assert_eq!(p.k_sr, 0.0);

@@ -1,0 +1,34 @@
+//! Criterion benchmarks of the study layer: the stationary analysis of one design (issue 4's
+//! target: under 50 µs for 10–16 states) and one sweep point (design + 10 s / 1 ms
+//! initial-pitch simulation + metrics).
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rideheight_control::{Weights, design_lqr_feedforward};
+use rideheight_study::analysis::analyze;
+use rideheight_study::sweep::sweep;
+use rideheight_vehicle::{HalfCarParams, model, road_filter};
+
+fn bench(c: &mut Criterion) {
+    let mut p = HalfCarParams::march_83c();
+    p.k_sf = 10000.0 * 4.4482216152605 / 0.0254;
+    p.k_sr = p.k_sf;
+    p.c_sf = 5000.0;
+    p.c_sr = 5000.0;
+    p.ride_height = Some(0.02);
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let w = Weights::rho(1e6, 2, 2);
+    let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
+    c.bench_function("stationary_analysis_10_states", |b| {
+        b.iter(|| analyze(&p, &s, &ad, &reg, "bench", Some(&w), 0.01).unwrap())
+    });
+    let paper = HalfCarParams::march_83c();
+    let sp = model(&paper);
+    let adp = road_filter(&paper);
+    c.bench_function("sweep_point_design_and_10s_simulation", |b| {
+        b.iter(|| sweep(&sp, &adp, &[1e6], Some((0.1, 10.0, 1e-3)), &|| {}).unwrap())
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
