@@ -549,3 +549,49 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     }
     Ok(())
 }
+
+/// Arguments of `rideheight tradeoff`.
+#[derive(Args)]
+pub struct TradeoffArgs {
+    #[command(flatten)]
+    car: CarArgs,
+    /// Designs per sweep (ρ in [1e0, 1e9], and pitch/CPDP weight ratio in [1e-3, 1e3]).
+    #[arg(long, default_value_t = 100)]
+    points: usize,
+    /// RMS road height, e.g. "1 cm".
+    #[arg(long, default_value = "1 cm")]
+    road_rms: String,
+    /// Output directory (replaced atomically when the run succeeds).
+    #[arg(long, default_value = "results/tradeoff")]
+    out: PathBuf,
+}
+
+/// Runs `rideheight tradeoff`.
+pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
+    if a.points < 2 {
+        return Err(Failure::input(format!(
+            "--points {} is too few; use at least 2",
+            a.points
+        )));
+    }
+    let p = load(a.car.car.as_deref())?;
+    let sys = model_from(&p, a.car.matrices.into());
+    let ad = road_filter(&p);
+    let rms = length("road-rms", &a.road_rms)?;
+    if !(rms > 0.0) {
+        return Err(Failure::input(format!(
+            "--road-rms {:?} must be greater than zero",
+            a.road_rms
+        )));
+    }
+    let t0 = std::time::Instant::now();
+    let (pts, pas) = rideheight_study::tradeoff::tradeoff(&p, &sys, &ad, a.points, rms)?;
+    let path = rideheight_study::tradeoff::write_tradeoff(&p, &pts, &pas, &a.out)?;
+    println!(
+        "report: {} ({} designs; {:.2} s)",
+        path.display(),
+        pts.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

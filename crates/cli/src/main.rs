@@ -34,6 +34,8 @@ enum Command {
     Sweep(design::SweepArgs),
     /// Stationary statistics of one design on the random road (exact, by Lyapunov equation).
     Analyze(design::AnalyzeArgs),
+    /// Trade-off sweeps (ρ, pitch weight) with Pareto plots; the passive car marked.
+    Tradeoff(design::TradeoffArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -96,6 +98,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => design::simulate(a),
         Command::Sweep(a) => design::sweep(a),
         Command::Analyze(a) => design::analyze(a),
+        Command::Tradeoff(a) => design::tradeoff(a),
         Command::Solve(args) => solve::run(args),
     };
     match result {

@@ -1,5 +1,6 @@
 //! Criterion benchmarks of the study layer: the stationary analysis of one design (issue 4's
-//! target: under 50 µs for 10–16 states) and one sweep point (design + 10 s / 1 ms
+//! target: under 50 µs for 10–16 states), a 1000-design trade-off study (target: under 1 s
+//! on 2 cores) and one sweep point (design + 10 s / 1 ms
 //! initial-pitch simulation + metrics).
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -22,6 +23,12 @@ fn bench(c: &mut Criterion) {
     c.bench_function("stationary_analysis_10_states", |b| {
         b.iter(|| analyze(&p, &s, &ad, &reg, "bench", Some(&w), 0.01).unwrap())
     });
+    let mut g = c.benchmark_group("tradeoff");
+    g.sample_size(10);
+    g.bench_function("tradeoff_1000_designs_with_analysis", |b| {
+        b.iter(|| rideheight_study::tradeoff::tradeoff(&p, &s, &ad, 500, 0.01).unwrap())
+    });
+    g.finish();
     let paper = HalfCarParams::march_83c();
     let sp = model(&paper);
     let adp = road_filter(&paper);

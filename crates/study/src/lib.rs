@@ -16,6 +16,7 @@ pub mod paper;
 pub mod report;
 pub mod scenario;
 pub mod sweep;
+pub mod tradeoff;
 
 /// Errors of the study layer.
 #[derive(Debug, thiserror::Error)]

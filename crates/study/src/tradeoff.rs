@@ -1,0 +1,206 @@
+//! Trade-off studies: sweeps over the weight ratio ρ and over the ratio of the pitch weight to
+//! the CPDP weight, each design analysed exactly ([`crate::analysis`]), with Pareto plots that
+//! mark the passive car.
+
+use crate::StudyError;
+use crate::analysis::{Analysis, analyze, passive};
+use crate::figures::{ScatterChart, scatter_png, scatter_svg};
+use crate::output::{OutputDir, csv};
+use crate::sweep::logspace;
+use rayon::prelude::*;
+use rideheight_control::{Mat, StateSpace, Weights, design_lqr_feedforward};
+use rideheight_vehicle::HalfCarParams;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// One design of a trade-off study.
+#[derive(Clone, Debug, Serialize)]
+pub struct TradeoffPoint {
+    /// Which sweep: `rho` or `pitch-weight`.
+    pub family: String,
+    /// Output weights (CPDP, pitch).
+    pub q: [f64; 2],
+    /// The analysis.
+    pub analysis: Analysis,
+}
+
+/// Designs and analyses `points` values of ρ in [1e0, 1e9] and `points` pitch/CPDP weight
+/// ratios in [1e-3, 1e3] at ρ = 1e6, in parallel; plus the passive car.
+pub fn tradeoff(
+    p: &HalfCarParams,
+    sys: &StateSpace,
+    a_d: &Mat,
+    points: usize,
+    road_rms: f64,
+) -> Result<(Vec<TradeoffPoint>, Analysis), StudyError> {
+    let mut jobs: Vec<(String, [f64; 2])> = logspace(1e0, 1e9, points)
+        .into_iter()
+        .map(|r| ("rho".to_string(), [r, r]))
+        .collect();
+    jobs.extend(
+        logspace(1e-3, 1e3, points)
+            .into_iter()
+            .map(|k| ("pitch-weight".to_string(), [1e6, 1e6 * k])),
+    );
+    let pts = jobs
+        .par_iter()
+        .map(|(fam, q)| -> Result<TradeoffPoint, StudyError> {
+            let w = Weights {
+                q: q.to_vec(),
+                r: vec![1.0, 1.0],
+            };
+            let reg = design_lqr_feedforward(sys, a_d, &w)?;
+            let a = analyze(p, sys, a_d, &reg, &format!("{fam} q = {q:?}"), Some(&w), road_rms)?;
+            Ok(TradeoffPoint {
+                family: fam.clone(),
+                q: *q,
+                analysis: a,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let pas = analyze(p, sys, a_d, &passive(sys), "passive car", None, road_rms)?;
+    Ok((pts, pas))
+}
+
+const COLUMNS: [&str; 9] = [
+    "rms_cpdp",
+    "rms_pitch",
+    "rms_suspension_travel_front",
+    "rms_suspension_travel_rear",
+    "rms_dynamic_tyre_load_front",
+    "rms_dynamic_tyre_load_rear",
+    "rms_actuator_force_front",
+    "rms_actuator_force_rear",
+    "mean_abs_power_front",
+];
+
+fn total_power(a: &Analysis) -> Option<f64> {
+    Some(a.value("mean_abs_power_front")? + a.value("mean_abs_power_rear")?)
+}
+
+fn tyre_load(a: &Analysis) -> Option<f64> {
+    Some((a.value("rms_dynamic_tyre_load_front")?.powi(2) + a.value("rms_dynamic_tyre_load_rear")?.powi(2)).sqrt())
+}
+
+/// Writes the study (CSV, JSON, Pareto plots, HTML) into `dest` atomically; returns the
+/// path of `tradeoff.html`.
+pub fn write_tradeoff(
+    p: &HalfCarParams,
+    pts: &[TradeoffPoint],
+    pas: &Analysis,
+    dest: &Path,
+) -> Result<PathBuf, StudyError> {
+    let io = |path: &Path, e: std::io::Error| StudyError::Io {
+        path: path.display().to_string(),
+        source: e,
+    };
+    let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
+    let mut header = vec!["family".to_string(), "q_cpdp".into(), "q_pitch".into()];
+    header.extend(COLUMNS.iter().map(|s| s.to_string()));
+    header.push("mean_abs_power_total".into());
+    // Text column first, numbers after: build by hand.
+    let mut text = header.join(",") + "\n";
+    let body = csv(
+        &header[1..],
+        pts.iter().map(|t| {
+            let mut r = vec![t.q[0], t.q[1]];
+            r.extend(COLUMNS.iter().map(|c| t.analysis.value(c).unwrap_or(f64::NAN)));
+            r.push(total_power(&t.analysis).unwrap_or(f64::NAN));
+            r
+        }),
+    );
+    for (t, line) in pts.iter().zip(body.lines().skip(1)) {
+        let _ = writeln!(text, "{},{line}", t.family);
+    }
+    out.write("tradeoff.csv", &text)
+        .map_err(|e| io(&out.path("tradeoff.csv"), e))?;
+    let json = serde_json::json!({"car": p, "passive": pas, "designs": pts});
+    out.write(
+        "tradeoff.json",
+        &serde_json::to_string_pretty(&json).expect("serializable"),
+    )
+    .map_err(|e| io(&out.path("tradeoff.json"), e))?;
+    let mut html = String::from(
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight trade-offs</title><style>body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;padding:0 1em}figcaption{color:#555;font-size:.9em}</style></head><body>",
+    );
+    let _ = write!(
+        html,
+        "<h1>Trade-offs on the random road</h1><p>Car: {}. Road: the paper's filtered white noise, {} m RMS. Each dot is one LQR design, analysed exactly (Lyapunov); the cross is the passive car.</p>",
+        p.name,
+        pts.first().map_or(0.0, |t| t.analysis.road_rms)
+    );
+    let plots: [(
+        &str,
+        &str,
+        &str,
+        fn(&Analysis) -> Option<f64>,
+        fn(&Analysis) -> Option<f64>,
+    ); 2] = [
+        (
+            "pareto-cpdp-power",
+            "mean actuator power |F·ṡ|, front + rear (W)",
+            "RMS CPDP (m)",
+            total_power,
+            |a| a.value("rms_cpdp"),
+        ),
+        (
+            "pareto-pitch-tyreload",
+            "RMS dynamic tyre load (front, rear combined) (N)",
+            "RMS pitch (rad)",
+            tyre_load,
+            |a| a.value("rms_pitch"),
+        ),
+    ];
+    let mut unbounded_note = String::new();
+    for (stem, xl, yl, fx, fy) in plots {
+        let mut points = Vec::new();
+        let n = pts.len().max(2) as f64;
+        for (i, t) in pts.iter().enumerate() {
+            if let (Some(x), Some(y)) = (fx(&t.analysis), fy(&t.analysis)) {
+                points.push((x, y, i as f64 / (n - 1.0)));
+            }
+        }
+        if points.is_empty() {
+            let _ = write!(
+                unbounded_note,
+                "<p><b>{stem}</b>: no design has bounded values for both axes on this car (the paper's undamped tyres make tyre load and stroke unbounded; add k_sf, k_sr, c_sf, c_sr to the car file).</p>"
+            );
+            continue;
+        }
+        let marked = match (fx(pas), fy(pas)) {
+            (Some(x), Some(y)) => vec![("passive car".to_string(), vec![(x, y)])],
+            _ => Vec::new(),
+        };
+        let chart = ScatterChart {
+            title: format!("{yl} against {xl}"),
+            x_label: xl.into(),
+            y_label: yl.into(),
+            points,
+            marked,
+            colour_note: "colour: design index (ρ sweep, then pitch-weight sweep)".into(),
+        };
+        let svg = scatter_svg(&chart).map_err(|e| StudyError::Figure {
+            figure: stem.into(),
+            reason: e,
+        })?;
+        out.write(&format!("{stem}.svg"), &svg)
+            .map_err(|e| io(&out.path(stem), e))?;
+        scatter_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure {
+            figure: stem.into(),
+            reason: e,
+        })?;
+        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
+        let _ = write!(
+            html,
+            "<figure>{body}<figcaption>{} — <a href=\"{stem}.svg\">SVG</a>, <a href=\"{stem}.png\">PNG</a></figcaption></figure>",
+            chart.title
+        );
+    }
+    html.push_str(&unbounded_note);
+    html.push_str("<p>Data: tradeoff.csv, tradeoff.json.</p></body></html>");
+    out.write("tradeoff.html", &html)
+        .map_err(|e| io(&out.path("tradeoff.html"), e))?;
+    let d = out.commit().map_err(|e| io(dest, e))?;
+    Ok(d.join("tradeoff.html"))
+}

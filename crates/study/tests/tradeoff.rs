@@ -1,0 +1,50 @@
+//! Trade-off studies write their files; on the paper's car they say why the plots are empty.
+
+use rideheight_study::tradeoff::{tradeoff, write_tradeoff};
+use rideheight_vehicle::{HalfCarParams, model, road_filter};
+
+#[test]
+fn passive_suspension_car_gives_pareto_plots() {
+    let mut p = HalfCarParams::march_83c();
+    p.k_sf = 1.75e6;
+    p.k_sr = 1.75e6;
+    p.c_sf = 5000.0;
+    p.c_sr = 5000.0;
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let (pts, pas) = tradeoff(&p, &s, &ad, 12, 0.01).unwrap();
+    assert_eq!(pts.len(), 24);
+    // More weight on the outputs buys lower RMS CPDP with more actuator power.
+    let rho: Vec<_> = pts.iter().filter(|t| t.family == "rho").collect();
+    let (lo, hi) = (&rho[0].analysis, &rho[rho.len() - 1].analysis);
+    assert!(hi.value("rms_cpdp").unwrap() < lo.value("rms_cpdp").unwrap());
+    assert!(hi.value("mean_abs_power_front").unwrap() > lo.value("mean_abs_power_front").unwrap());
+    assert_eq!(pas.value("rms_actuator_force_front"), Some(0.0));
+    let dir = tempfile::tempdir().unwrap();
+    let html = write_tradeoff(&p, &pts, &pas, &dir.path().join("t")).unwrap();
+    let page = std::fs::read_to_string(html).unwrap();
+    assert!(page.contains("<svg") && page.contains("passive car"));
+    for f in [
+        "tradeoff.csv",
+        "tradeoff.json",
+        "pareto-cpdp-power.png",
+        "pareto-pitch-tyreload.svg",
+    ] {
+        assert!(dir.path().join("t").join(f).exists(), "{f}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("t/tradeoff.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 25);
+    assert!(csv.lines().nth(1).unwrap().starts_with("rho,"));
+}
+
+#[test]
+fn paper_car_explains_the_empty_plots() {
+    let p = HalfCarParams::march_83c();
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let (pts, pas) = tradeoff(&p, &s, &ad, 3, 0.01).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let html = write_tradeoff(&p, &pts, &pas, &dir.path().join("t")).unwrap();
+    let page = std::fs::read_to_string(html).unwrap();
+    assert!(page.contains("undamped tyres"), "the page says why");
+}
