@@ -83,6 +83,15 @@ fn tyre_load(a: &Analysis) -> Option<f64> {
     Some((a.value("rms_dynamic_tyre_load_front")?.powi(2) + a.value("rms_dynamic_tyre_load_rear")?.powi(2)).sqrt())
 }
 
+/// A Pareto plot: file stem, x label, y label, x and y quantities.
+type Plot = (
+    &'static str,
+    &'static str,
+    &'static str,
+    fn(&Analysis) -> Option<f64>,
+    fn(&Analysis) -> Option<f64>,
+);
+
 /// Writes the study (CSV, JSON, Pareto plots, HTML) into `dest` atomically; returns the
 /// path of `tradeoff.html`.
 pub fn write_tradeoff(
@@ -130,13 +139,7 @@ pub fn write_tradeoff(
         p.name,
         pts.first().map_or(0.0, |t| t.analysis.road_rms)
     );
-    let plots: [(
-        &str,
-        &str,
-        &str,
-        fn(&Analysis) -> Option<f64>,
-        fn(&Analysis) -> Option<f64>,
-    ); 2] = [
+    let plots: [Plot; 2] = [
         (
             "pareto-cpdp-power",
             "mean actuator power |F·ṡ|, front + rear (W)",
