@@ -555,7 +555,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
 pub struct TradeoffArgs {
     #[command(flatten)]
     car: CarArgs,
-    /// Designs per sweep (ρ in [1e0, 1e9], and pitch/CPDP weight ratio in [1e-3, 1e3]).
+    /// Designs per sweep (ρ in [1e0, 1e9]; pitch/CPDP weight ratio in [1e-3, 1e3]; actuator
+    /// bandwidth in [1, 100] Hz).
     #[arg(long, default_value_t = 100)]
     points: usize,
     /// RMS road height, e.g. "1 cm".

@@ -76,7 +76,7 @@ fn rows(p: &HalfCarParams, sys: &StateSpace, reg: &Regulator) -> Vec<(&'static s
     let n = sys.n();
     let ext = |r: Mat| {
         let mut m = Mat::zeros(1, n + 2);
-        m.view_mut((0, 0), (1, n)).copy_from(&r);
+        m.view_mut((0, 0), (1, r.ncols())).copy_from(&r);
         m
     };
     let (sf, sr) = suspension_travel_rows(p);
@@ -87,13 +87,18 @@ fn rows(p: &HalfCarParams, sys: &StateSpace, reg: &Regulator) -> Vec<(&'static s
     let mut tyre_r = Mat::zeros(1, n + 2);
     tyre_r[(0, 4)] = -p.k_r;
     tyre_r[(0, n + 1)] = p.k_r;
+    // The force the actuator applies: a state behind a lag, or the command −F1·x − F2·x_d.
     let force = |i: usize| {
         let mut m = Mat::zeros(1, n + 2);
-        for j in 0..n {
-            m[(0, j)] = -reg.f1[(i, j)];
-        }
-        for j in 0..2 {
-            m[(0, n + j)] = -reg.f2[(i, j)];
+        if p.actuator_bandwidth.is_some() {
+            m[(0, 8 + i)] = 1.0;
+        } else {
+            for j in 0..n {
+                m[(0, j)] = -reg.f1[(i, j)];
+            }
+            for j in 0..2 {
+                m[(0, n + j)] = -reg.f2[(i, j)];
+            }
         }
         m
     };
@@ -330,7 +335,9 @@ pub fn monte_carlo(
     h: f64,
     seed: u64,
 ) -> Result<Vec<(String, f64, f64)>, StudyError> {
-    let (sf, _) = suspension_travel_rows(p);
+    let (sf8, _) = suspension_travel_rows(p);
+    let mut sf = Mat::zeros(1, sys.n());
+    sf.view_mut((0, 0), (1, 8)).copy_from(&sf8);
     let per: Vec<[f64; 3]> = (0..runs)
         .into_par_iter()
         .map(|k| -> Result<[f64; 3], StudyError> {

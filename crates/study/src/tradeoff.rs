@@ -25,8 +25,9 @@ pub struct TradeoffPoint {
     pub analysis: Analysis,
 }
 
-/// Designs and analyses `points` values of ρ in [1e0, 1e9] and `points` pitch/CPDP weight
-/// ratios in [1e-3, 1e3] at ρ = 1e6, in parallel; plus the passive car.
+/// Designs and analyses `points` values of ρ in [1e0, 1e9], `points` pitch/CPDP weight
+/// ratios in [1e-3, 1e3] at ρ = 1e6 and, for a car with ideal actuators, `points` actuator
+/// bandwidths in [1, 100] Hz at ρ = 1e6, in parallel; plus the passive car.
 pub fn tradeoff(
     p: &HalfCarParams,
     sys: &StateSpace,
@@ -59,6 +60,36 @@ pub fn tradeoff(
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
+    // Actuator bandwidth from 1 Hz to 100 Hz at ρ = 1e6 (first-order lag, 10-state plant).
+    let bw: Vec<f64> = logspace(1.0, 100.0, points);
+    let lagged = bw
+        .par_iter()
+        .map(|&f| -> Result<TradeoffPoint, StudyError> {
+            let mut car = p.clone();
+            car.actuator_bandwidth = Some(2.0 * std::f64::consts::PI * f);
+            let s = rideheight_vehicle::model(&car);
+            let w = Weights::rho(1e6, 2, 2);
+            let reg = design_lqr_feedforward(&s, a_d, &w)?;
+            let a = analyze(
+                &car,
+                &s,
+                a_d,
+                &reg,
+                &format!("bandwidth {f:.3} Hz, rho 1e6"),
+                Some(&w),
+                road_rms,
+            )?;
+            Ok(TradeoffPoint {
+                family: format!("bandwidth-{f:.6}Hz"),
+                q: [1e6, 1e6],
+                analysis: a,
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut pts = pts;
+    if p.actuator_bandwidth.is_none() {
+        pts.extend(lagged);
+    }
     let pas = analyze(p, sys, a_d, &passive(sys), "passive car", None, road_rms)?;
     Ok((pts, pas))
 }

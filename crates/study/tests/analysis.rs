@@ -77,3 +77,34 @@ fn passive_car_is_a_design_of_its_own() {
     let (r1, r2) = (a.value("rms_pitch").unwrap(), b.value("rms_pitch").unwrap());
     assert!((r2 / r1 - 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn actuator_lag_adds_two_states_and_tends_to_the_ideal_actuator() {
+    let ideal = passive_car();
+    let w = Weights::rho(1e6, 2, 2);
+    let value = |p: &HalfCarParams, name: &str| {
+        let s = model(p);
+        let ad = road_filter(p);
+        let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
+        (
+            s.n(),
+            analyze(p, &s, &ad, &reg, "x", Some(&w), 0.01)
+                .unwrap()
+                .value(name)
+                .unwrap(),
+        )
+    };
+    let (n0, c0) = value(&ideal, "rms_cpdp");
+    let mut fast = ideal.clone();
+    fast.actuator_bandwidth = Some(2.0 * std::f64::consts::PI * 1e4);
+    let (n1, c1) = value(&fast, "rms_cpdp");
+    assert_eq!((n0, n1), (8, 10));
+    assert!(
+        (c1 / c0 - 1.0).abs() < 1e-3,
+        "10 kHz actuators behave as ideal ones: {c1} vs {c0}"
+    );
+    let mut slow = ideal.clone();
+    slow.actuator_bandwidth = Some(2.0 * std::f64::consts::PI * 1.0);
+    let (_, f_slow) = value(&slow, "rms_actuator_force_front");
+    assert!(f_slow.is_finite());
+}

@@ -13,7 +13,8 @@ fn passive_suspension_car_gives_pareto_plots() {
     let s = model(&p);
     let ad = road_filter(&p);
     let (pts, pas) = tradeoff(&p, &s, &ad, 12, 0.01).unwrap();
-    assert_eq!(pts.len(), 24);
+    assert_eq!(pts.len(), 36);
+    assert!(pts.iter().any(|t| t.family.starts_with("bandwidth")));
     // More weight on the outputs buys lower RMS CPDP with more actuator power.
     let rho: Vec<_> = pts.iter().filter(|t| t.family == "rho").collect();
     let (lo, hi) = (&rho[0].analysis, &rho[rho.len() - 1].analysis);
@@ -33,7 +34,7 @@ fn passive_suspension_car_gives_pareto_plots() {
         assert!(dir.path().join("t").join(f).exists(), "{f}");
     }
     let csv = std::fs::read_to_string(dir.path().join("t/tradeoff.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 25);
+    assert_eq!(csv.lines().count(), 37);
     assert!(csv.lines().nth(1).unwrap().starts_with("rho,"));
 }
 

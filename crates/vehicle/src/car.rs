@@ -46,6 +46,9 @@ pub struct HalfCarParams {
     /// Static ride height of the floor at the centre of pressure (m), if known: the floor
     /// touches the track when the c.p. comes down by this much.
     pub ride_height: Option<f64>,
+    /// Actuator bandwidth (rad/s), if the actuators are not ideal: a first-order lag, the
+    /// force follows the command as `Ḟ = ω_bw·(F_cmd − F)`.
+    pub actuator_bandwidth: Option<f64>,
 }
 
 /// An optional key of the car file: absent means the paper's value (zero, or unknown).
@@ -91,6 +94,12 @@ pub const OPTIONAL_KEYS: &[OptionalKey] = &[
         dim: Dimension::Length,
         paper_unit: "in",
         description: "static ride height of the floor at the centre of pressure (default: unknown; needed for the floor-contact probability)",
+    },
+    OptionalKey {
+        key: "actuator_bandwidth",
+        dim: Dimension::Rate,
+        paper_unit: "Hz",
+        description: "actuator (servo-valve) bandwidth: a first-order lag from commanded to actual force (default: ideal actuators)",
     },
 ];
 
@@ -213,6 +222,7 @@ impl HalfCarParams {
             c_sf: 0.0,
             c_sr: 0.0,
             ride_height: None,
+            actuator_bandwidth: None,
         }
     }
 
@@ -368,13 +378,13 @@ impl HalfCarParams {
                     });
                 }
             };
-            let ride = k.key == "ride_height";
+            let ride = k.key == "ride_height" || k.key == "actuator_bandwidth";
             if !(si >= 0.0) || (ride && si == 0.0) {
                 return Err(VehicleError::BadValue {
                     key: k.key.into(),
                     value: v.to_string(),
                     allowed: if ride {
-                        "a length greater than zero".into()
+                        format!("{} greater than zero", k.dim)
                     } else {
                         format!("{} of zero or more", k.dim)
                     },
@@ -385,6 +395,7 @@ impl HalfCarParams {
                 "k_sr" => p.k_sr = si,
                 "c_sf" => p.c_sf = si,
                 "c_sr" => p.c_sr = si,
+                "actuator_bandwidth" => p.actuator_bandwidth = Some(si),
                 _ => p.ride_height = Some(si),
             }
         }
@@ -449,6 +460,7 @@ impl HalfCarParams {
             "k_sr" => self.k_sr,
             "c_sf" => self.c_sf,
             "c_sr" => self.c_sr,
+            "actuator_bandwidth" => return self.actuator_bandwidth,
             _ => return self.ride_height,
         };
         (v > 0.0).then_some(v)

@@ -113,7 +113,58 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
         outputs,
     };
     s.assert_consistent();
-    s
+    match p.actuator_bandwidth {
+        Some(bw) => with_actuator_lag(&s, bw),
+        None => s,
+    }
+}
+
+/// Adds first-order actuator dynamics `Ḟ = ω·(F_cmd − F)`: the actual forces become states
+/// x9, x10 and the inputs are the commanded forces. `A' = [[A, B], [0, −ω·I]]`,
+/// `B' = [0; ω·I]`, `E' = [E; 0]`, `C' = [C, 0]`.
+pub fn with_actuator_lag(s: &StateSpace, omega: f64) -> StateSpace {
+    let (n, m) = (s.n(), s.m());
+    let mut a = Mat::zeros(n + m, n + m);
+    a.view_mut((0, 0), (n, n)).copy_from(&s.a);
+    a.view_mut((0, n), (n, m)).copy_from(&s.b);
+    a.view_mut((n, n), (m, m)).copy_from(&(Mat::identity(m, m) * -omega));
+    let mut b = Mat::zeros(n + m, m);
+    b.view_mut((n, 0), (m, m)).copy_from(&(Mat::identity(m, m) * omega));
+    let mut e = Mat::zeros(n + m, s.e.ncols());
+    e.view_mut((0, 0), (n, s.e.ncols())).copy_from(&s.e);
+    let mut c = Mat::zeros(s.c.nrows(), n + m);
+    c.view_mut((0, 0), (s.c.nrows(), n)).copy_from(&s.c);
+    let mut states = s.states.clone();
+    for (i, u) in s.inputs.iter().enumerate() {
+        states.push(Signal::new(
+            &format!("x{}", n + i + 1),
+            &u.unit,
+            &format!("actual {} (first-order lag)", u.description),
+        ));
+    }
+    let inputs = s
+        .inputs
+        .iter()
+        .map(|u| {
+            Signal::new(
+                &format!("{}_cmd", u.name),
+                &u.unit,
+                &format!("commanded {}", u.description),
+            )
+        })
+        .collect();
+    let out = StateSpace {
+        a,
+        b,
+        e,
+        c,
+        states,
+        inputs,
+        disturbances: s.disturbances.clone(),
+        outputs: s.outputs.clone(),
+    };
+    out.assert_consistent();
+    out
 }
 
 /// Suspension travel (actuator stroke) at the front and rear axle as rows over the 8 states:

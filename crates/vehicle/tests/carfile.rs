@@ -165,3 +165,19 @@ fn optional_passive_suspension_and_ride_height() {
     let e = err(&format!("{}\nk_sr = \"3 in\"\n", base()));
     assert!(e.contains("k_sr") && e.contains("a length"), "{e}");
 }
+
+#[test]
+fn actuator_bandwidth_key() {
+    let p = HalfCarParams::from_toml(&format!("{}\nactuator_bandwidth = \"10 Hz\"\n", base())).unwrap();
+    assert!((p.actuator_bandwidth.unwrap() - 20.0 * std::f64::consts::PI).abs() < 1e-12);
+    let s = rideheight_vehicle::model(&p);
+    assert_eq!(s.n(), 10);
+    assert_eq!(s.inputs[0].name, "F_f_cmd");
+    let e = err(&format!("{}\nactuator_bandwidth = \"0 Hz\"\n", base()));
+    assert!(
+        e.contains("actuator_bandwidth") && e.contains("greater than zero"),
+        "{e}"
+    );
+    let e = err(&format!("{}\nactuator_bandwidth = \"10 in\"\n", base()));
+    assert!(e.contains("a rate"), "{e}");
+}
