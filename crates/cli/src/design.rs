@@ -274,6 +274,10 @@ pub struct SimulateArgs {
     /// Write the CSV here instead of standard output.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Non-linear: clip forces to the car's force_limit and engage bump stops beyond its
+    /// stroke_limit; prints what the limits did to standard error.
+    #[arg(long)]
+    nonlinear: bool,
 }
 
 /// Runs `rideheight simulate`.
@@ -309,14 +313,26 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             seed: a.seed,
         },
     };
-    let r = run(
-        &sys,
-        &ad,
-        &reg,
-        &sc,
-        time("duration", &a.duration)?,
-        time("step", &a.step)?,
-    )?;
+    let (duration, step) = (time("duration", &a.duration)?, time("step", &a.step)?);
+    let r = if a.nonlinear {
+        let (r, rep) = rideheight_study::nonlinear::run_nonlinear(&p, &sys, &ad, &reg, &sc, duration, step)?;
+        eprintln!(
+            "limits: saturated {:.3} s front, {:.3} s rear; bump stops {} + {} contacts, {:.3} s + {:.3} s; max stroke {:.4} m, {:.4} m; max force {:.1} N, {:.1} N",
+            rep.time_saturated[0],
+            rep.time_saturated[1],
+            rep.bump_stop_contacts[0],
+            rep.bump_stop_contacts[1],
+            rep.bump_stop_time[0],
+            rep.bump_stop_time[1],
+            rep.max_stroke[0],
+            rep.max_stroke[1],
+            rep.max_force[0],
+            rep.max_force[1]
+        );
+        r
+    } else {
+        run(&sys, &ad, &reg, &sc, duration, step)?
+    };
     let mut header: Vec<String> = vec!["t_s".into()];
     header.extend(
         sys.states

@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod claims;
 pub mod figures;
+pub mod nonlinear;
 pub mod output;
 pub mod paper;
 pub mod report;

@@ -66,6 +66,12 @@ impl Scenario {
         }
     }
 
+    /// Road height under the front and rear axle at time `t` (deterministic scenarios; zero
+    /// for the others).
+    pub fn road_at(&self, t: f64) -> [f64; 2] {
+        self.road(t)
+    }
+
     fn road(&self, t: f64) -> [f64; 2] {
         let prof = |tt: f64| -> f64 {
             match *self {

@@ -49,6 +49,12 @@ pub struct HalfCarParams {
     /// Actuator bandwidth (rad/s), if the actuators are not ideal: a first-order lag, the
     /// force follows the command as `Ḟ = ω_bw·(F_cmd − F)`.
     pub actuator_bandwidth: Option<f64>,
+    /// Actuator force limit per axle (N), for the non-linear simulation.
+    pub force_limit: Option<f64>,
+    /// Suspension stroke limit per axle (m): beyond ±limit a bump stop engages.
+    pub stroke_limit: Option<f64>,
+    /// Bump-stop stiffness (N/m; default 10× the front tyre stiffness when a stroke limit is set).
+    pub bump_stop_stiffness: Option<f64>,
 }
 
 /// An optional key of the car file: absent means the paper's value (zero, or unknown).
@@ -94,6 +100,24 @@ pub const OPTIONAL_KEYS: &[OptionalKey] = &[
         dim: Dimension::Length,
         paper_unit: "in",
         description: "static ride height of the floor at the centre of pressure (default: unknown; needed for the floor-contact probability)",
+    },
+    OptionalKey {
+        key: "force_limit",
+        dim: Dimension::Force,
+        paper_unit: "lbf",
+        description: "actuator force limit per axle, for the non-linear simulation (default: none)",
+    },
+    OptionalKey {
+        key: "stroke_limit",
+        dim: Dimension::Length,
+        paper_unit: "in",
+        description: "suspension stroke (rattle space) limit per axle; a bump stop engages beyond it (default: none)",
+    },
+    OptionalKey {
+        key: "bump_stop_stiffness",
+        dim: Dimension::Stiffness,
+        paper_unit: "lbf/in",
+        description: "bump-stop stiffness beyond the stroke limit (default: 10 x k_f)",
     },
     OptionalKey {
         key: "actuator_bandwidth",
@@ -223,6 +247,9 @@ impl HalfCarParams {
             c_sr: 0.0,
             ride_height: None,
             actuator_bandwidth: None,
+            force_limit: None,
+            stroke_limit: None,
+            bump_stop_stiffness: None,
         }
     }
 
@@ -378,7 +405,10 @@ impl HalfCarParams {
                     });
                 }
             };
-            let ride = k.key == "ride_height" || k.key == "actuator_bandwidth";
+            let ride = matches!(
+                k.key,
+                "ride_height" | "actuator_bandwidth" | "force_limit" | "stroke_limit" | "bump_stop_stiffness"
+            );
             if !(si >= 0.0) || (ride && si == 0.0) {
                 return Err(VehicleError::BadValue {
                     key: k.key.into(),
@@ -396,6 +426,9 @@ impl HalfCarParams {
                 "c_sf" => p.c_sf = si,
                 "c_sr" => p.c_sr = si,
                 "actuator_bandwidth" => p.actuator_bandwidth = Some(si),
+                "force_limit" => p.force_limit = Some(si),
+                "stroke_limit" => p.stroke_limit = Some(si),
+                "bump_stop_stiffness" => p.bump_stop_stiffness = Some(si),
                 _ => p.ride_height = Some(si),
             }
         }
@@ -461,6 +494,9 @@ impl HalfCarParams {
             "c_sf" => self.c_sf,
             "c_sr" => self.c_sr,
             "actuator_bandwidth" => return self.actuator_bandwidth,
+            "force_limit" => return self.force_limit,
+            "stroke_limit" => return self.stroke_limit,
+            "bump_stop_stiffness" => return self.bump_stop_stiffness,
             _ => return self.ride_height,
         };
         (v > 0.0).then_some(v)
