@@ -40,6 +40,25 @@ pub struct CarArgs {
     /// Model matrices.
     #[arg(long, value_enum, default_value_t = Matrices::Derived)]
     matrices: Matrices,
+    /// Run the car at another speed, e.g. "150 mph": k_a scales with (V/V_ref)².
+    #[arg(long)]
+    speed: Option<String>,
+}
+
+/// Loads the car of `--car`, at `--speed` if given.
+fn load_car(c: &CarArgs) -> Result<rideheight_vehicle::HalfCarParams, Failure> {
+    let p = load(c.car.as_deref())?;
+    match &c.speed {
+        None => Ok(p),
+        Some(s) => {
+            let v = parse_quantity(s, Dimension::Speed).map_err(|e| {
+                Failure::input(format!(
+                    "--speed {s:?} is not a speed: {e:?}; write m/s, e.g. 67 or \"150 mph\""
+                ))
+            })?;
+            Ok(p.at_speed(v)?)
+        }
+    }
 }
 
 /// Weights: ρ (Q = ρ·I, R = I) or explicit diagonals.
@@ -102,7 +121,7 @@ fn length(name: &str, s: &str) -> Result<f64, Failure> {
 
 /// Runs `rideheight paper`.
 pub fn paper(a: PaperArgs) -> Result<(), Failure> {
-    let car = load(a.car.car.as_deref())?;
+    let car = load_car(&a.car)?;
     let step = time("step", &a.step)?;
     if a.sweep_points < 2 {
         return Err(Failure::input(format!(
@@ -160,7 +179,7 @@ fn make(
     car: &CarArgs,
     w: &WeightArgs,
 ) -> Result<(rideheight_control::StateSpace, rideheight_control::Mat, Regulator), Failure> {
-    let p = load(car.car.as_deref())?;
+    let p = load_car(car)?;
     let sys = model_from(&p, car.matrices.into());
     let ad = road_filter(&p);
     let reg = design_lqr_feedforward(&sys, &ad, &w.weights())?;
@@ -282,7 +301,7 @@ pub struct SimulateArgs {
 
 /// Runs `rideheight simulate`.
 pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
-    let p = load(a.car.car.as_deref())?;
+    let p = load_car(&a.car)?;
     let (sys, ad, reg) = make(&a.car, &a.weights)?;
     let amp = length("amplitude", &a.amplitude)?;
     let delay = p.wheelbase() / p.speed;
@@ -394,7 +413,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     if a.points == 0 {
         return Err(Failure::input("--points 0: give at least one point"));
     }
-    let p = load(a.car.car.as_deref())?;
+    let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
     let ad = road_filter(&p);
     let rhos = logspace(1e0, 1e9, a.points);
@@ -498,7 +517,7 @@ pub struct AnalyzeArgs {
 /// Runs `rideheight analyze`.
 pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     use rideheight_study::analysis::{analyze as run_analysis, monte_carlo, passive};
-    let p = load(a.car.car.as_deref())?;
+    let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
     let ad = road_filter(&p);
     let rms = length("road-rms", &a.road_rms)?;
@@ -591,7 +610,7 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
             a.points
         )));
     }
-    let p = load(a.car.car.as_deref())?;
+    let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
     let ad = road_filter(&p);
     let rms = length("road-rms", &a.road_rms)?;

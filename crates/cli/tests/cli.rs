@@ -216,3 +216,18 @@ fn analyze_reports_unbounded_tyre_quantities_on_the_paper_car() {
     let out = bin().args(["analyze", "--road-rms", "3 furlongs"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn speed_option_scales_the_aero_spring() {
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = bin().args(args).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let a = json(&["design", "--json"]);
+    let b = json(&["design", "--json", "--speed", "100 mph"]);
+    assert_ne!(a["F1"][0][2], b["F1"][0][2]);
+    let out = bin().args(["design", "--speed=0 mph"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("speed"));
+}

@@ -436,6 +436,23 @@ impl HalfCarParams {
         Ok(p)
     }
 
+    /// The car at another forward speed `v` (m/s): the aero stiffness scales with dynamic
+    /// pressure, `k_a(V) = k_a·(V/V_ref)²`, with `V_ref` the file's `speed`; everything else
+    /// is unchanged.
+    pub fn at_speed(&self, v: f64) -> Result<Self, VehicleError> {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(VehicleError::BadValue {
+                key: "speed".into(),
+                value: format!("{v} m/s"),
+                allowed: "a speed greater than zero".into(),
+            });
+        }
+        let mut p = self.clone();
+        p.k_a = self.k_a * (v / self.speed).powi(2);
+        p.speed = v;
+        Ok(p)
+    }
+
     /// Whether the car has passive elements in parallel with the actuators.
     pub fn has_passive_suspension(&self) -> bool {
         self.k_sf > 0.0 || self.k_sr > 0.0 || self.c_sf > 0.0 || self.c_sr > 0.0

@@ -181,3 +181,13 @@ fn actuator_bandwidth_key() {
     let e = err(&format!("{}\nactuator_bandwidth = \"10 in\"\n", base()));
     assert!(e.contains("a rate"), "{e}");
 }
+
+#[test]
+fn aero_stiffness_scales_with_speed_squared() {
+    let p = HalfCarParams::march_83c();
+    let q = p.at_speed(p.speed / 2.0).unwrap();
+    assert!((q.k_a - p.k_a / 4.0).abs() < 1e-9 * p.k_a);
+    assert_eq!(q.k_f, p.k_f);
+    assert!(p.at_speed(0.0).is_err());
+    assert!(p.at_speed(f64::NAN).is_err());
+}
