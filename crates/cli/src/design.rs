@@ -500,7 +500,11 @@ pub struct AnalyzeArgs {
     /// Analyse the passive car (springs and dampers only, no actuator force) instead.
     #[arg(long)]
     passive: bool,
-    /// RMS road height of the paper's filtered white-noise road, e.g. "1 cm".
+    /// The road: `paper` (the paper's filtered white noise) or `iso:A` … `iso:H` (ISO 8608
+    /// class at the car's speed).
+    #[arg(long, default_value = "paper")]
+    road: String,
+    /// RMS road height of the paper's road, e.g. "1 cm".
     #[arg(long, default_value = "1 cm")]
     road_rms: String,
     /// Also run this many seeded Monte Carlo simulations (in parallel) and compare.
@@ -514,19 +518,35 @@ pub struct AnalyzeArgs {
     json: bool,
 }
 
+/// The road of `--road` (`paper`, or `iso:A` … `iso:H`) with `--road-rms` for the paper's.
+fn road_model(
+    p: &rideheight_vehicle::HalfCarParams,
+    road: &str,
+    rms: &str,
+) -> Result<rideheight_vehicle::road::RoadModel, Failure> {
+    use rideheight_vehicle::road::{IsoClass, RoadModel};
+    match road.strip_prefix("iso:") {
+        Some(c) => Ok(RoadModel::iso(IsoClass::parse(c)?, p.speed, 0.01)),
+        None if road == "paper" => {
+            let r = length("road-rms", rms)?;
+            if !(r > 0.0) {
+                return Err(Failure::input(format!("--road-rms {rms:?} must be greater than zero")));
+            }
+            Ok(RoadModel::paper(p.road_pole, r))
+        }
+        None => Err(Failure::input(format!(
+            "--road {road:?} is not a road; use paper or iso:A … iso:H"
+        ))),
+    }
+}
+
 /// Runs `rideheight analyze`.
 pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     use rideheight_study::analysis::{analyze as run_analysis, monte_carlo, passive};
     let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
     let ad = road_filter(&p);
-    let rms = length("road-rms", &a.road_rms)?;
-    if !(rms > 0.0) {
-        return Err(Failure::input(format!(
-            "--road-rms {:?} must be greater than zero",
-            a.road_rms
-        )));
-    }
+    let road = road_model(&p, &a.road, &a.road_rms)?;
     let w = a.weights.weights();
     let (reg, label) = if a.passive {
         (passive(&sys), "passive car".to_string())
@@ -536,14 +556,13 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
             format!("LQR, Q = diag({:?}), R = diag({:?})", w.q, w.r),
         )
     };
-    let an = run_analysis(&p, &sys, &ad, &reg, &label, (!a.passive).then_some(&w), rms)?;
+    let an = run_analysis(&p, &sys, &reg, &label, (!a.passive).then_some(&w), &road)?;
     let mc = if a.monte_carlo > 0 {
         Some(monte_carlo(
             &p,
             &sys,
-            &ad,
             &reg,
-            rms,
+            &road,
             a.monte_carlo,
             time("mc-duration", &a.mc_duration)?,
             1e-3,
@@ -558,8 +577,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
         return Ok(());
     }
     println!(
-        "{} on a {} m RMS road (the paper's filtered white noise), stationary, exact:",
-        an.design, rms
+        "{} on {} ({:.4} m RMS), stationary, exact:",
+        an.design, an.road, an.road_rms
     );
     for q in &an.quantities {
         match q.value {
@@ -594,7 +613,10 @@ pub struct TradeoffArgs {
     /// bandwidth in [1, 100] Hz).
     #[arg(long, default_value_t = 100)]
     points: usize,
-    /// RMS road height, e.g. "1 cm".
+    /// The road: `paper` or `iso:A` … `iso:H` (ISO 8608 class at the car's speed).
+    #[arg(long, default_value = "paper")]
+    road: String,
+    /// RMS road height of the paper's road, e.g. "1 cm".
     #[arg(long, default_value = "1 cm")]
     road_rms: String,
     /// Output directory (replaced atomically when the run succeeds).
@@ -613,15 +635,9 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
     let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
     let ad = road_filter(&p);
-    let rms = length("road-rms", &a.road_rms)?;
-    if !(rms > 0.0) {
-        return Err(Failure::input(format!(
-            "--road-rms {:?} must be greater than zero",
-            a.road_rms
-        )));
-    }
+    let road = road_model(&p, &a.road, &a.road_rms)?;
     let t0 = std::time::Instant::now();
-    let (pts, pas) = rideheight_study::tradeoff::tradeoff(&p, &sys, &ad, a.points, rms)?;
+    let (pts, pas) = rideheight_study::tradeoff::tradeoff(&p, &sys, &ad, a.points, &road)?;
     let path = rideheight_study::tradeoff::write_tradeoff(&p, &pts, &pas, &a.out)?;
     println!(
         "report: {} ({} designs; {:.2} s)",

@@ -7,6 +7,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rideheight_control::{Weights, design_lqr_feedforward};
 use rideheight_study::analysis::analyze;
 use rideheight_study::sweep::sweep;
+use rideheight_vehicle::road::RoadModel;
 use rideheight_vehicle::{HalfCarParams, model, road_filter};
 
 fn bench(c: &mut Criterion) {
@@ -21,12 +22,12 @@ fn bench(c: &mut Criterion) {
     let w = Weights::rho(1e6, 2, 2);
     let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
     c.bench_function("stationary_analysis_10_states", |b| {
-        b.iter(|| analyze(&p, &s, &ad, &reg, "bench", Some(&w), 0.01).unwrap())
+        b.iter(|| analyze(&p, &s, &reg, "bench", Some(&w), &RoadModel::paper(p.road_pole, 0.01)).unwrap())
     });
     let mut g = c.benchmark_group("tradeoff");
     g.sample_size(10);
     g.bench_function("tradeoff_1000_designs_with_analysis", |b| {
-        b.iter(|| rideheight_study::tradeoff::tradeoff(&p, &s, &ad, 500, 0.01).unwrap())
+        b.iter(|| rideheight_study::tradeoff::tradeoff(&p, &s, &ad, 500, &RoadModel::paper(p.road_pole, 0.01)).unwrap())
     });
     g.finish();
     let paper = HalfCarParams::march_83c();

@@ -2,9 +2,8 @@
 //! Lyapunov equation ([`rideheight_control::stochastic`]), with a seeded Monte Carlo
 //! cross-check.
 //!
-//! The road under each axle is the paper's filtered white noise `x_d' = A_d·x_d + r`, scaled
-//! so that each road height has standard deviation `road_rms`: `W = 2·p·road_rms²·I` for
-//! `A_d = −p·I`. The closed loop `z = [x; x_d]`, `z' = [[A − B·F1, E − B·F2], [0, A_d]]·z +
+//! The road under each axle is a first-order filtered white noise `x_d' = −a·x_d + r`
+//! ([`RoadModel`]): the paper's (with `W = 2·a·rms²`), or an ISO 8608 class. The closed loop `z = [x; x_d]`, `z' = [[A − B·F1, E − B·F2], [0, A_d]]·z +
 //! [0; I]·r` gives RMS values of the chassis outputs, suspension travel (actuator stroke),
 //! dynamic tyre load `k·(w − x_unsprung)`, actuator forces, the mean actuator power, the
 //! expected cost `J = E{yᵀQy + uᵀRu}`, and — with a static ride height — the probability
@@ -19,6 +18,7 @@ use rideheight_control::stochastic::{Stationary, gaussian_tail, mean_abs_product
 use rideheight_control::{Mat, Regulator, StateSpace, Weights};
 use rideheight_vehicle::HalfCarParams;
 use rideheight_vehicle::halfcar::{suspension_travel_rows, suspension_velocity_rows};
+use rideheight_vehicle::road::RoadModel;
 use serde::Serialize;
 
 /// One stationary quantity: its RMS (or mean), or why it has none.
@@ -39,6 +39,8 @@ pub struct Quantity {
 pub struct Analysis {
     /// What was analysed.
     pub design: String,
+    /// The road.
+    pub road: String,
     /// Road RMS (m).
     pub road_rms: f64,
     /// The quantities.
@@ -52,22 +54,17 @@ impl Analysis {
     }
 }
 
-/// The closed loop with the road filter: `(A_z, G, W)`.
-pub fn closed_loop_with_road(sys: &StateSpace, a_d: &Mat, reg: &Regulator, road_rms: f64) -> (Mat, Mat, Mat) {
+/// The closed loop with the road filter: `(A_z, G, W)`. The feedforward `F2` acts on the
+/// road state.
+pub fn closed_loop_with_road(sys: &StateSpace, reg: &Regulator, road: &RoadModel) -> (Mat, Mat, Mat) {
+    let (a_d, w) = road.matrices();
     let (n, q) = (sys.n(), a_d.nrows());
     let mut az = Mat::zeros(n + q, n + q);
     az.view_mut((0, 0), (n, n)).copy_from(&(&sys.a - &sys.b * &reg.f1));
     az.view_mut((0, n), (n, q)).copy_from(&(&sys.e - &sys.b * &reg.f2));
-    az.view_mut((n, n), (q, q)).copy_from(a_d);
+    az.view_mut((n, n), (q, q)).copy_from(&a_d);
     let mut g = Mat::zeros(n + q, q);
     g.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
-    let w = Mat::from_fn(q, q, |i, j| {
-        if i == j {
-            2.0 * (-a_d[(i, i)]).max(0.0) * road_rms * road_rms
-        } else {
-            0.0
-        }
-    });
     (az, g, w)
 }
 
@@ -150,13 +147,12 @@ fn why(modes: &[rideheight_equations::Mode], states: &[String]) -> String {
 pub fn analyze(
     p: &HalfCarParams,
     sys: &StateSpace,
-    a_d: &Mat,
     reg: &Regulator,
     label: &str,
     w: Option<&Weights>,
-    road_rms: f64,
+    road: &RoadModel,
 ) -> Result<Analysis, StudyError> {
-    let (az, g, wn) = closed_loop_with_road(sys, a_d, reg, road_rms);
+    let (az, g, wn) = closed_loop_with_road(sys, reg, road);
     let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
     names.extend(["w_f (road filter)".to_string(), "w_r (road filter)".to_string()]);
     let rs = rows(p, sys, reg);
@@ -287,7 +283,8 @@ pub fn analyze(
     }
     Ok(Analysis {
         design: label.into(),
-        road_rms,
+        road: road.name.clone(),
+        road_rms: road.rms(),
         quantities: qs,
     })
 }
@@ -327,14 +324,15 @@ pub fn passive(sys: &StateSpace) -> Regulator {
 pub fn monte_carlo(
     p: &HalfCarParams,
     sys: &StateSpace,
-    a_d: &Mat,
     reg: &Regulator,
-    road_rms: f64,
+    road: &RoadModel,
     runs: usize,
     duration: f64,
     h: f64,
     seed: u64,
 ) -> Result<Vec<(String, f64, f64)>, StudyError> {
+    let (a_d, _) = road.matrices();
+    let road_rms = road.rms();
     let (sf8, _) = suspension_travel_rows(p);
     let mut sf = Mat::zeros(1, sys.n());
     sf.view_mut((0, 0), (1, 8)).copy_from(&sf8);
@@ -343,7 +341,7 @@ pub fn monte_carlo(
         .map(|k| -> Result<[f64; 3], StudyError> {
             let r = run(
                 sys,
-                a_d,
+                &a_d,
                 reg,
                 &Scenario::WhiteNoiseRoad {
                     rms: road_rms,

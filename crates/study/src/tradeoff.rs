@@ -10,6 +10,7 @@ use crate::sweep::logspace;
 use rayon::prelude::*;
 use rideheight_control::{Mat, StateSpace, Weights, design_lqr_feedforward};
 use rideheight_vehicle::HalfCarParams;
+use rideheight_vehicle::road::RoadModel;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -33,7 +34,7 @@ pub fn tradeoff(
     sys: &StateSpace,
     a_d: &Mat,
     points: usize,
-    road_rms: f64,
+    road: &RoadModel,
 ) -> Result<(Vec<TradeoffPoint>, Analysis), StudyError> {
     let mut jobs: Vec<(String, [f64; 2])> = logspace(1e0, 1e9, points)
         .into_iter()
@@ -52,7 +53,7 @@ pub fn tradeoff(
                 r: vec![1.0, 1.0],
             };
             let reg = design_lqr_feedforward(sys, a_d, &w)?;
-            let a = analyze(p, sys, a_d, &reg, &format!("{fam} q = {q:?}"), Some(&w), road_rms)?;
+            let a = analyze(p, sys, &reg, &format!("{fam} q = {q:?}"), Some(&w), road)?;
             Ok(TradeoffPoint {
                 family: fam.clone(),
                 q: *q,
@@ -70,15 +71,7 @@ pub fn tradeoff(
             let s = rideheight_vehicle::model(&car);
             let w = Weights::rho(1e6, 2, 2);
             let reg = design_lqr_feedforward(&s, a_d, &w)?;
-            let a = analyze(
-                &car,
-                &s,
-                a_d,
-                &reg,
-                &format!("bandwidth {f:.3} Hz, rho 1e6"),
-                Some(&w),
-                road_rms,
-            )?;
+            let a = analyze(&car, &s, &reg, &format!("bandwidth {f:.3} Hz, rho 1e6"), Some(&w), road)?;
             Ok(TradeoffPoint {
                 family: format!("bandwidth-{f:.6}Hz"),
                 q: [1e6, 1e6],
@@ -90,7 +83,7 @@ pub fn tradeoff(
     if p.actuator_bandwidth.is_none() {
         pts.extend(lagged);
     }
-    let pas = analyze(p, sys, a_d, &passive(sys), "passive car", None, road_rms)?;
+    let pas = analyze(p, sys, &passive(sys), "passive car", None, road)?;
     Ok((pts, pas))
 }
 
@@ -166,9 +159,8 @@ pub fn write_tradeoff(
     );
     let _ = write!(
         html,
-        "<h1>Trade-offs on the random road</h1><p>Car: {}. Road: the paper's filtered white noise, {} m RMS. Each dot is one LQR design, analysed exactly (Lyapunov); the cross is the passive car.</p>",
-        p.name,
-        pts.first().map_or(0.0, |t| t.analysis.road_rms)
+        "<h1>Trade-offs on the random road</h1><p>Car: {}. Road: {}. Each dot is one LQR design, analysed exactly (Lyapunov); the cross is the passive car.</p>",
+        p.name, pas.road
     );
     let plots: [Plot; 2] = [
         (

@@ -3,6 +3,7 @@
 
 use rideheight_control::{Weights, design_lqr_feedforward};
 use rideheight_study::analysis::{analyze, monte_carlo, passive};
+use rideheight_vehicle::road::RoadModel;
 use rideheight_vehicle::{HalfCarParams, model, road_filter};
 
 fn passive_car() -> HalfCarParams {
@@ -23,10 +24,10 @@ fn lyapunov_agrees_with_monte_carlo() {
     let w = Weights::rho(1e6, 2, 2);
     let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
     assert!(reg.riccati.closed_loop_asymptotically_stable);
-    let a = analyze(&p, &s, &ad, &reg, "rho 1e6", Some(&w), 0.01).unwrap();
+    let a = analyze(&p, &s, &reg, "rho 1e6", Some(&w), &RoadModel::paper(p.road_pole, 0.01)).unwrap();
     // 8 seeded runs of 100 s at 1 ms each; the sample RMS must lie within 4 standard errors
     // of the exact stationary value (the standard error is measured from the runs).
-    let mc = monte_carlo(&p, &s, &ad, &reg, 0.01, 8, 100.0, 1e-3, 11).unwrap();
+    let mc = monte_carlo(&p, &s, &reg, &RoadModel::paper(p.road_pole, 0.01), 8, 100.0, 1e-3, 11).unwrap();
     for (name, mean, se) in mc {
         let exact = a.value(&name).unwrap();
         assert!(se > 0.0 && se < 0.1 * exact, "{name}: standard error {se:e}");
@@ -47,7 +48,7 @@ fn undamped_tyres_make_tyre_quantities_unbounded_and_say_why() {
     let ad = road_filter(&p);
     let w = Weights::rho(1e6, 2, 2);
     let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
-    let a = analyze(&p, &s, &ad, &reg, "rho 1e6", Some(&w), 0.01).unwrap();
+    let a = analyze(&p, &s, &reg, "rho 1e6", Some(&w), &RoadModel::paper(p.road_pole, 0.01)).unwrap();
     for (name, state) in [
         ("rms_suspension_travel_front", "x1"),
         ("rms_dynamic_tyre_load_rear", "x5"),
@@ -68,12 +69,27 @@ fn undamped_tyres_make_tyre_quantities_unbounded_and_say_why() {
 fn passive_car_is_a_design_of_its_own() {
     let p = passive_car();
     let s = model(&p);
-    let ad = road_filter(&p);
-    let a = analyze(&p, &s, &ad, &passive(&s), "passive", None, 0.01).unwrap();
+    let a = analyze(
+        &p,
+        &s,
+        &passive(&s),
+        "passive",
+        None,
+        &RoadModel::paper(p.road_pole, 0.01),
+    )
+    .unwrap();
     assert_eq!(a.value("rms_actuator_force_front"), Some(0.0));
     assert!(a.value("rms_cpdp").unwrap() > 0.0);
     // Twice the road, twice the RMS (linearity).
-    let b = analyze(&p, &s, &ad, &passive(&s), "passive", None, 0.02).unwrap();
+    let b = analyze(
+        &p,
+        &s,
+        &passive(&s),
+        "passive",
+        None,
+        &RoadModel::paper(p.road_pole, 0.02),
+    )
+    .unwrap();
     let (r1, r2) = (a.value("rms_pitch").unwrap(), b.value("rms_pitch").unwrap());
     assert!((r2 / r1 - 2.0).abs() < 1e-12);
 }
@@ -88,7 +104,7 @@ fn actuator_lag_adds_two_states_and_tends_to_the_ideal_actuator() {
         let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
         (
             s.n(),
-            analyze(p, &s, &ad, &reg, "x", Some(&w), 0.01)
+            analyze(p, &s, &reg, "x", Some(&w), &RoadModel::paper(p.road_pole, 0.01))
                 .unwrap()
                 .value(name)
                 .unwrap(),

@@ -1,6 +1,7 @@
 //! Trade-off studies write their files; on the paper's car they say why the plots are empty.
 
 use rideheight_study::tradeoff::{tradeoff, write_tradeoff};
+use rideheight_vehicle::road::RoadModel;
 use rideheight_vehicle::{HalfCarParams, model, road_filter};
 
 #[test]
@@ -12,7 +13,7 @@ fn passive_suspension_car_gives_pareto_plots() {
     p.c_sr = 5000.0;
     let s = model(&p);
     let ad = road_filter(&p);
-    let (pts, pas) = tradeoff(&p, &s, &ad, 12, 0.01).unwrap();
+    let (pts, pas) = tradeoff(&p, &s, &ad, 12, &RoadModel::paper(p.road_pole, 0.01)).unwrap();
     assert_eq!(pts.len(), 36);
     assert!(pts.iter().any(|t| t.family.starts_with("bandwidth")));
     // More weight on the outputs buys lower RMS CPDP with more actuator power.
@@ -43,7 +44,7 @@ fn paper_car_explains_the_empty_plots() {
     let p = HalfCarParams::march_83c();
     let s = model(&p);
     let ad = road_filter(&p);
-    let (pts, pas) = tradeoff(&p, &s, &ad, 3, 0.01).unwrap();
+    let (pts, pas) = tradeoff(&p, &s, &ad, 3, &RoadModel::paper(p.road_pole, 0.01)).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let html = write_tradeoff(&p, &pts, &pas, &dir.path().join("t")).unwrap();
     let page = std::fs::read_to_string(html).unwrap();

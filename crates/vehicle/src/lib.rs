@@ -9,6 +9,7 @@
 
 pub mod car;
 pub mod halfcar;
+pub mod road;
 pub mod units;
 
 pub use car::HalfCarParams;
