@@ -293,8 +293,8 @@ pub struct SimulateArgs {
     /// Write the CSV here instead of standard output.
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Non-linear: clip forces to the car's force_limit and engage bump stops beyond its
-    /// stroke_limit; prints what the limits did to standard error.
+    /// Non-linear: clip forces to the car's force_limit_front/rear and engage bump stops
+    /// beyond its stroke_limit_front/rear; prints what the limits did to standard error.
     #[arg(long)]
     nonlinear: bool,
 }

@@ -4,7 +4,7 @@
 //! The plant between samples is linear and is sampled exactly (zero-order hold, [`zoh`]);
 //! the non-linear parts act through inputs held over each step, as they would in a digital
 //! controller running at the step rate: the commanded force `u = −F1·x − F2·w` is clipped to
-//! `±force_limit`, and beyond `±stroke_limit` a bump stop pushes back with
+//! `±force_limit_{front,rear}`, and beyond `±stroke_limit_{front,rear}` a bump stop pushes back with
 //! `−k_bs·(s ∓ stroke_limit)` between the unsprung mass and the chassis. The road enters as a
 //! held input (for the random road, a seeded time history of the paper's road filter,
 //! sampled exactly). With no limits set, the result differs from the exact linear closed
@@ -107,7 +107,7 @@ pub fn run_nonlinear(
         let s = &srow * &xk;
         for i in 0..2 {
             let mut f = cmd[i];
-            if let Some(lim) = p.force_limit {
+            if let Some(lim) = p.force_limit[i] {
                 if f.abs() > lim {
                     f = lim.copysign(f);
                     if k < steps {
@@ -119,8 +119,8 @@ pub fn run_nonlinear(
             rep.max_force[i] = rep.max_force[i].max(f.abs());
             rep.max_stroke[i] = rep.max_stroke[i].max(s[i].abs());
             let mut fb = 0.0;
-            let touching = p.stroke_limit.is_some_and(|lim| s[i].abs() > lim);
-            if let (true, Some(lim)) = (touching, p.stroke_limit) {
+            let touching = p.stroke_limit[i].is_some_and(|lim| s[i].abs() > lim);
+            if let (true, Some(lim)) = (touching, p.stroke_limit[i]) {
                 fb = -k_bs * (s[i] - lim.copysign(s[i]));
                 if k < steps {
                     rep.bump_stop_time[i] += h;

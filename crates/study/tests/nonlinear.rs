@@ -27,7 +27,7 @@ fn without_limits_it_matches_the_linear_closed_loop() {
 #[test]
 fn force_limit_clips_and_is_reported() {
     let mut p = HalfCarParams::march_83c();
-    p.force_limit = Some(1000.0);
+    p.force_limit = [Some(1000.0); 2];
     let s = model(&p);
     let ad = road_filter(&p);
     // ρ = 1e9 asks for 1.8 kN front and 3.2 kN rear at t = 0.
@@ -43,7 +43,7 @@ fn force_limit_clips_and_is_reported() {
 #[test]
 fn stroke_limit_engages_the_bump_stop() {
     let mut p = HalfCarParams::march_83c();
-    p.stroke_limit = Some(0.005);
+    p.stroke_limit = [Some(0.005); 2];
     let s = model(&p);
     let ad = road_filter(&p);
     let reg = design_lqr_feedforward(&s, &ad, &Weights::rho(1e6, 2, 2)).unwrap();

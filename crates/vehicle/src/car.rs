@@ -49,10 +49,10 @@ pub struct HalfCarParams {
     /// Actuator bandwidth (rad/s), if the actuators are not ideal: a first-order lag, the
     /// force follows the command as `Ḟ = ω_bw·(F_cmd − F)`.
     pub actuator_bandwidth: Option<f64>,
-    /// Actuator force limit per axle (N), for the non-linear simulation.
-    pub force_limit: Option<f64>,
-    /// Suspension stroke limit per axle (m): beyond ±limit a bump stop engages.
-    pub stroke_limit: Option<f64>,
+    /// Actuator force limits `[front, rear]` (N), for the non-linear simulation.
+    pub force_limit: [Option<f64>; 2],
+    /// Suspension stroke limits `[front, rear]` (m): beyond ±limit a bump stop engages.
+    pub stroke_limit: [Option<f64>; 2],
     /// Bump-stop stiffness (N/m; default 10× the front tyre stiffness when a stroke limit is set).
     pub bump_stop_stiffness: Option<f64>,
 }
@@ -102,16 +102,28 @@ pub const OPTIONAL_KEYS: &[OptionalKey] = &[
         description: "static ride height of the floor at the centre of pressure (default: unknown; needed for the floor-contact probability)",
     },
     OptionalKey {
-        key: "force_limit",
+        key: "force_limit_front",
         dim: Dimension::Force,
         paper_unit: "lbf",
-        description: "actuator force limit per axle, for the non-linear simulation (default: none)",
+        description: "front actuator force limit, for the non-linear simulation (default: none)",
     },
     OptionalKey {
-        key: "stroke_limit",
+        key: "force_limit_rear",
+        dim: Dimension::Force,
+        paper_unit: "lbf",
+        description: "rear actuator force limit, for the non-linear simulation (default: none)",
+    },
+    OptionalKey {
+        key: "stroke_limit_front",
         dim: Dimension::Length,
         paper_unit: "in",
-        description: "suspension stroke (rattle space) limit per axle; a bump stop engages beyond it (default: none)",
+        description: "front suspension stroke (rattle space) limit; a bump stop engages beyond it (default: none)",
+    },
+    OptionalKey {
+        key: "stroke_limit_rear",
+        dim: Dimension::Length,
+        paper_unit: "in",
+        description: "rear suspension stroke (rattle space) limit; a bump stop engages beyond it (default: none)",
     },
     OptionalKey {
         key: "bump_stop_stiffness",
@@ -247,8 +259,8 @@ impl HalfCarParams {
             c_sr: 0.0,
             ride_height: None,
             actuator_bandwidth: None,
-            force_limit: None,
-            stroke_limit: None,
+            force_limit: [None; 2],
+            stroke_limit: [None; 2],
             bump_stop_stiffness: None,
         }
     }
@@ -407,7 +419,13 @@ impl HalfCarParams {
             };
             let ride = matches!(
                 k.key,
-                "ride_height" | "actuator_bandwidth" | "force_limit" | "stroke_limit" | "bump_stop_stiffness"
+                "ride_height"
+                    | "actuator_bandwidth"
+                    | "force_limit_front"
+                    | "force_limit_rear"
+                    | "stroke_limit_front"
+                    | "stroke_limit_rear"
+                    | "bump_stop_stiffness"
             );
             if !(si >= 0.0) || (ride && si == 0.0) {
                 return Err(VehicleError::BadValue {
@@ -426,8 +444,10 @@ impl HalfCarParams {
                 "c_sf" => p.c_sf = si,
                 "c_sr" => p.c_sr = si,
                 "actuator_bandwidth" => p.actuator_bandwidth = Some(si),
-                "force_limit" => p.force_limit = Some(si),
-                "stroke_limit" => p.stroke_limit = Some(si),
+                "force_limit_front" => p.force_limit[0] = Some(si),
+                "force_limit_rear" => p.force_limit[1] = Some(si),
+                "stroke_limit_front" => p.stroke_limit[0] = Some(si),
+                "stroke_limit_rear" => p.stroke_limit[1] = Some(si),
                 "bump_stop_stiffness" => p.bump_stop_stiffness = Some(si),
                 _ => p.ride_height = Some(si),
             }
@@ -511,8 +531,10 @@ impl HalfCarParams {
             "c_sf" => self.c_sf,
             "c_sr" => self.c_sr,
             "actuator_bandwidth" => return self.actuator_bandwidth,
-            "force_limit" => return self.force_limit,
-            "stroke_limit" => return self.stroke_limit,
+            "force_limit_front" => return self.force_limit[0],
+            "force_limit_rear" => return self.force_limit[1],
+            "stroke_limit_front" => return self.stroke_limit[0],
+            "stroke_limit_rear" => return self.stroke_limit[1],
             "bump_stop_stiffness" => return self.bump_stop_stiffness,
             _ => return self.ride_height,
         };

@@ -191,3 +191,17 @@ fn aero_stiffness_scales_with_speed_squared() {
     assert!(p.at_speed(0.0).is_err());
     assert!(p.at_speed(f64::NAN).is_err());
 }
+
+#[test]
+fn per_axle_limits() {
+    let text = format!("{}\nforce_limit_front = \"500 lbf\"\nstroke_limit_rear = \"25 mm\"\nbump_stop_stiffness = \"1e7 N/m\"\n", base());
+    let p = HalfCarParams::from_toml(&text).unwrap();
+    assert!((p.force_limit[0].unwrap() - 500.0 * 4.4482216152605).abs() < 1e-9);
+    assert_eq!(p.force_limit[1], None);
+    assert_eq!(p.stroke_limit, [None, Some(0.025)]);
+    assert_eq!(p.bump_stop_stiffness, Some(1e7));
+    let e = err(&format!("{}\nforce_limit_rear = \"-5 N\"\n", base()));
+    assert!(e.contains("force_limit_rear") && e.contains("greater than zero"), "{e}");
+    let e = err(&format!("{}\nstroke_limit_front = \"5 N\"\n", base()));
+    assert!(e.contains("stroke_limit_front") && e.contains("a force"), "{e}");
+}
