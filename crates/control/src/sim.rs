@@ -55,10 +55,19 @@ impl Discretized {
 
 /// A factor `L` with `L·Lᵀ = M` for symmetric `M ⪰ 0` (eigen-decomposition, negative
 /// rounding-level eigenvalues set to zero).
+///
+/// Directions whose eigenvalue is below `n·ε·λ_max` are dropped: they contribute less than the
+/// rounding of the largest, so `L·Lᵀ = M` still holds to working precision, with fewer columns.
+/// (A step's noise covariance `W_d ≈ h·GWGᵀ + O(h³)` has few significant directions when the
+/// noise enters few states, so this halves the random numbers a Monte Carlo step needs.)
 pub fn psd_factor(m: &Mat) -> Mat {
     let e = rideheight_equations::nalgebra::SymmetricEigen::new(m.clone());
-    let d = e.eigenvalues.map(|v| v.max(0.0).sqrt());
-    &e.eigenvectors * Mat::from_diagonal(&d)
+    let lmax = e.eigenvalues.iter().fold(0.0f64, |a, &b| a.max(b));
+    let cut = (m.nrows() as f64) * f64::EPSILON * lmax;
+    let keep: Vec<usize> = (0..e.eigenvalues.len()).filter(|&i| e.eigenvalues[i] > cut).collect();
+    Mat::from_fn(m.nrows(), keep.len(), |r, c| {
+        e.eigenvectors[(r, keep[c])] * e.eigenvalues[keep[c]].sqrt()
+    })
 }
 
 /// Sampled states `x_0 … x_N` (columns) at times `k·h`.
@@ -89,8 +98,9 @@ pub fn simulate(
     let phi = d.phi.as_slice();
     let gam = d.gamma.as_slice();
     let noise = d.noise_factor.as_ref().map(|l| l.as_slice());
+    let nr = d.noise_factor.as_ref().map_or(0, |l| l.ncols());
     let mut v = vec![0.0; m];
-    let mut xi = vec![0.0; n];
+    let mut xi = vec![0.0; nr];
     let data = x.as_mut_slice();
     data[..n].copy_from_slice(x0);
     // Orders the half-car uses run through a fixed-size kernel the compiler unrolls.
@@ -101,6 +111,14 @@ pub fn simulate(
         }
         10 if noise.is_none() => {
             step_fixed::<10>(phi, gam, m, data, steps, d.h, &mut v, &mut input);
+            true
+        }
+        10 if m == 0 => {
+            noisy_fixed::<10>(phi, noise.expect("noise"), nr, data, steps, &mut rng);
+            true
+        }
+        12 if m == 0 && noise.is_some() => {
+            noisy_fixed::<12>(phi, noise.expect("noise"), nr, data, steps, &mut rng);
             true
         }
         _ => false,
@@ -124,9 +142,7 @@ pub fn simulate(
             }
         }
         if let Some(l) = noise {
-            for e in xi.iter_mut() {
-                *e = gaussian(&mut rng);
-            }
+            fill_gaussian(&mut rng, &mut xi);
             for (j, &e) in xi.iter().enumerate() {
                 for (nv, lv) in next.iter_mut().zip(&l[j * n..(j + 1) * n]) {
                     *nv += lv * e;
@@ -137,6 +153,52 @@ pub fn simulate(
     Trajectory {
         t: (0..=steps).map(|k| k as f64 * d.h).collect(),
         x,
+    }
+}
+
+/// Fills `out` with independent standard normals (the ziggurat method of Marsaglia & Tsang,
+/// "The ziggurat method for generating random variables", J. Stat. Softw. 5 (2000), as
+/// implemented by `rand_distr::StandardNormal`).
+pub fn fill_gaussian(rng: &mut ChaCha8Rng, out: &mut [f64]) {
+    use rand::RngExt;
+    for v in out.iter_mut() {
+        *v = rng.sample(rand_distr::StandardNormal);
+    }
+}
+
+/// The noisy autonomous step `x ← Φ·x + L·ξ` with the order `N` known at compile time.
+fn noisy_fixed<const N: usize>(
+    phi: &[f64],
+    l: &[f64],
+    nr: usize,
+    data: &mut [f64],
+    steps: usize,
+    rng: &mut ChaCha8Rng,
+) {
+    let mut p = [[0.0f64; N]; N];
+    for (j, col) in p.iter_mut().enumerate() {
+        col.copy_from_slice(&phi[j * N..(j + 1) * N]);
+    }
+    let mut xi = vec![0.0; nr];
+    let mut cur = [0.0f64; N];
+    cur.copy_from_slice(&data[..N]);
+    for k in 0..steps {
+        let mut next = [0.0f64; N];
+        for j in 0..N {
+            let xj = cur[j];
+            for i in 0..N {
+                next[i] += p[j][i] * xj;
+            }
+        }
+        fill_gaussian(rng, &mut xi);
+        for (j, &e) in xi.iter().enumerate() {
+            let col = &l[j * N..(j + 1) * N];
+            for i in 0..N {
+                next[i] += col[i] * e;
+            }
+        }
+        data[(k + 1) * N..(k + 2) * N].copy_from_slice(&next);
+        cur = next;
     }
 }
 
@@ -202,12 +264,110 @@ pub fn apply_columns(m: &Mat, x: &Mat) -> Mat {
     out
 }
 
-/// A standard normal sample (Box–Muller on two uniforms).
+/// Streams `burn_in + steps` noisy steps of an autonomous sampled system from `x0` and returns
+/// the mean square of each row of `c` over the last `steps` samples, storing no trajectory:
+/// what a Monte Carlo RMS estimate needs, at the cost of the step alone.
+pub fn mean_squares(d: &Discretized, x0: &[f64], burn_in: usize, steps: usize, c: &Mat, seed: u64) -> Vec<f64> {
+    let n = d.phi.nrows();
+    assert_eq!(x0.len(), n);
+    assert_eq!(c.ncols(), n);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let phi = d.phi.as_slice();
+    let (l, nr) = match &d.noise_factor {
+        Some(l) => (l.as_slice(), l.ncols()),
+        None => (&[][..], 0),
+    };
+    let rows: Vec<f64> = (0..c.nrows())
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| c[(i, j)])
+        .collect();
+    match n {
+        10 => return mean_squares_fixed::<10>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
+        12 => return mean_squares_fixed::<12>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
+        16 => return mean_squares_fixed::<16>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
+        _ => {}
+    }
+    let mut sums = vec![0.0; c.nrows()];
+    let mut xi = vec![0.0; nr];
+    let mut cur = x0.to_vec();
+    let mut next = vec![0.0; n];
+    for k in 0..burn_in + steps {
+        next.fill(0.0);
+        for (j, &xj) in cur.iter().enumerate() {
+            for (nv, pv) in next.iter_mut().zip(&phi[j * n..(j + 1) * n]) {
+                *nv += pv * xj;
+            }
+        }
+        fill_gaussian(&mut rng, &mut xi);
+        for (j, &e) in xi.iter().enumerate() {
+            for (nv, lv) in next.iter_mut().zip(&l[j * n..(j + 1) * n]) {
+                *nv += lv * e;
+            }
+        }
+        if k >= burn_in {
+            for (s, row) in sums.iter_mut().zip(rows.chunks_exact(n)) {
+                let y: f64 = row.iter().zip(&next).map(|(a, b)| a * b).sum();
+                *s += y * y;
+            }
+        }
+        std::mem::swap(&mut cur, &mut next);
+    }
+    sums.iter().map(|s| s / steps.max(1) as f64).collect()
+}
+
+/// [`mean_squares`] with the order known at compile time.
+fn mean_squares_fixed<const N: usize>(
+    phi: &[f64],
+    l: &[f64],
+    nr: usize,
+    x0: &[f64],
+    burn_in: usize,
+    steps: usize,
+    rows: &[f64],
+    rng: &mut ChaCha8Rng,
+) -> Vec<f64> {
+    let mut p = [[0.0f64; N]; N];
+    for (j, col) in p.iter_mut().enumerate() {
+        col.copy_from_slice(&phi[j * N..(j + 1) * N]);
+    }
+    let lc: Vec<[f64; N]> = (0..nr).map(|j| std::array::from_fn(|i| l[j * N + i])).collect();
+    let rc: Vec<[f64; N]> = rows.chunks_exact(N).map(|r| std::array::from_fn(|i| r[i])).collect();
+    let mut sums = vec![0.0; rc.len()];
+    let mut xi = vec![0.0; nr];
+    let mut cur = [0.0f64; N];
+    cur.copy_from_slice(x0);
+    for k in 0..burn_in + steps {
+        let mut next = [0.0f64; N];
+        for j in 0..N {
+            let xj = cur[j];
+            for i in 0..N {
+                next[i] += p[j][i] * xj;
+            }
+        }
+        fill_gaussian(rng, &mut xi);
+        for (col, &e) in lc.iter().zip(&xi) {
+            for i in 0..N {
+                next[i] += col[i] * e;
+            }
+        }
+        if k >= burn_in {
+            for (s, r) in sums.iter_mut().zip(&rc) {
+                let mut y = 0.0;
+                for i in 0..N {
+                    y += r[i] * next[i];
+                }
+                *s += y * y;
+            }
+        }
+        cur = next;
+    }
+    sums.iter().map(|s| s / steps.max(1) as f64).collect()
+}
+
+/// A standard normal sample (ziggurat, see [`fill_gaussian`]).
 pub fn gaussian(rng: &mut ChaCha8Rng) -> f64 {
     use rand::RngExt;
-    let u1: f64 = rng.random::<f64>().max(f64::MIN_POSITIVE);
-    let u2: f64 = rng.random::<f64>();
-    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    rng.sample(rand_distr::StandardNormal)
 }
 
 #[cfg(test)]

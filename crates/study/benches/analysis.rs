@@ -30,6 +30,43 @@ fn bench(c: &mut Criterion) {
         b.iter(|| rideheight_study::tradeoff::tradeoff(&p, &s, &ad, 500, &RoadModel::paper(p.road_pole, 0.01)).unwrap())
     });
     g.finish();
+    // Monte Carlo throughput on the 12-state model: 8 car states, 2 actuator-lag states and
+    // 2 road-filter states, all updated every step with fresh noise.
+    let mut lag = p.clone();
+    lag.actuator_bandwidth = Some(2.0 * std::f64::consts::PI * 20.0);
+    let sl = model(&lag);
+    let regl = design_lqr_feedforward(&sl, &ad, &w).unwrap();
+    let mut g = c.benchmark_group("monte_carlo");
+    g.sample_size(10);
+    g.throughput(criterion::Throughput::Elements(100_000));
+    g.bench_function("steps_12_state_random_road", |b| {
+        b.iter(|| {
+            rideheight_study::scenario::run(
+                &sl,
+                &ad,
+                &regl,
+                &rideheight_study::scenario::Scenario::WhiteNoiseRoad { rms: 0.01, seed: 1 },
+                100.0,
+                1e-3,
+            )
+            .unwrap()
+        })
+    });
+    // The step alone, streaming mean squares of three outputs (no trajectory stored).
+    let road = RoadModel::paper(lag.road_pole, 0.01);
+    let (az, gz, wz) = rideheight_study::analysis::closed_loop_with_road(&sl, &regl, &road);
+    let d = rideheight_control::Discretized::new(
+        &az,
+        &rideheight_control::Mat::zeros(12, 0),
+        1e-3,
+        Some(&(&gz * &wz * gz.transpose())),
+    )
+    .unwrap();
+    let c3 = rideheight_control::Mat::from_fn(3, 12, |i, j| if j == [2, 6, 0][i] { 1.0 } else { 0.0 });
+    g.bench_function("streaming_steps_12_state", |b| {
+        b.iter(|| rideheight_control::sim::mean_squares(&d, &[0.0; 12], 0, 100_000, &c3, 1))
+    });
+    g.finish();
     let paper = HalfCarParams::march_83c();
     let sp = model(&paper);
     let adp = road_filter(&paper);

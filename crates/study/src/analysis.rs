@@ -12,7 +12,6 @@
 //! (1944) §3.3: `ν = σ_ẏ/(2π·σ_y)·exp(−h²/(2σ_y²))`).
 
 use crate::StudyError;
-use crate::scenario::{Scenario, run};
 use rayon::prelude::*;
 use rideheight_control::stochastic::{Stationary, gaussian_tail, mean_abs_product, output_covariance};
 use rideheight_control::{Mat, Regulator, StateSpace, Weights};
@@ -320,7 +319,9 @@ pub fn passive(sys: &StateSpace) -> Regulator {
 }
 
 /// Sample RMS of CPDP, pitch and front suspension travel from `runs` seeded simulations of
-/// `duration` s at step `h` (in parallel); returns `(mean RMS, standard error)` for each.
+/// `duration` s at step `h` (in parallel, each after a 10 s burn-in from rest, streaming with
+/// no stored trajectory: [`rideheight_control::sim::mean_squares`]); returns
+/// `(name, mean RMS, standard error of the mean)` for each.
 pub fn monte_carlo(
     p: &HalfCarParams,
     sys: &StateSpace,
@@ -331,48 +332,41 @@ pub fn monte_carlo(
     h: f64,
     seed: u64,
 ) -> Result<Vec<(String, f64, f64)>, StudyError> {
-    let (a_d, _) = road.matrices();
-    let road_rms = road.rms();
+    if !(duration > 0.0 && h > 0.0 && h <= duration && duration.is_finite()) {
+        return Err(rideheight_control::ControlError::Invalid {
+            what: "Monte Carlo duration and step".into(),
+            value: format!("{duration} s, {h} s"),
+            allowed: "finite, > 0, step ≤ duration".into(),
+        }
+        .into());
+    }
+    let (az, g, wn) = closed_loop_with_road(sys, reg, road);
+    let nz = az.nrows();
+    let q = &g * &wn * g.transpose();
+    let d = rideheight_control::Discretized::new(&az, &Mat::zeros(nz, 0), h, Some(&((&q + q.transpose()) * 0.5)))?;
     let (sf8, _) = suspension_travel_rows(p);
-    let mut sf = Mat::zeros(1, sys.n());
-    sf.view_mut((0, 0), (1, 8)).copy_from(&sf8);
-    let per: Vec<[f64; 3]> = (0..runs)
+    let mut c = Mat::zeros(3, nz);
+    c.view_mut((0, 0), (1, sys.n())).copy_from(&sys.c.rows(0, 1));
+    c.view_mut((1, 0), (1, sys.n())).copy_from(&sys.c.rows(1, 1));
+    c.view_mut((2, 0), (1, 8)).copy_from(&sf8);
+    let steps = (duration / h).round() as usize;
+    let burn = (10.0 / h).round() as usize;
+    let per: Vec<Vec<f64>> = (0..runs)
         .into_par_iter()
-        .map(|k| -> Result<[f64; 3], StudyError> {
-            let r = run(
-                sys,
-                &a_d,
-                reg,
-                &Scenario::WhiteNoiseRoad {
-                    rms: road_rms,
-                    seed: seed + k as u64,
-                },
-                duration,
-                h,
-            )?;
-            let ms = |it: &mut dyn Iterator<Item = f64>| {
-                let (mut s, mut c) = (0.0, 0usize);
-                for v in it {
-                    s += v * v;
-                    c += 1;
-                }
-                (s / c.max(1) as f64).sqrt()
-            };
-            let travel = &sf * &r.x;
-            Ok([
-                ms(&mut r.y.row(0).iter().copied()),
-                ms(&mut r.y.row(1).iter().copied()),
-                ms(&mut travel.iter().copied()),
-            ])
+        .map(|k| {
+            rideheight_control::sim::mean_squares(&d, &vec![0.0; nz], burn, steps, &c, seed + k as u64)
+                .into_iter()
+                .map(f64::sqrt)
+                .collect()
         })
-        .collect::<Result<_, _>>()?;
+        .collect();
     let names = ["rms_cpdp", "rms_pitch", "rms_suspension_travel_front"];
     Ok((0..3)
         .map(|i| {
             let v: Vec<f64> = per.iter().map(|r| r[i]).collect();
-            let mean = v.iter().sum::<f64>() / v.len() as f64;
+            let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
             let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len().max(2) - 1) as f64;
-            (names[i].to_string(), mean, (var / v.len() as f64).sqrt())
+            (names[i].to_string(), mean, (var / v.len().max(1) as f64).sqrt())
         })
         .collect())
 }

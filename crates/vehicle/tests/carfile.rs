@@ -194,7 +194,10 @@ fn aero_stiffness_scales_with_speed_squared() {
 
 #[test]
 fn per_axle_limits() {
-    let text = format!("{}\nforce_limit_front = \"500 lbf\"\nstroke_limit_rear = \"25 mm\"\nbump_stop_stiffness = \"1e7 N/m\"\n", base());
+    let text = format!(
+        "{}\nforce_limit_front = \"500 lbf\"\nstroke_limit_rear = \"25 mm\"\nbump_stop_stiffness = \"1e7 N/m\"\n",
+        base()
+    );
     let p = HalfCarParams::from_toml(&text).unwrap();
     assert!((p.force_limit[0].unwrap() - 500.0 * 4.4482216152605).abs() < 1e-9);
     assert_eq!(p.force_limit[1], None);
