@@ -27,7 +27,7 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("tradeoff");
     g.sample_size(10);
     g.bench_function("tradeoff_1000_designs_with_analysis", |b| {
-        b.iter(|| rideheight_study::tradeoff::tradeoff(&p, &s, &ad, 500, &RoadModel::paper(p.road_pole, 0.01)).unwrap())
+        b.iter(|| rideheight_study::tradeoff::tradeoff(&p, &s, &ad, 334, &RoadModel::paper(p.road_pole, 0.01)).unwrap())
     });
     g.finish();
     // Monte Carlo throughput on the 12-state model: 8 car states, 2 actuator-lag states and
