@@ -501,7 +501,7 @@ pub struct AnalyzeArgs {
     #[arg(long)]
     passive: bool,
     /// The road: `paper` (the paper's filtered white noise) or `iso:A` … `iso:H` (ISO 8608
-    /// class at the car's speed).
+    /// class at the car's speed); append `+delay` for the rear wheels on the front's track.
     #[arg(long, default_value = "paper")]
     road: String,
     /// RMS road height of the paper's road, e.g. "1 cm".

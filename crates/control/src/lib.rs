@@ -8,6 +8,7 @@
 #![deny(missing_docs)]
 
 pub mod lqr;
+pub mod pade;
 pub mod sim;
 pub mod statespace;
 pub mod stochastic;

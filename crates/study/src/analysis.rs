@@ -53,52 +53,63 @@ impl Analysis {
     }
 }
 
-/// The closed loop with the road filter: `(A_z, G, W)`. The feedforward `F2` acts on the
-/// road state.
-pub fn closed_loop_with_road(sys: &StateSpace, reg: &Regulator, road: &RoadModel) -> (Mat, Mat, Mat) {
-    let (a_d, w) = road.matrices();
-    let (n, q) = (sys.n(), a_d.nrows());
-    let mut az = Mat::zeros(n + q, n + q);
+/// The closed loop with the road: `(A_z, G, W, R)` for `z = [x; x_r]`,
+/// `z' = [[A − B·F1, (E − B·F2)·R], [0, A_r]]·z + [0; G_r]·r`, where `R` maps the road states
+/// to the heights under the axles (the feedforward `F2` acts on those heights).
+pub fn closed_loop_with_road(sys: &StateSpace, reg: &Regulator, road: &RoadModel) -> (Mat, Mat, Mat, Mat) {
+    let rd = road.dynamics();
+    let (n, nr, q) = (sys.n(), rd.a.nrows(), rd.g.ncols());
+    let mut az = Mat::zeros(n + nr, n + nr);
     az.view_mut((0, 0), (n, n)).copy_from(&(&sys.a - &sys.b * &reg.f1));
-    az.view_mut((0, n), (n, q)).copy_from(&(&sys.e - &sys.b * &reg.f2));
-    az.view_mut((n, n), (q, q)).copy_from(&a_d);
-    let mut g = Mat::zeros(n + q, q);
-    g.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
-    (az, g, w)
+    az.view_mut((0, n), (n, nr))
+        .copy_from(&((&sys.e - &sys.b * &reg.f2) * &rd.r));
+    az.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
+    let mut g = Mat::zeros(n + nr, q);
+    g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
+    (az, g, rd.w, rd.r)
 }
 
 /// Output rows over `[x; x_d]` for the analysed quantities, with names and units.
-fn rows(p: &HalfCarParams, sys: &StateSpace, reg: &Regulator) -> Vec<(&'static str, &'static str, Mat)> {
+fn rows(
+    p: &HalfCarParams,
+    sys: &StateSpace,
+    reg: &Regulator,
+    road_out: &Mat,
+) -> Vec<(&'static str, &'static str, Mat)> {
     let n = sys.n();
+    let nr = road_out.ncols();
     let ext = |r: Mat| {
-        let mut m = Mat::zeros(1, n + 2);
+        let mut m = Mat::zeros(1, n + nr);
         m.view_mut((0, 0), (1, r.ncols())).copy_from(&r);
         m
     };
     let (sf, sr) = suspension_travel_rows(p);
     let (vf, vr) = suspension_velocity_rows(p);
-    let mut tyre_f = Mat::zeros(1, n + 2);
+    let mut tyre_f = Mat::zeros(1, n + nr);
     tyre_f[(0, 0)] = -p.k_f;
-    tyre_f[(0, n)] = p.k_f;
-    let mut tyre_r = Mat::zeros(1, n + 2);
+    tyre_f
+        .view_mut((0, n), (1, nr))
+        .copy_from(&(road_out.rows(0, 1) * p.k_f));
+    let mut tyre_r = Mat::zeros(1, n + nr);
     tyre_r[(0, 4)] = -p.k_r;
-    tyre_r[(0, n + 1)] = p.k_r;
+    tyre_r
+        .view_mut((0, n), (1, nr))
+        .copy_from(&(road_out.rows(1, 1) * p.k_r));
     // The force the actuator applies: a state behind a lag, or the command −F1·x − F2·x_d.
     let force = |i: usize| {
-        let mut m = Mat::zeros(1, n + 2);
+        let mut m = Mat::zeros(1, n + nr);
         if p.actuator_bandwidth.is_some() {
             m[(0, 8 + i)] = 1.0;
         } else {
             for j in 0..n {
                 m[(0, j)] = -reg.f1[(i, j)];
             }
-            for j in 0..2 {
-                m[(0, n + j)] = -reg.f2[(i, j)];
-            }
+            let ff = -(reg.f2.rows(i, 1) * road_out);
+            m.view_mut((0, n), (1, nr)).copy_from(&ff);
         }
         m
     };
-    let mut cpdp_rate = Mat::zeros(1, n + 2);
+    let mut cpdp_rate = Mat::zeros(1, n + nr);
     cpdp_rate[(0, 3)] = 1.0;
     cpdp_rate[(0, 7)] = -p.d();
     vec![
@@ -151,10 +162,10 @@ pub fn analyze(
     w: Option<&Weights>,
     road: &RoadModel,
 ) -> Result<Analysis, StudyError> {
-    let (az, g, wn) = closed_loop_with_road(sys, reg, road);
+    let (az, g, wn, road_out) = closed_loop_with_road(sys, reg, road);
     let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
-    names.extend(["w_f (road filter)".to_string(), "w_r (road filter)".to_string()]);
-    let rs = rows(p, sys, reg);
+    names.extend((0..road_out.ncols()).map(|i| format!("road state {}", i + 1)));
+    let rs = rows(p, sys, reg, &road_out);
     let mut qs = Vec::new();
     let mut var = std::collections::HashMap::new();
     // Fast path: a Hurwitz closed loop has one stationary covariance P for every output
@@ -340,7 +351,7 @@ pub fn monte_carlo(
         }
         .into());
     }
-    let (az, g, wn) = closed_loop_with_road(sys, reg, road);
+    let (az, g, wn, _) = closed_loop_with_road(sys, reg, road);
     let nz = az.nrows();
     let q = &g * &wn * g.transpose();
     let d = rideheight_control::Discretized::new(&az, &Mat::zeros(nz, 0), h, Some(&((&q + q.transpose()) * 0.5)))?;

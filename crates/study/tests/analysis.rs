@@ -124,3 +124,28 @@ fn actuator_lag_adds_two_states_and_tends_to_the_ideal_actuator() {
     let (_, f_slow) = value(&slow, "rms_actuator_force_front");
     assert!(f_slow.is_finite());
 }
+
+#[test]
+fn rear_delay_through_pade_converges_with_order() {
+    let p = passive_car();
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let w = Weights::rho(1e6, 2, 2);
+    let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
+    let tau = p.wheelbase() / p.speed;
+    let base = RoadModel::paper(p.road_pole, 0.01);
+    let indep = analyze(&p, &s, &reg, "x", Some(&w), &base).unwrap();
+    let pitch = |order: usize| {
+        analyze(&p, &s, &reg, "x", Some(&w), &base.clone().with_rear_delay(tau, order))
+            .unwrap()
+            .value("rms_pitch")
+            .unwrap()
+    };
+    let (p2, p3, p4) = (pitch(2), pitch(3), pitch(4));
+    // Orders 3 and 4 agree far better than 2 and 3: the approximation converges.
+    assert!((p3 - p4).abs() < 0.2 * (p2 - p3).abs().max(1e-12), "{p2} {p3} {p4}");
+    assert!((p3 - p4).abs() < 1e-3 * p4);
+    // One track seen twice is not two independent tracks (0.6 % more pitch here: with a
+    // 27 ms delay the two inputs decorrelate above a few hertz, where pitch responds).
+    assert!((p4 / indep.value("rms_pitch").unwrap() - 1.0).abs() > 1e-3);
+}

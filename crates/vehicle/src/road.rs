@@ -86,6 +86,23 @@ pub struct RoadModel {
     pub pole: f64,
     /// Intensity `W` of the driving noise (m²/s).
     pub intensity: f64,
+    /// `(τ, order)`: the rear wheels see the front's road `τ` seconds later, through a Padé
+    /// approximant of that order ([`rideheight_control::pade::pade_delay`]); `None`: the two
+    /// wheel tracks are independent (the paper's model).
+    pub rear_delay: Option<(f64, usize)>,
+}
+
+/// A road's linear dynamics: states `x_r' = A·x_r + G·r` (`r` white of intensity `W`) and the
+/// road heights under the axles `[w_f; w_r] = R·x_r`.
+pub struct RoadDynamics {
+    /// `A` (n_r × n_r).
+    pub a: Mat,
+    /// `G` (n_r × q).
+    pub g: Mat,
+    /// `W` (q × q).
+    pub w: Mat,
+    /// `R` (2 × n_r).
+    pub r: Mat,
 }
 
 impl RoadModel {
@@ -95,6 +112,7 @@ impl RoadModel {
             name: format!("the paper's filtered white noise, {rms} m RMS"),
             pole: road_pole,
             intensity: 2.0 * road_pole * rms * rms,
+            rear_delay: None,
         }
     }
 
@@ -106,6 +124,7 @@ impl RoadModel {
             name: format!("ISO 8608 class {class:?} at {v:.1} m/s (cutoff {n_c} cycles/m)"),
             pole: a,
             intensity: w,
+            rear_delay: None,
         }
     }
 
@@ -114,7 +133,49 @@ impl RoadModel {
         (self.intensity / (2.0 * self.pole)).sqrt()
     }
 
-    /// The 2-axle filter matrix `−a·I` and noise intensity `W·I`.
+    /// The same road with the rear wheels on the front's track, `tau` seconds later.
+    pub fn with_rear_delay(mut self, tau: f64, order: usize) -> Self {
+        self.name = format!("{}, rear delayed {:.1} ms (Padé order {order})", self.name, tau * 1e3);
+        self.rear_delay = Some((tau, order));
+        self
+    }
+
+    /// The road's state-space dynamics (see [`RoadDynamics`]).
+    pub fn dynamics(&self) -> RoadDynamics {
+        match self.rear_delay {
+            None => {
+                let (a, w) = self.matrices();
+                RoadDynamics {
+                    a,
+                    g: Mat::identity(2, 2),
+                    w,
+                    r: Mat::identity(2, 2),
+                }
+            }
+            Some((tau, order)) => {
+                let (ap, bp, cp, dp) = rideheight_control::pade::pade_delay(tau, order);
+                let nr = 1 + order;
+                let mut a = Mat::zeros(nr, nr);
+                a[(0, 0)] = -self.pole;
+                a.view_mut((1, 0), (order, 1)).copy_from(&bp);
+                a.view_mut((1, 1), (order, order)).copy_from(&ap);
+                let mut g = Mat::zeros(nr, 1);
+                g[(0, 0)] = 1.0;
+                let mut r = Mat::zeros(2, nr);
+                r[(0, 0)] = 1.0;
+                r[(1, 0)] = dp;
+                r.view_mut((1, 1), (1, order)).copy_from(&cp);
+                RoadDynamics {
+                    a,
+                    g,
+                    w: Mat::from_element(1, 1, self.intensity),
+                    r,
+                }
+            }
+        }
+    }
+
+    /// The 2-axle filter matrix `−a·I` and noise intensity `W·I` (independent tracks).
     pub fn matrices(&self) -> (Mat, Mat) {
         (Mat::identity(2, 2) * (-self.pole), Mat::identity(2, 2) * self.intensity)
     }
