@@ -518,13 +518,18 @@ pub struct AnalyzeArgs {
     json: bool,
 }
 
-/// The road of `--road` (`paper`, or `iso:A` … `iso:H`) with `--road-rms` for the paper's.
+/// The road of `--road` (`paper`, or `iso:A` … `iso:H`) with `--road-rms` for the paper's;
+/// a `+delay` suffix puts the rear wheels on the front's track, delayed by wheelbase/speed
+/// through a second-order Padé approximant.
 fn road_model(
     p: &rideheight_vehicle::HalfCarParams,
     road: &str,
     rms: &str,
 ) -> Result<rideheight_vehicle::road::RoadModel, Failure> {
     use rideheight_vehicle::road::{IsoClass, RoadModel};
+    if let Some(base) = road.strip_suffix("+delay") {
+        return Ok(road_model(p, base, rms)?.with_rear_delay(p.wheelbase() / p.speed, 2));
+    }
     match road.strip_prefix("iso:") {
         Some(c) => Ok(RoadModel::iso(IsoClass::parse(c)?, p.speed, 0.01)),
         None if road == "paper" => {
@@ -535,7 +540,7 @@ fn road_model(
             Ok(RoadModel::paper(p.road_pole, r))
         }
         None => Err(Failure::input(format!(
-            "--road {road:?} is not a road; use paper or iso:A … iso:H"
+            "--road {road:?} is not a road; use paper or iso:A … iso:H, optionally followed by +delay"
         ))),
     }
 }
@@ -613,7 +618,8 @@ pub struct TradeoffArgs {
     /// bandwidth in [1, 100] Hz).
     #[arg(long, default_value_t = 100)]
     points: usize,
-    /// The road: `paper` or `iso:A` … `iso:H` (ISO 8608 class at the car's speed).
+    /// The road: `paper` or `iso:A` … `iso:H` (ISO 8608 class at the car's speed), optionally
+    /// with `+delay`.
     #[arg(long, default_value = "paper")]
     road: String,
     /// RMS road height of the paper's road, e.g. "1 cm".
