@@ -257,6 +257,12 @@ pub enum ScenarioKind {
     RoadBump,
     /// The paper's random road: white noise through A_d.
     WhiteNoise,
+    /// A seeded random road profile (`--road paper` or `iso:A`…`iso:H`), rear on the front's
+    /// track, delayed exactly by wheelbase/speed.
+    RandomProfile,
+    /// A measured road profile from `--profile FILE.csv` (distance m, height m), rear on the
+    /// front's track, delayed exactly.
+    Profile,
 }
 
 /// Arguments of `rideheight simulate`.
@@ -284,6 +290,15 @@ pub struct SimulateArgs {
     /// Seed of the random road.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Road model for random-profile: `paper` or `iso:A` … `iso:H`.
+    #[arg(long, default_value = "iso:C")]
+    road: String,
+    /// RMS of the paper's road for random-profile, e.g. "1 cm".
+    #[arg(long, default_value = "1 cm")]
+    road_rms: String,
+    /// CSV file of the measured profile (distance m, height m) for `--scenario profile`.
+    #[arg(long)]
+    profile: Option<PathBuf>,
     /// Duration, e.g. "10 s".
     #[arg(long, default_value = "10 s")]
     duration: String,
@@ -331,6 +346,20 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             rms: amp.abs(),
             seed: a.seed,
         },
+        ScenarioKind::RandomProfile => {
+            let road = road_model(&p, &a.road, &a.road_rms)?;
+            let dur = time("duration", &a.duration)?;
+            Scenario::random_profile(&road, p.speed, p.speed * dur + p.wheelbase() + 1.0, 0.05, delay, a.seed)?
+        }
+        ScenarioKind::Profile => {
+            let f = a
+                .profile
+                .as_ref()
+                .ok_or_else(|| Failure::input("--scenario profile needs --profile FILE.csv"))?;
+            let text =
+                std::fs::read_to_string(f).map_err(|e| Failure::input(format!("cannot read {}: {e}", f.display())))?;
+            Scenario::profile_from_csv(&f.display().to_string(), &text, p.speed, delay)?
+        }
     };
     let (duration, step) = (time("duration", &a.duration)?, time("step", &a.step)?);
     let r = if a.nonlinear {

@@ -44,6 +44,23 @@ pub enum Scenario {
         /// Rear delay (s).
         delay: f64,
     },
+    /// A road profile (heights at distances along the track), driven at `speed`; the rear
+    /// axle follows the same track `delay` seconds later, exactly (linear interpolation).
+    /// Outside the profile the road is at 0.
+    Profile {
+        /// Where it comes from (file name, or the ISO class and seed).
+        name: String,
+        /// Distances (m), increasing.
+        #[serde(skip)]
+        distance: Vec<f64>,
+        /// Heights (m).
+        #[serde(skip)]
+        height: Vec<f64>,
+        /// Forward speed (m/s).
+        speed: f64,
+        /// Rear delay (s).
+        delay: f64,
+    },
     /// The paper's random road: white noise through `A_d`, scaled so that each road
     /// filter state has standard deviation `rms` (m), seeded.
     WhiteNoiseRoad {
@@ -63,6 +80,7 @@ impl Scenario {
             Self::RoadStep { .. } => "road-step".into(),
             Self::RoadBump { .. } => "road-bump".into(),
             Self::WhiteNoiseRoad { seed, .. } => format!("white-noise-road-seed{seed}"),
+            Self::Profile { name, .. } => format!("profile-{name}"),
         }
     }
 
@@ -73,6 +91,25 @@ impl Scenario {
     }
 
     fn road(&self, t: f64) -> [f64; 2] {
+        if let Self::Profile {
+            distance,
+            height,
+            speed,
+            delay,
+            ..
+        } = self
+        {
+            let at = |x: f64| -> f64 {
+                if distance.is_empty() || x < distance[0] || x > distance[distance.len() - 1] {
+                    return 0.0;
+                }
+                let k = distance.partition_point(|&d| d <= x).clamp(1, distance.len() - 1);
+                let (x0, x1) = (distance[k - 1], distance[k]);
+                let f = if x1 > x0 { (x - x0) / (x1 - x0) } else { 0.0 };
+                height[k - 1] + f * (height[k] - height[k - 1])
+            };
+            return [at(speed * t), at(speed * (t - delay))];
+        }
         let prof = |tt: f64| -> f64 {
             match *self {
                 Self::RoadSine {
@@ -91,6 +128,94 @@ impl Scenario {
         };
         let rear = if t >= delay { prof(t - delay) } else { 0.0 };
         [prof(t), rear]
+    }
+
+    /// A seeded realization of `road` as a profile of `length` metres sampled every
+    /// `spacing` metres (the road's filter simulated exactly at the step `spacing/speed`),
+    /// driven at `speed` with the rear `delay` seconds behind the front on the same track.
+    pub fn random_profile(
+        road: &rideheight_vehicle::road::RoadModel,
+        speed: f64,
+        length: f64,
+        spacing: f64,
+        delay: f64,
+        seed: u64,
+    ) -> Result<Self, ControlError> {
+        if !(speed > 0.0 && length > 0.0 && spacing > 0.0 && spacing < length && length.is_finite()) {
+            return Err(ControlError::Invalid {
+                what: "road profile".into(),
+                value: format!("{length} m every {spacing} m at {speed} m/s"),
+                allowed: "positive, finite, spacing < length".into(),
+            });
+        }
+        let n = (length / spacing).round() as usize;
+        let a = Mat::from_element(1, 1, -road.pole);
+        let w = Mat::from_element(1, 1, road.intensity);
+        let d = Discretized::new(&a, &Mat::zeros(1, 0), spacing / speed, Some(&w))?;
+        // Start in the stationary distribution so the profile has no transient.
+        let mut rng = rand_chacha_like::Rng::new(seed ^ 0xA5A5);
+        let x0 = [road.rms() * rng.normal()];
+        let tr = simulate(&d, &x0, n, |_, _, _| {}, seed);
+        Ok(Self::Profile {
+            name: format!(
+                "{}-seed{seed}",
+                road.name.split(" at ").next().unwrap_or("road").replace(' ', "-")
+            ),
+            distance: (0..=n).map(|k| k as f64 * spacing).collect(),
+            height: tr.x.row(0).iter().copied().collect(),
+            speed,
+            delay,
+        })
+    }
+
+    /// A measured profile from CSV text with columns distance (m) and height (m), an optional
+    /// header line, distances strictly increasing.
+    pub fn profile_from_csv(name: &str, text: &str, speed: f64, delay: f64) -> Result<Self, ControlError> {
+        let bad = |line: usize, what: String| ControlError::Invalid {
+            what: format!("{name} line {line}"),
+            value: what,
+            allowed: "two numbers per line, distance (m) and height (m), distances strictly increasing".into(),
+        };
+        let (mut distance, mut height) = (Vec::new(), Vec::new());
+        for (i, l) in text.lines().enumerate() {
+            let l = l.trim();
+            if l.is_empty() || l.starts_with('#') {
+                continue;
+            }
+            let parts: Vec<&str> = l.split([',', ';', '\t', ' ']).filter(|p| !p.is_empty()).collect();
+            let nums: Option<Vec<f64>> = parts.iter().map(|p| p.parse::<f64>().ok()).collect();
+            match nums {
+                None if distance.is_empty() && i == 0 => continue, // header
+                None => return Err(bad(i + 1, format!("{l:?}"))),
+                Some(v) if v.len() != 2 || !v.iter().all(|x| x.is_finite()) => {
+                    return Err(bad(i + 1, format!("{l:?}")));
+                }
+                Some(v) => {
+                    if distance.last().is_some_and(|&d| v[0] <= d) {
+                        return Err(bad(
+                            i + 1,
+                            format!("distance {} after {}", v[0], distance.last().unwrap()),
+                        ));
+                    }
+                    distance.push(v[0]);
+                    height.push(v[1]);
+                }
+            }
+        }
+        if distance.len() < 2 {
+            return Err(ControlError::Invalid {
+                what: name.into(),
+                value: format!("{} points", distance.len()),
+                allowed: "at least two points".into(),
+            });
+        }
+        Ok(Self::Profile {
+            name: name.into(),
+            distance,
+            height,
+            speed,
+            delay,
+        })
     }
 }
 
