@@ -100,8 +100,10 @@ pub fn design_lqr_feedforward(sys: &StateSpace, a_d: &Mat, w: &Weights) -> Resul
     let q = (&q + q.transpose()) * 0.5;
     let sol = care(&sys.a, &sys.b, &q, &r, None, &RiccatiOptions::default())?;
     let acl = &sys.a - &sys.b * &sol.k;
-    // (28): (A − B F1)ᵀ P12 + P12 A_d = −P11 E
-    let rhs = -(&sol.x * &sys.e);
+    // (28): (A − B F1)ᵀ P12 + P12 A_d = −P11 E, where a rate input E_rate·ẇ with
+    // ẇ = A_d·x_d + r adds E_rate·A_d to E (the white part does not change the gains).
+    let e_eff = &sys.e + &sys.e_rate * a_d;
+    let rhs = -(&sol.x * &e_eff);
     let syl = sylvester(&acl.transpose(), a_d, &rhs)?;
     let rinv = Mat::from_diagonal(&nalgebra_vec(&w.r.iter().map(|v| 1.0 / v).collect::<Vec<_>>()));
     let f2 = &rinv * sys.b.transpose() * &syl.x;

@@ -1,4 +1,5 @@
-//! Continuous-time state-space systems `x' = A·x + B·u + E·w`, `y = C·x`, with named signals.
+//! Continuous-time state-space systems `x' = A·x + B·u + E·w + E_rate·ẇ`, `y = C·x`, with
+//! named signals.
 
 use crate::Mat;
 use serde::Serialize;
@@ -25,7 +26,7 @@ impl Signal {
     }
 }
 
-/// `x' = A·x + B·u + E·w`, `y = C·x`.
+/// `x' = A·x + B·u + E·w + E_rate·ẇ`, `y = C·x`.
 #[derive(Clone, Debug)]
 pub struct StateSpace {
     /// State matrix (n×n).
@@ -34,6 +35,9 @@ pub struct StateSpace {
     pub b: Mat,
     /// Disturbance matrix (n×q).
     pub e: Mat,
+    /// Disturbance-rate matrix (n×q): how `ẇ` enters (tyre dampers see the road velocity);
+    /// zero for most models.
+    pub e_rate: Mat,
     /// Output matrix (p×n).
     pub c: Mat,
     /// The n states.
@@ -62,6 +66,7 @@ impl StateSpace {
         assert_eq!(self.a.ncols(), n);
         assert_eq!(self.b.nrows(), n);
         assert_eq!(self.e.nrows(), n);
+        assert_eq!(self.e_rate.shape(), self.e.shape());
         assert_eq!(self.c.ncols(), n);
         assert_eq!(self.states.len(), n);
         assert_eq!(self.inputs.len(), self.b.ncols());

@@ -61,10 +61,12 @@ pub fn closed_loop_with_road(sys: &StateSpace, reg: &Regulator, road: &RoadModel
     let (n, nr, q) = (sys.n(), rd.a.nrows(), rd.g.ncols());
     let mut az = Mat::zeros(n + nr, n + nr);
     az.view_mut((0, 0), (n, n)).copy_from(&(&sys.a - &sys.b * &reg.f1));
+    // Road heights R·x_r; their rates R·(A_r·x_r + G_r·r) drive tyre dampers (E_rate).
     az.view_mut((0, n), (n, nr))
-        .copy_from(&((&sys.e - &sys.b * &reg.f2) * &rd.r));
+        .copy_from(&((&sys.e - &sys.b * &reg.f2) * &rd.r + &sys.e_rate * &rd.r * &rd.a));
     az.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
     let mut g = Mat::zeros(n + nr, q);
+    g.view_mut((0, 0), (n, q)).copy_from(&(&sys.e_rate * &rd.r * &rd.g));
     g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
     (az, g, rd.w, rd.r)
 }
@@ -186,7 +188,21 @@ pub fn analyze(
             None => output_covariance(&az, &g, &wn, c)?,
         })
     };
+    let damped = |name: &str| {
+        (name == "dynamic_tyre_load_front" && p.c_tf > 0.0) || (name == "dynamic_tyre_load_rear" && p.c_tr > 0.0)
+    };
     for (name, unit, row) in &rs {
+        if damped(name) {
+            // k·(w − x_u) + c·(ẇ − ẋ_u): ẇ contains the white noise driving a first-order road
+            // filter, so the damper force has no stationary variance.
+            qs.push(Quantity {
+                name: format!("rms_{name}"),
+                unit: (*unit).into(),
+                value: None,
+                unbounded_because: Some("the tyre damper passes the road velocity, which is white noise for a first-order road filter (the force has infinite variance; its spring part alone is finite)".into()),
+            });
+            continue;
+        }
         let s = cov(row)?;
         let q = match &s {
             Stationary::Bounded(m) => {

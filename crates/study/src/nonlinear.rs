@@ -60,10 +60,11 @@ pub fn run_nonlinear(
     });
     let mut bf = Mat::zeros(n, 2);
     bf.view_mut((0, 0), (8, 2)).copy_from(&base.b);
-    let mut inputs = Mat::zeros(n, 6);
+    let mut inputs = Mat::zeros(n, 8);
     inputs.view_mut((0, 0), (n, 2)).copy_from(&sys.b);
     inputs.view_mut((0, 2), (n, 2)).copy_from(&bf);
     inputs.view_mut((0, 4), (n, 2)).copy_from(&sys.e);
+    inputs.view_mut((0, 6), (n, 2)).copy_from(&sys.e_rate);
     let (phi, gam) = zoh(&sys.a, &inputs, h).map_err(ControlError::from)?;
     // Road history.
     let road: Mat = match scenario {
@@ -99,7 +100,7 @@ pub fn run_nonlinear(
         max_force: [0.0; 2],
     };
     let mut in_contact = [false; 2];
-    let mut v = vec![0.0; 6];
+    let mut v = vec![0.0; 8];
     for k in 0..=steps {
         let xk = x.column(k).into_owned();
         let wk = road.column(k).into_owned();
@@ -133,11 +134,17 @@ pub fn run_nonlinear(
             v[i] = f;
             v[2 + i] = fb;
             v[4 + i] = wk[i];
+            // Road rate over the step (forward difference of the road history).
+            v[6 + i] = if k < steps {
+                (road[(i, k + 1)] - road[(i, k)]) / h
+            } else {
+                0.0
+            };
         }
         if k == steps {
             break;
         }
-        let vv = rideheight_control::Mat::from_column_slice(6, 1, &v);
+        let vv = rideheight_control::Mat::from_column_slice(8, 1, &v);
         let next = &phi * &xk + &gam * vv;
         x.column_mut(k + 1).copy_from(&next);
     }

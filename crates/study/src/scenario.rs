@@ -263,16 +263,24 @@ pub fn run(
     let acl = &sys.a - &sys.b * &reg.f1;
     match scenario {
         Scenario::WhiteNoiseRoad { rms, seed } => {
-            // z = [x; x_d], z' = [[A − BF1, E − BF2], [0, A_d]] z + [0; I] r
+            // z = [x; x_d], z' = [[A − BF1, E − BF2 + E_rate·A_d], [0, A_d]] z + [E_rate; I] r
             let mut az = Mat::zeros(n + q, n + q);
             az.view_mut((0, 0), (n, n)).copy_from(&acl);
-            az.view_mut((0, n), (n, q)).copy_from(&(&sys.e - &sys.b * &reg.f2));
+            az.view_mut((0, n), (n, q))
+                .copy_from(&(&sys.e - &sys.b * &reg.f2 + &sys.e_rate * a_d));
             az.view_mut((n, n), (q, q)).copy_from(a_d);
             // Stationary variance of x_d' = −a x_d + r with intensity W is W/(2a).
-            let mut wn = Mat::zeros(n + q, n + q);
-            for i in 0..q {
-                wn[(n + i, n + i)] = 2.0 * (-a_d[(i, i)]).max(0.0) * rms * rms;
-            }
+            let mut gz = Mat::zeros(n + q, q);
+            gz.view_mut((0, 0), (n, q)).copy_from(&sys.e_rate);
+            gz.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
+            let wr = Mat::from_fn(q, q, |i, j| {
+                if i == j {
+                    2.0 * (-a_d[(i, i)]).max(0.0) * rms * rms
+                } else {
+                    0.0
+                }
+            });
+            let wn = &gz * wr * gz.transpose();
             let d = Discretized::new(&az, &Mat::zeros(n + q, 0), h, Some(&wn))?;
             // Start the road in its stationary distribution (state 0 for the car).
             let mut z0 = vec![0.0; n + q];

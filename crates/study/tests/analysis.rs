@@ -149,3 +149,59 @@ fn rear_delay_through_pade_converges_with_order() {
     // 27 ms delay the two inputs decorrelate above a few hertz, where pitch responds).
     assert!((p4 / indep.value("rms_pitch").unwrap() - 1.0).abs() > 1e-3);
 }
+
+#[test]
+fn tyre_damping_makes_the_regulator_stabilizing_and_the_damper_force_unbounded() {
+    let mut p = HalfCarParams::march_83c();
+    p.c_tf = 1500.0;
+    p.c_tr = 1500.0;
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let w = Weights::rho(1e6, 2, 2);
+    let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
+    // The tyre modes are still unseen by the cost, but now damped: a stabilizing solution.
+    assert_eq!(reg.riccati.kind, rideheight_equations::SolutionKind::Stabilizing);
+    assert!(reg.riccati.closed_loop_asymptotically_stable);
+    let a = analyze(&p, &s, &reg, "x", Some(&w), &RoadModel::paper(p.road_pole, 0.01)).unwrap();
+    assert!(
+        a.value("rms_suspension_travel_front").unwrap() > 0.0,
+        "stroke is bounded now"
+    );
+    let q = a
+        .quantities
+        .iter()
+        .find(|q| q.name == "rms_dynamic_tyre_load_front")
+        .unwrap();
+    assert!(q.value.is_none() && q.unbounded_because.as_ref().unwrap().contains("white"));
+    // The chassis still does not see the road.
+    assert!(a.value("rms_cpdp").unwrap() < 1e-12);
+}
+
+#[test]
+fn tyre_damping_decays_the_wheel_hop_after_a_step() {
+    let mut p = HalfCarParams::march_83c();
+    p.c_tf = 1500.0;
+    p.c_tr = 1500.0;
+    let s = model(&p);
+    let ad = road_filter(&p);
+    let reg = design_lqr_feedforward(&s, &ad, &Weights::rho(1e6, 2, 2)).unwrap();
+    let r = rideheight_study::scenario::run(
+        &s,
+        &ad,
+        &reg,
+        &rideheight_study::scenario::Scenario::RoadStep {
+            height: 0.0254,
+            delay: 0.027,
+        },
+        2.0,
+        1e-4,
+    )
+    .unwrap();
+    let last = r.x.ncols() - 1;
+    assert!(
+        (r.x[(0, last)] - 0.0254).abs() < 1e-4,
+        "the wheel settles on the step: {}",
+        r.x[(0, last)]
+    );
+    assert!(r.y.row(0).amax() < 1e-12, "CPDP untouched");
+}

@@ -43,6 +43,10 @@ pub struct HalfCarParams {
     pub c_sf: f64,
     /// Passive damper in parallel with the rear actuator (N·s/m; 0 in the paper).
     pub c_sr: f64,
+    /// Front tyre damping, both tyres (N·s/m; 0 in the paper).
+    pub c_tf: f64,
+    /// Rear tyre damping, both tyres (N·s/m; 0 in the paper).
+    pub c_tr: f64,
     /// Static ride height of the floor at the centre of pressure (m), if known: the floor
     /// touches the track when the c.p. comes down by this much.
     pub ride_height: Option<f64>,
@@ -71,6 +75,18 @@ pub struct OptionalKey {
 
 /// Optional keys (values ≥ 0; `ride_height` > 0).
 pub const OPTIONAL_KEYS: &[OptionalKey] = &[
+    OptionalKey {
+        key: "c_tf",
+        dim: Dimension::Damping,
+        paper_unit: "lbf*s/in",
+        description: "front tyre damping, both tyres (default 0: the paper's undamped tyres)",
+    },
+    OptionalKey {
+        key: "c_tr",
+        dim: Dimension::Damping,
+        paper_unit: "lbf*s/in",
+        description: "rear tyre damping, both tyres (default 0)",
+    },
     OptionalKey {
         key: "k_sf",
         dim: Dimension::Stiffness,
@@ -257,6 +273,8 @@ impl HalfCarParams {
             k_sr: 0.0,
             c_sf: 0.0,
             c_sr: 0.0,
+            c_tf: 0.0,
+            c_tr: 0.0,
             ride_height: None,
             actuator_bandwidth: None,
             force_limit: [None; 2],
@@ -443,6 +461,8 @@ impl HalfCarParams {
                 "k_sr" => p.k_sr = si,
                 "c_sf" => p.c_sf = si,
                 "c_sr" => p.c_sr = si,
+                "c_tf" => p.c_tf = si,
+                "c_tr" => p.c_tr = si,
                 "actuator_bandwidth" => p.actuator_bandwidth = Some(si),
                 "force_limit_front" => p.force_limit[0] = Some(si),
                 "force_limit_rear" => p.force_limit[1] = Some(si),
@@ -530,6 +550,8 @@ impl HalfCarParams {
             "k_sr" => self.k_sr,
             "c_sf" => self.c_sf,
             "c_sr" => self.c_sr,
+            "c_tf" => self.c_tf,
+            "c_tr" => self.c_tr,
             "actuator_bandwidth" => return self.actuator_bandwidth,
             "force_limit_front" => return self.force_limit[0],
             "force_limit_rear" => return self.force_limit[1],

@@ -85,6 +85,12 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
     let mut e = Mat::zeros(8, 2);
     e[(1, 0)] = p.k_f / p.m_f;
     e[(5, 1)] = p.k_r / p.m_r;
+    // Optional tyre damping: c_t·(ẇ − ẋ_u) on each unsprung mass.
+    let mut e_rate = Mat::zeros(8, 2);
+    a[(1, 1)] -= p.c_tf / p.m_f;
+    a[(5, 5)] -= p.c_tr / p.m_r;
+    e_rate[(1, 0)] = p.c_tf / p.m_f;
+    e_rate[(5, 1)] = p.c_tr / p.m_r;
     let mut c = Mat::zeros(2, 8);
     c[(0, 2)] = 1.0;
     c[(0, 6)] = -d;
@@ -106,6 +112,7 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
         a,
         b,
         e,
+        e_rate,
         c,
         states: states(),
         inputs,
@@ -132,6 +139,8 @@ pub fn with_actuator_lag(s: &StateSpace, omega: f64) -> StateSpace {
     b.view_mut((n, 0), (m, m)).copy_from(&(Mat::identity(m, m) * omega));
     let mut e = Mat::zeros(n + m, s.e.ncols());
     e.view_mut((0, 0), (n, s.e.ncols())).copy_from(&s.e);
+    let mut e_rate = Mat::zeros(n + m, s.e.ncols());
+    e_rate.view_mut((0, 0), (n, s.e.ncols())).copy_from(&s.e_rate);
     let mut c = Mat::zeros(s.c.nrows(), n + m);
     c.view_mut((0, 0), (s.c.nrows(), n)).copy_from(&s.c);
     let mut states = s.states.clone();
@@ -157,6 +166,7 @@ pub fn with_actuator_lag(s: &StateSpace, omega: f64) -> StateSpace {
         a,
         b,
         e,
+        e_rate,
         c,
         states,
         inputs,
@@ -233,6 +243,7 @@ pub fn printed_model() -> StateSpace {
         a,
         b,
         e,
+        e_rate: Mat::zeros(8, 2),
         c,
         states: states(),
         inputs,
@@ -261,11 +272,13 @@ pub fn augmented(sys: &StateSpace, a_d: &Mat) -> StateSpace {
     let q = a_d.nrows();
     let mut a = Mat::zeros(n + q, n + q);
     a.view_mut((0, 0), (n, n)).copy_from(&sys.a);
-    a.view_mut((0, n), (n, q)).copy_from(&sys.e);
+    // ẇ = A_d·x_d + r: a rate input adds E_rate·A_d to the coupling and E_rate to the noise.
+    a.view_mut((0, n), (n, q)).copy_from(&(&sys.e + &sys.e_rate * a_d));
     a.view_mut((n, n), (q, q)).copy_from(a_d);
     let mut b = Mat::zeros(n + q, sys.m());
     b.view_mut((0, 0), (n, sys.m())).copy_from(&sys.b);
     let mut e = Mat::zeros(n + q, q);
+    e.view_mut((0, 0), (n, q)).copy_from(&sys.e_rate);
     e.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
     let mut c = Mat::zeros(sys.c.nrows(), n + q);
     c.view_mut((0, 0), (sys.c.nrows(), n)).copy_from(&sys.c);
@@ -284,6 +297,7 @@ pub fn augmented(sys: &StateSpace, a_d: &Mat) -> StateSpace {
         a,
         b,
         e,
+        e_rate: Mat::zeros(n + q, q),
         c,
         states,
         inputs: sys.inputs.clone(),

@@ -208,3 +208,14 @@ fn per_axle_limits() {
     let e = err(&format!("{}\nstroke_limit_front = \"5 N\"\n", base()));
     assert!(e.contains("stroke_limit_front") && e.contains("a force"), "{e}");
 }
+
+#[test]
+fn tyre_damping_keys() {
+    let p = HalfCarParams::from_toml(&format!("{}\nc_tf = \"8 lbf*s/in\"\nc_tr = 1400\n", base())).unwrap();
+    assert!((p.c_tf - 8.0 * 4.4482216152605 / 0.0254).abs() < 1e-9);
+    assert_eq!(p.c_tr, 1400.0);
+    let s = rideheight_vehicle::model(&p);
+    assert!(s.a[(1, 1)] < 0.0 && s.e_rate[(1, 0)] > 0.0);
+    let e = err(&format!("{}\nc_tf = \"-1 N*s/m\"\n", base()));
+    assert!(e.contains("c_tf") && e.contains("zero or more"), "{e}");
+}
