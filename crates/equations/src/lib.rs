@@ -53,7 +53,7 @@ pub type Mat = nalgebra::DMatrix<f64>;
 pub use eig::{eigenvalues, spectral_abscissa, spectral_radius};
 pub use error::EquationError;
 pub use expm::{expm, van_loan_noise, zoh};
-pub use lyapunov::{dlyap, lyapunov};
+pub use lyapunov::{dlyap, lyapunov, lyapunov_if_stable};
 pub use mode::{Mode, ModeReason};
 pub use nalgebra;
 pub use riccati::{RiccatiOptions, RiccatiReport, RiccatiSolution, SolutionKind, care, dare};

@@ -65,6 +65,29 @@ pub fn lyapunov(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
     })
 }
 
+/// Solves `A·X + X·Aᵀ + Q = 0` if `A` is Hurwitz with `max Re λ < −margin`, from one real
+/// Schur form (used both for the stability test and for the solve); `Ok(None)` otherwise.
+/// For Hurwitz `A` and `Q ⪰ 0`, `X` is the stationary covariance of `x' = A·x + w`,
+/// `w` white of intensity `Q`.
+pub fn lyapunov_if_stable(a: &Mat, q: &Mat, margin: f64) -> Result<Option<LinearSolution>, EquationError> {
+    let (_, q) = prep(a, q)?;
+    let m = a.transpose();
+    let s = RealSchur::new(&m)?;
+    let eig = s.eigenvalues();
+    let abscissa = eig.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max);
+    if !(abscissa < -margin) {
+        return Ok(None);
+    }
+    let x = sym(lyap_transposed_from_schur(&s, &(-&q)));
+    let res = a * &x + &x * a.transpose() + &q;
+    let denom = 2.0 * a.norm() * x.norm() + q.norm();
+    Ok(Some(LinearSolution {
+        relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE),
+        x,
+        eigenvalue_gap: 2.0 * -abscissa,
+    }))
+}
+
 /// Solves the discrete Lyapunov (Stein) equation `A·X·Aᵀ − X + Q = 0` for symmetric `Q`.
 ///
 /// Errors: as [`lyapunov`], with [`EquationError::Singular`] when two eigenvalues of `A`
@@ -123,6 +146,18 @@ mod tests {
             );
             assert!(validate::min_eigenvalue(&d.x) > -1e-12 * d.x.norm());
         }
+    }
+
+    #[test]
+    fn if_stable_agrees_and_refuses() {
+        let a = Mat::from_row_slice(2, 2, &[-1.0, 2.0, 0.0, -3.0]);
+        let q = Mat::from_row_slice(2, 2, &[2.0, 0.5, 0.5, 1.0]);
+        let x1 = lyapunov(&a, &q).unwrap().x;
+        let x2 = lyapunov_if_stable(&a, &q, 0.0).unwrap().unwrap().x;
+        assert!((&x1 - &x2).norm() < 1e-15 * x1.norm());
+        let b = Mat::from_row_slice(2, 2, &[0.5, 0.0, 0.0, -1.0]);
+        assert!(lyapunov_if_stable(&b, &q, 0.0).unwrap().is_none());
+        assert!(lyapunov_if_stable(&a, &q, 1.5).unwrap().is_none(), "margin 1.5 > 1");
     }
 
     #[test]

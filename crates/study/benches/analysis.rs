@@ -21,6 +21,17 @@ fn bench(c: &mut Criterion) {
     let ad = road_filter(&p);
     let w = Weights::rho(1e6, 2, 2);
     let reg = design_lqr_feedforward(&s, &ad, &w).unwrap();
+    // 16 states: the 10-state car with actuator lag, and a road whose rear track follows the
+    // front through a 5th-order Padé delay (1 + 5 road states).
+    let mut p16 = p.clone();
+    p16.actuator_bandwidth = Some(2.0 * std::f64::consts::PI * 20.0);
+    let s16 = model(&p16);
+    let reg16 = design_lqr_feedforward(&s16, &ad, &w).unwrap();
+    let road16 = RoadModel::paper(p16.road_pole, 0.01).with_rear_delay(p16.wheelbase() / p16.speed, 5);
+    assert_eq!(s16.n() + 6, 16);
+    c.bench_function("stationary_analysis_16_states", |b| {
+        b.iter(|| analyze(&p16, &s16, &reg16, "bench", Some(&w), &road16).unwrap())
+    });
     c.bench_function("stationary_analysis_10_states", |b| {
         b.iter(|| analyze(&p, &s, &reg, "bench", Some(&w), &RoadModel::paper(p.road_pole, 0.01)).unwrap())
     });

@@ -173,14 +173,11 @@ pub fn analyze(
     // Fast path: a Hurwitz closed loop has one stationary covariance P for every output
     // (one Lyapunov solve); otherwise each output is reduced to its minimal part.
     let tol = 1e2 * (az.nrows() as f64) * f64::EPSILON * az.norm();
-    let full = match rideheight_equations::spectral_abscissa(&az) {
-        Ok(m) if m < -tol => {
-            let q = &g * &wn * g.transpose();
-            rideheight_equations::lyapunov(&az, &((&q + q.transpose()) * 0.5))
-                .ok()
-                .map(|s| s.x)
-        }
-        _ => None,
+    let full = {
+        let q = &g * &wn * g.transpose();
+        rideheight_equations::lyapunov_if_stable(&az, &((&q + q.transpose()) * 0.5), tol)
+            .map_err(rideheight_control::ControlError::from)?
+            .map(|s| s.x)
     };
     let cov = |c: &Mat| -> Result<Stationary, StudyError> {
         Ok(match &full {

@@ -24,6 +24,22 @@ pub struct TradeoffPoint {
     pub q: [f64; 2],
     /// The analysis.
     pub analysis: Analysis,
+    /// Peak actuator force (N, the larger axle) in the paper's 10 s, 1 ms, 0.1 rad
+    /// initial-pitch response of the design.
+    pub peak_force: f64,
+}
+
+/// Peak force of the initial-pitch response (both axles).
+fn peak_force(sys: &StateSpace, a_d: &Mat, reg: &rideheight_control::Regulator) -> Result<f64, StudyError> {
+    let r = crate::scenario::run(
+        sys,
+        a_d,
+        reg,
+        &crate::scenario::Scenario::InitialPitch { theta0: 0.1 },
+        10.0,
+        1e-3,
+    )?;
+    Ok(r.u.amax())
 }
 
 /// Designs and analyses `points` values of ρ in [1e0, 1e9], `points` pitch/CPDP weight
@@ -58,6 +74,7 @@ pub fn tradeoff(
                 family: fam.clone(),
                 q: *q,
                 analysis: a,
+                peak_force: peak_force(sys, a_d, &reg)?,
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -76,6 +93,7 @@ pub fn tradeoff(
                 family: format!("bandwidth-{f:.6}Hz"),
                 q: [1e6, 1e6],
                 analysis: a,
+                peak_force: peak_force(&s, a_d, &reg)?,
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -132,6 +150,7 @@ pub fn write_tradeoff(
     let mut header = vec!["family".to_string(), "q_cpdp".into(), "q_pitch".into()];
     header.extend(COLUMNS.iter().map(|s| s.to_string()));
     header.push("mean_abs_power_total".into());
+    header.push("peak_force_initial_pitch".into());
     // Text column first, numbers after: build by hand.
     let mut text = header.join(",") + "\n";
     let body = csv(
@@ -140,6 +159,7 @@ pub fn write_tradeoff(
             let mut r = vec![t.q[0], t.q[1]];
             r.extend(COLUMNS.iter().map(|c| t.analysis.value(c).unwrap_or(f64::NAN)));
             r.push(total_power(&t.analysis).unwrap_or(f64::NAN));
+            r.push(t.peak_force);
             r
         }),
     );

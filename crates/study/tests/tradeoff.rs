@@ -22,6 +22,8 @@ fn passive_suspension_car_gives_pareto_plots() {
     assert!(hi.value("rms_cpdp").unwrap() < lo.value("rms_cpdp").unwrap());
     assert!(hi.value("mean_abs_power_front").unwrap() > lo.value("mean_abs_power_front").unwrap());
     assert_eq!(pas.value("rms_actuator_force_front"), Some(0.0));
+    // Peak force of the initial-pitch response grows with ρ.
+    assert!(rho[rho.len() - 1].peak_force > rho[0].peak_force && rho[0].peak_force > 0.0);
     let dir = tempfile::tempdir().unwrap();
     let html = write_tradeoff(&p, &pts, &pas, &dir.path().join("t")).unwrap();
     let page = std::fs::read_to_string(html).unwrap();
@@ -37,6 +39,7 @@ fn passive_suspension_car_gives_pareto_plots() {
     let csv = std::fs::read_to_string(dir.path().join("t/tradeoff.csv")).unwrap();
     assert_eq!(csv.lines().count(), 37);
     assert!(csv.lines().nth(1).unwrap().starts_with("rho,"));
+    assert!(csv.lines().next().unwrap().ends_with("peak_force_initial_pitch"));
 }
 
 #[test]
