@@ -579,8 +579,9 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     use rideheight_study::analysis::{analyze as run_analysis, monte_carlo, passive};
     let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
-    let ad = road_filter(&p);
+    // Design for the road analysed: its shaping filter is the disturbance model of (28).
     let road = road_model(&p, &a.road, &a.road_rms)?;
+    let ad = road.matrices().0;
     let w = a.weights.weights();
     let (reg, label) = if a.passive {
         (passive(&sys), "passive car".to_string())
@@ -669,8 +670,9 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
     }
     let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
-    let ad = road_filter(&p);
+    // Design for the road analysed: its shaping filter is the disturbance model of (28).
     let road = road_model(&p, &a.road, &a.road_rms)?;
+    let ad = road.matrices().0;
     let t0 = std::time::Instant::now();
     let (pts, pas) = rideheight_study::tradeoff::tradeoff(&p, &sys, &ad, a.points, &road)?;
     let path = rideheight_study::tradeoff::write_tradeoff(&p, &pts, &pas, &a.out)?;

@@ -219,3 +219,17 @@ fn tyre_damping_keys() {
     let e = err(&format!("{}\nc_tf = \"-1 N*s/m\"\n", base()));
     assert!(e.contains("c_tf") && e.contains("zero or more"), "{e}");
 }
+
+#[test]
+fn every_optional_key_refuses_bad_values() {
+    use rideheight_vehicle::car::OPTIONAL_KEYS;
+    for k in OPTIONAL_KEYS {
+        for bad in ["-1", "\"12 furlongs\"", "true", "nan"] {
+            let e = err(&format!("{}\n{} = {bad}\n", base(), k.key));
+            assert!(e.contains(k.key), "{}: {e}", k.key);
+        }
+        // A unit of the wrong dimension (a mass where anything else belongs).
+        let e = err(&format!("{}\n{} = \"3 kg\"\n", base(), k.key));
+        assert!(e.contains(k.key) && e.contains("a mass"), "{}: {e}", k.key);
+    }
+}
