@@ -7,6 +7,7 @@
 
 #![deny(missing_docs)]
 
+pub mod digital;
 pub mod lqr;
 pub mod pade;
 pub mod sim;

@@ -1,0 +1,195 @@
+//! Sampled-data design: the continuous cost sampled exactly, the discrete LQR, and the
+//! steady-state Kalman filter, for controllers that run at a sample period `h`.
+//!
+//! - Cost sampling (Van Loan, "Computing integrals involving the matrix exponential", IEEE
+//!   TAC 23 (1978), Theorem 1): with `x(t) = e^{At}x_k + ∫₀ᵗe^{As}ds·B·u_k` over one period,
+//!   `∫₀ʰ xᵀQx + uᵀRu dt = [x_k; u_k]ᵀ·[[Q_d, N], [Nᵀ, R_d]]·[x_k; u_k]`, read off one block
+//!   exponential of `[[−Fᵀ, Q_z], [0, F]]·h` with `F = [[A, B], [0, 0]]`, `Q_z = diag(Q, R)`.
+//! - Discrete LQR: `K` from the DARE with the cross term ([`rideheight_equations::dare`]).
+//! - Kalman filter: the prior covariance `P` from the dual DARE `(Φᵀ, Cᵀ, W, V)`, and the
+//!   measurement-update gain `L = P·Cᵀ·(C·P·Cᵀ + V)⁻¹` (Anderson & Moore, *Optimal Filtering*,
+//!   1979, ch. 4).
+
+use crate::{ControlError, Mat};
+use rideheight_equations::{RiccatiOptions, dare, expm, zoh};
+
+/// The sampled cost `(Q_d, R_d, N)` of `∫ xᵀQx + uᵀRu dt` over one period `h` with the input
+/// held (module docs).
+pub fn sampled_cost(a: &Mat, b: &Mat, q: &Mat, r: &Mat, h: f64) -> Result<(Mat, Mat, Mat), ControlError> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let nz = n + m;
+    let mut f = Mat::zeros(nz, nz);
+    f.view_mut((0, 0), (n, n)).copy_from(a);
+    f.view_mut((0, n), (n, m)).copy_from(b);
+    let mut qz = Mat::zeros(nz, nz);
+    qz.view_mut((0, 0), (n, n)).copy_from(q);
+    qz.view_mut((n, n), (m, m)).copy_from(r);
+    let mut big = Mat::zeros(2 * nz, 2 * nz);
+    big.view_mut((0, 0), (nz, nz)).copy_from(&(-f.transpose() * h));
+    big.view_mut((0, nz), (nz, nz)).copy_from(&(&qz * h));
+    big.view_mut((nz, nz), (nz, nz)).copy_from(&(&f * h));
+    let e = expm(&big)?;
+    let g22 = e.view((nz, nz), (nz, nz)).into_owned();
+    let g12 = e.view((0, nz), (nz, nz)).into_owned();
+    let qd = g22.transpose() * g12;
+    let qd = (&qd + qd.transpose()) * 0.5;
+    Ok((
+        qd.view((0, 0), (n, n)).into_owned(),
+        qd.view((n, n), (m, m)).into_owned(),
+        qd.view((0, n), (n, m)).into_owned(),
+    ))
+}
+
+/// A sampled LQG design: plant `(Φ, Γ)`, feedback `K`, Kalman gain `L`.
+#[derive(Clone, Debug)]
+pub struct SampledLqg {
+    /// `e^{Ah}`.
+    pub phi: Mat,
+    /// `∫₀ʰ e^{As}ds·B`.
+    pub gamma: Mat,
+    /// Measurement matrix.
+    pub c: Mat,
+    /// `u = −K·x̂`.
+    pub k: Mat,
+    /// Measurement-update gain.
+    pub l: Mat,
+}
+
+/// Designs the sampled LQG controller: cost `∫ xᵀQx + uᵀRu`, process noise `W` (intensity,
+/// continuous, sampled by Van Loan), measurement noise covariance `V` per sample.
+pub fn sampled_lqg(
+    a: &Mat,
+    b: &Mat,
+    c: &Mat,
+    q: &Mat,
+    r: &Mat,
+    w: &Mat,
+    v: &Mat,
+    h: f64,
+) -> Result<SampledLqg, ControlError> {
+    let (phi, gamma) = zoh(a, b, h)?;
+    let (qd, rd, nd) = sampled_cost(a, b, q, r, h)?;
+    let opts = RiccatiOptions::default();
+    let lq = dare(&phi, &gamma, &qd, &rd, Some(&nd), &opts)?;
+    let (_, wd) = rideheight_equations::van_loan_noise(a, w, h)?;
+    let kf = dare(&phi.transpose(), &c.transpose(), &wd, v, None, &opts)?;
+    let p = &kf.x;
+    let s = c * p * c.transpose() + v;
+    let l = (s.lu().solve(&(c * p)).ok_or_else(|| ControlError::Invalid {
+        what: "innovation covariance C·P·Cᵀ + V".into(),
+        value: "singular".into(),
+        allowed: "positive definite".into(),
+    })?)
+    .transpose();
+    Ok(SampledLqg {
+        phi,
+        gamma,
+        c: c.clone(),
+        k: lq.k,
+        l,
+    })
+}
+
+/// The design-side reference of one controller sample, in the operation order the embedded
+/// controller (`rideheight-controller`) documents: innovation `e_i = y_i − Σ_j C_ij·x̂_j`
+/// (subtracting term by term, j ascending), `x̂_i += Σ_j L_ij·e_j`, `u_i = clamp(−Σ_j K_ij·x̂_j)`,
+/// `x̂⁺_i = Σ_j Φ_ij·x̂_j + Σ_j Γ_ij·u_j`. Same order, same roundings: an `f64` embedded
+/// controller reproduces it bit for bit.
+pub fn reference_step(d: &SampledLqg, u_min: &[f64], u_max: &[f64], xhat: &mut [f64], y: &[f64]) -> Vec<f64> {
+    let (n, m, p) = (d.phi.nrows(), d.gamma.ncols(), d.c.nrows());
+    let mut e = vec![0.0; p];
+    for i in 0..p {
+        let mut s = y[i];
+        for j in 0..n {
+            s -= d.c[(i, j)] * xhat[j];
+        }
+        e[i] = s;
+    }
+    for i in 0..n {
+        let mut s = xhat[i];
+        for j in 0..p {
+            s += d.l[(i, j)] * e[j];
+        }
+        xhat[i] = s;
+    }
+    let mut u = vec![0.0; m];
+    for i in 0..m {
+        let mut s = 0.0;
+        for j in 0..n {
+            s -= d.k[(i, j)] * xhat[j];
+        }
+        u[i] = if s < u_min[i] {
+            u_min[i]
+        } else if s > u_max[i] {
+            u_max[i]
+        } else {
+            s
+        };
+    }
+    let mut nx = vec![0.0; n];
+    for i in 0..n {
+        let mut s = 0.0;
+        for j in 0..n {
+            s += d.phi[(i, j)] * xhat[j];
+        }
+        for j in 0..m {
+            s += d.gamma[(i, j)] * u[j];
+        }
+        nx[i] = s;
+    }
+    xhat.copy_from_slice(&nx);
+    u
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampled_cost_matches_a_fine_riemann_sum() {
+        let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.4]);
+        let b = Mat::from_row_slice(2, 1, &[0.0, 1.0]);
+        let q = Mat::from_row_slice(2, 2, &[3.0, 0.2, 0.2, 1.0]);
+        let r = Mat::from_element(1, 1, 0.5);
+        let h = 0.05;
+        let (qd, rd, nd) = sampled_cost(&a, &b, &q, &r, h).unwrap();
+        // Riemann sum of the integrand along x(t) for x0 = e1 + 2 e2, u = 0.7.
+        let x0 = Mat::from_column_slice(2, 1, &[1.0, 2.0]);
+        let u = Mat::from_element(1, 1, 0.7);
+        let steps = 20_000;
+        let dt = h / steps as f64;
+        let mut sum = 0.0;
+        for k in 0..steps {
+            let t = (k as f64 + 0.5) * dt;
+            let (phi, gam) = zoh(&a, &b, t).unwrap();
+            let x = &phi * &x0 + &gam * &u;
+            sum += ((x.transpose() * &q * &x)[(0, 0)] + (u.transpose() * &r * &u)[(0, 0)]) * dt;
+        }
+        let got =
+            (x0.transpose() * &qd * &x0 + u.transpose() * &rd * &u)[(0, 0)] + 2.0 * (x0.transpose() * &nd * &u)[(0, 0)];
+        assert!((got - sum).abs() < 1e-9 * sum, "{got} vs {sum}");
+    }
+
+    #[test]
+    fn sampled_lqg_is_stable() {
+        // An unstable scalar-like plant (aero spring) with position measured.
+        let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, 80.0, 0.0]);
+        let b = Mat::from_row_slice(2, 1, &[0.0, 1.0]);
+        let c = Mat::from_row_slice(1, 2, &[1.0, 0.0]);
+        let d = sampled_lqg(
+            &a,
+            &b,
+            &c,
+            &Mat::identity(2, 2),
+            &Mat::from_element(1, 1, 1e-3),
+            &Mat::identity(2, 2),
+            &Mat::from_element(1, 1, 1e-6),
+            1e-3,
+        )
+        .unwrap();
+        let acl = &d.phi - &d.gamma * &d.k;
+        assert!(rideheight_equations::spectral_radius(&acl).unwrap() < 1.0);
+        let aest = (Mat::identity(2, 2) - &d.l * &d.c) * &d.phi;
+        assert!(rideheight_equations::spectral_radius(&aest).unwrap() < 1.0);
+    }
+}
