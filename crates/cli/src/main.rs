@@ -36,6 +36,8 @@ enum Command {
     Analyze(design::AnalyzeArgs),
     /// Trade-off sweeps (ρ, pitch weight) with Pareto plots; the passive car marked.
     Tradeoff(design::TradeoffArgs),
+    /// Export a sampled LQG design for the embedded controller: Rust constants, JSON, C header.
+    Export(design::ExportArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -99,6 +101,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => design::sweep(a),
         Command::Analyze(a) => design::analyze(a),
         Command::Tradeoff(a) => design::tradeoff(a),
+        Command::Export(a) => design::export(a),
         Command::Solve(args) => solve::run(args),
     };
     match result {

@@ -231,3 +231,22 @@ fn speed_option_scales_the_aero_spring() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("speed"));
 }
+
+#[test]
+fn export_writes_three_formats() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["export", "--force-limit", "2 kN", "--out"])
+        .arg(dir.path().join("e"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for f in ["gains.rs", "gains.json", "gains.h"] {
+        assert!(dir.path().join("e").join(f).exists(), "{f}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("e/gains.json")).unwrap()).unwrap();
+    assert_eq!(v["u_max"][0], 2000.0);
+    let out = bin().args(["export", "--force-limit", "2 in"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+}

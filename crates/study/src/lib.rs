@@ -10,6 +10,7 @@
 
 pub mod analysis;
 pub mod claims;
+pub mod digital;
 pub mod export;
 pub mod figures;
 pub mod nonlinear;

@@ -4,29 +4,15 @@
 use rideheight_control::Mat;
 use rideheight_control::digital::{SampledLqg, reference_step, sampled_lqg};
 use rideheight_controller::{Controller, Gains};
+use rideheight_study::digital::{ChassisLqgOptions, chassis_lqg};
 use rideheight_study::export::Export;
 use rideheight_vehicle::{HalfCarParams, model};
 
-/// The paper's chassis (x3, x4, x7, x8) with ride-height lasers front and rear and a pitch-rate
-/// gyro, sampled at 1 kHz.
+/// The paper's chassis with lasers front and rear and a pitch-rate gyro, at 1 kHz.
 fn design() -> (SampledLqg, Mat) {
-    let p = HalfCarParams::march_83c();
-    let s = model(&p);
-    let idx = [2usize, 3, 6, 7];
-    let a = Mat::from_fn(4, 4, |i, j| s.a[(idx[i], idx[j])]);
-    let b = Mat::from_fn(4, 2, |i, j| s.b[(idx[i], j)]);
-    let cy = Mat::from_fn(2, 4, |i, j| s.c[(i, idx[j])]);
-    let q = cy.transpose() * Mat::identity(2, 2) * 1e6 * &cy;
-    let r = Mat::identity(2, 2);
-    // Sensors: chassis height at the front and rear axle, pitch rate.
-    let c = Mat::from_row_slice(3, 4, &[1.0, 0.0, p.l_f, 0.0, 1.0, 0.0, -p.l_r, 0.0, 0.0, 0.0, 0.0, 1.0]);
-    let w = Mat::from_diagonal(&rideheight_control::equations::nalgebra::DVector::from_vec(vec![
-        1e-8, 1e-4, 1e-8, 1e-4,
-    ]));
-    let v = Mat::from_diagonal(&rideheight_control::equations::nalgebra::DVector::from_vec(vec![
-        1e-8, 1e-8, 1e-6,
-    ]));
-    (sampled_lqg(&a, &b, &c, &q, &r, &w, &v, 1e-3).unwrap(), c)
+    let d = chassis_lqg(&HalfCarParams::march_83c(), &ChassisLqgOptions::default()).unwrap();
+    let c = d.c.clone();
+    (d, c)
 }
 
 fn arr<const R: usize, const C: usize>(m: &Mat) -> [[f64; C]; R] {
