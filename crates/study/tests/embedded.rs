@@ -2,11 +2,11 @@
 //! three export formats carry identical numbers.
 
 use rideheight_control::Mat;
-use rideheight_control::digital::{SampledLqg, reference_step, sampled_lqg};
+use rideheight_control::digital::{SampledLqg, reference_step};
 use rideheight_controller::{Controller, Gains};
 use rideheight_study::digital::{ChassisLqgOptions, chassis_lqg};
 use rideheight_study::export::Export;
-use rideheight_vehicle::{HalfCarParams, model};
+use rideheight_vehicle::HalfCarParams;
 
 /// The paper's chassis with lasers front and rear and a pitch-rate gyro, at 1 kHz.
 fn design() -> (SampledLqg, Mat) {
