@@ -86,5 +86,29 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// One embedded controller step (estimator update, saturated control law, time update) of
+/// the chassis LQG: 4 states, 2 actuators, 3 sensors.
+fn embedded(c: &mut Criterion) {
+    use rideheight_controller::{Controller, Gains};
+    let d = rideheight_study::digital::chassis_lqg(&HalfCarParams::march_83c(), &Default::default()).unwrap();
+    let arr4 =
+        |m: &rideheight_control::Mat| -> [[f64; 4]; 4] { std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])) };
+    let g = Gains::<4, 2, 3> {
+        phi: arr4(&d.phi),
+        gamma: std::array::from_fn(|i| std::array::from_fn(|j| d.gamma[(i, j)])),
+        c: std::array::from_fn(|i| std::array::from_fn(|j| d.c[(i, j)])),
+        l: std::array::from_fn(|i| std::array::from_fn(|j| d.l[(i, j)])),
+        k: std::array::from_fn(|i| std::array::from_fn(|j| d.k[(i, j)])),
+        u_min: [-1e4; 2],
+        u_max: [1e4; 2],
+    };
+    let mut c64 = Controller::<f64, 4, 2, 3>::new(&g);
+    let mut c32 = Controller::<f32, 4, 2, 3>::new(&g);
+    let y = [1e-3, -2e-3, 1e-2];
+    let y32 = [1e-3f32, -2e-3, 1e-2];
+    c.bench_function("embedded_step_f64", |b| b.iter(|| c64.step(std::hint::black_box(&y))));
+    c.bench_function("embedded_step_f32", |b| b.iter(|| c32.step(std::hint::black_box(&y32))));
+}
+
+criterion_group!(benches, bench, embedded);
 criterion_main!(benches);
