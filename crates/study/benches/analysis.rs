@@ -91,17 +91,7 @@ fn bench(c: &mut Criterion) {
 fn embedded(c: &mut Criterion) {
     use rideheight_controller::{Controller, Gains};
     let d = rideheight_study::digital::chassis_lqg(&HalfCarParams::march_83c(), &Default::default()).unwrap();
-    let arr4 =
-        |m: &rideheight_control::Mat| -> [[f64; 4]; 4] { std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)])) };
-    let g = Gains::<4, 2, 3> {
-        phi: arr4(&d.phi),
-        gamma: std::array::from_fn(|i| std::array::from_fn(|j| d.gamma[(i, j)])),
-        c: std::array::from_fn(|i| std::array::from_fn(|j| d.c[(i, j)])),
-        l: std::array::from_fn(|i| std::array::from_fn(|j| d.l[(i, j)])),
-        k: std::array::from_fn(|i| std::array::from_fn(|j| d.k[(i, j)])),
-        u_min: [-1e4; 2],
-        u_max: [1e4; 2],
-    };
+    let g: Gains<4, 2, 3> = rideheight_study::export::to_gains(&d, [-1e4; 2], [1e4; 2]);
     let mut c64 = Controller::<f64, 4, 2, 3>::new(&g);
     let mut c32 = Controller::<f32, 4, 2, 3>::new(&g);
     let y = [1e-3, -2e-3, 1e-2];

@@ -4,16 +4,10 @@
 use rideheight_controller::{Controller, Gains};
 
 fn main() {
-    let d = rideheight_study::digital::chassis_lqg(&rideheight_vehicle::HalfCarParams::march_83c(), &Default::default()).expect("design");
-    let g = Gains::<4, 2, 3> {
-        phi: std::array::from_fn(|i| std::array::from_fn(|j| d.phi[(i, j)])),
-        gamma: std::array::from_fn(|i| std::array::from_fn(|j| d.gamma[(i, j)])),
-        c: std::array::from_fn(|i| std::array::from_fn(|j| d.c[(i, j)])),
-        l: std::array::from_fn(|i| std::array::from_fn(|j| d.l[(i, j)])),
-        k: std::array::from_fn(|i| std::array::from_fn(|j| d.k[(i, j)])),
-        u_min: [-1e4; 2],
-        u_max: [1e4; 2],
-    };
+    let d =
+        rideheight_study::digital::chassis_lqg(&rideheight_vehicle::HalfCarParams::march_83c(), &Default::default())
+            .expect("design");
+    let g: Gains<4, 2, 3> = rideheight_study::export::to_gains(&d, [-1e4; 2], [1e4; 2]);
     let mut ctl = Controller::<f64, 4, 2, 3>::new(&g);
     let mut acc = 0.0;
     for k in 0..1_000_000u32 {

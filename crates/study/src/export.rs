@@ -21,6 +21,25 @@ pub struct Export<'a> {
     pub description: String,
 }
 
+/// The design as the embedded controller's constants (sizes checked at compile time by the
+/// caller's `N`, `M`, `P`; panics if they do not match the design).
+pub fn to_gains<const N: usize, const M: usize, const P: usize>(
+    d: &SampledLqg,
+    u_min: [f64; M],
+    u_max: [f64; M],
+) -> rideheight_controller::Gains<N, M, P> {
+    assert_eq!((d.phi.nrows(), d.gamma.ncols(), d.c.nrows()), (N, M, P), "design sizes");
+    rideheight_controller::Gains {
+        phi: std::array::from_fn(|i| std::array::from_fn(|j| d.phi[(i, j)])),
+        gamma: std::array::from_fn(|i| std::array::from_fn(|j| d.gamma[(i, j)])),
+        c: std::array::from_fn(|i| std::array::from_fn(|j| d.c[(i, j)])),
+        l: std::array::from_fn(|i| std::array::from_fn(|j| d.l[(i, j)])),
+        k: std::array::from_fn(|i| std::array::from_fn(|j| d.k[(i, j)])),
+        u_min,
+        u_max,
+    }
+}
+
 fn num(v: f64) -> String {
     format!("{v:e}")
 }

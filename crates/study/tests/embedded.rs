@@ -15,20 +15,8 @@ fn design() -> (SampledLqg, Mat) {
     (d, c)
 }
 
-fn arr<const R: usize, const C: usize>(m: &Mat) -> [[f64; C]; R] {
-    std::array::from_fn(|i| std::array::from_fn(|j| m[(i, j)]))
-}
-
 fn gains(d: &SampledLqg, lim: f64) -> Gains<4, 2, 3> {
-    Gains {
-        phi: arr(&d.phi),
-        gamma: arr(&d.gamma),
-        c: arr(&d.c),
-        l: arr(&d.l),
-        k: arr(&d.k),
-        u_min: [-lim; 2],
-        u_max: [lim; 2],
-    }
+    rideheight_study::export::to_gains(d, [-lim; 2], [lim; 2])
 }
 
 #[test]
