@@ -175,10 +175,7 @@ fn noisy_fixed<const N: usize>(
     steps: usize,
     rng: &mut ChaCha8Rng,
 ) {
-    let mut p = [[0.0f64; N]; N];
-    for (j, col) in p.iter_mut().enumerate() {
-        col.copy_from_slice(&phi[j * N..(j + 1) * N]);
-    }
+    let p = columns::<N>(phi);
     let mut xi = vec![0.0; nr];
     let mut cur = [0.0f64; N];
     cur.copy_from_slice(&data[..N]);
@@ -202,6 +199,11 @@ fn noisy_fixed<const N: usize>(
     }
 }
 
+/// The columns of a column-major N×N matrix as fixed-size arrays (`p[j][i] = M[i][j]`).
+fn columns<const N: usize>(m: &[f64]) -> [[f64; N]; N] {
+    std::array::from_fn(|j| std::array::from_fn(|i| m[j * N + i]))
+}
+
 /// The deterministic step with the order `N` known at compile time.
 #[allow(clippy::too_many_arguments)]
 fn step_fixed<const N: usize>(
@@ -214,10 +216,7 @@ fn step_fixed<const N: usize>(
     v: &mut [f64],
     input: &mut impl FnMut(usize, f64, &mut [f64]),
 ) {
-    let mut p = [[0.0f64; N]; N];
-    for (j, col) in p.iter_mut().enumerate() {
-        col.copy_from_slice(&phi[j * N..(j + 1) * N]);
-    }
+    let p = columns::<N>(phi);
     let mut cur = [0.0f64; N];
     cur.copy_from_slice(&data[..N]);
     for k in 0..steps {
@@ -326,10 +325,7 @@ fn mean_squares_fixed<const N: usize>(
     rows: &[f64],
     rng: &mut ChaCha8Rng,
 ) -> Vec<f64> {
-    let mut p = [[0.0f64; N]; N];
-    for (j, col) in p.iter_mut().enumerate() {
-        col.copy_from_slice(&phi[j * N..(j + 1) * N]);
-    }
+    let p = columns::<N>(phi);
     let lc: Vec<[f64; N]> = (0..nr).map(|j| std::array::from_fn(|i| l[j * N + i])).collect();
     let rc: Vec<[f64; N]> = rows.chunks_exact(N).map(|r| std::array::from_fn(|i| r[i])).collect();
     let mut sums = vec![0.0; rc.len()];

@@ -356,14 +356,6 @@ pub fn monte_carlo(
     h: f64,
     seed: u64,
 ) -> Result<Vec<(String, f64, f64)>, StudyError> {
-    if !(duration > 0.0 && h > 0.0 && h <= duration && duration.is_finite()) {
-        return Err(rideheight_control::ControlError::Invalid {
-            what: "Monte Carlo duration and step".into(),
-            value: format!("{duration} s, {h} s"),
-            allowed: "finite, > 0, step ≤ duration".into(),
-        }
-        .into());
-    }
     let (az, g, wn, _) = closed_loop_with_road(sys, reg, road);
     let nz = az.nrows();
     let q = &g * &wn * g.transpose();
@@ -373,7 +365,7 @@ pub fn monte_carlo(
     c.view_mut((0, 0), (1, sys.n())).copy_from(&sys.c.rows(0, 1));
     c.view_mut((1, 0), (1, sys.n())).copy_from(&sys.c.rows(1, 1));
     c.view_mut((2, 0), (1, 8)).copy_from(&sf8);
-    let steps = (duration / h).round() as usize;
+    let steps = crate::scenario::step_count(duration, h)?;
     let burn = (10.0 / h).round() as usize;
     let per: Vec<Vec<f64>> = (0..runs)
         .into_par_iter()

@@ -280,3 +280,38 @@ pub fn scatter_png(c: &ScatterChart, path: &Path) -> Result<(), String> {
     let root = BitMapBackend::new(path, (W, H)).into_drawing_area();
     draw_scatter(root, c)
 }
+
+/// Writes `stem.svg` and `stem.png` of a line chart into `out`; returns the SVG text (for
+/// inlining into an HTML page).
+pub fn write_line(out: &crate::output::OutputDir, stem: &str, chart: &LineChart) -> Result<String, crate::StudyError> {
+    write_both(out, stem, line_svg(chart), |p| line_png(chart, p))
+}
+
+/// Writes `stem.svg` and `stem.png` of a scatter chart into `out`; returns the SVG text.
+pub fn write_scatter(
+    out: &crate::output::OutputDir,
+    stem: &str,
+    chart: &ScatterChart,
+) -> Result<String, crate::StudyError> {
+    write_both(out, stem, scatter_svg(chart), |p| scatter_png(chart, p))
+}
+
+fn write_both(
+    out: &crate::output::OutputDir,
+    stem: &str,
+    svg: Result<String, String>,
+    png: impl FnOnce(&Path) -> Result<(), String>,
+) -> Result<String, crate::StudyError> {
+    let fig = |reason: String| crate::StudyError::Figure {
+        figure: stem.into(),
+        reason,
+    };
+    let svg = svg.map_err(fig)?;
+    let name = format!("{stem}.svg");
+    out.write(&name, &svg).map_err(|e| crate::StudyError::Io {
+        path: out.path(&name).display().to_string(),
+        source: e,
+    })?;
+    png(&out.path(&format!("{stem}.png"))).map_err(fig)?;
+    Ok(svg)
+}

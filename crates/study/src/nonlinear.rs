@@ -43,16 +43,8 @@ pub fn run_nonlinear(
     duration: f64,
     h: f64,
 ) -> Result<(Response, LimitReport), StudyError> {
-    if !(duration > 0.0 && duration.is_finite() && h > 0.0 && h.is_finite() && h <= duration) {
-        return Err(ControlError::Invalid {
-            what: "duration and step".into(),
-            value: format!("{duration} s, {h} s"),
-            allowed: "finite, > 0, step ≤ duration".into(),
-        }
-        .into());
-    }
     let n = sys.n();
-    let steps = (duration / h).round() as usize;
+    let steps = crate::scenario::step_count(duration, h)?;
     // Force columns: the ideal-actuator B of the 8-state car, padded to n rows.
     let base = rideheight_vehicle::model(&HalfCarParams {
         actuator_bandwidth: None,

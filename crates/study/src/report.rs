@@ -2,7 +2,7 @@
 //! `claims.json` and one self-contained `report.html`.
 
 use crate::StudyError;
-use crate::figures::{LineChart, ScatterChart, Series, line_png, line_svg, scatter_png, scatter_svg};
+use crate::figures::{LineChart, ScatterChart, Series, write_line, write_scatter};
 use crate::output::{OutputDir, csv};
 use crate::paper::{PAPER_RHOS, PaperStudy};
 use rideheight_control::Mat;
@@ -51,30 +51,12 @@ struct Figures {
 
 impl Figures {
     fn line(&mut self, out: &OutputDir, stem: &str, chart: LineChart) -> Result<(), StudyError> {
-        let svg = line_svg(&chart).map_err(|e| StudyError::Figure {
-            figure: stem.into(),
-            reason: e,
-        })?;
-        out.write(&format!("{stem}.svg"), &svg)
-            .map_err(|e| io(&out.path(stem), e))?;
-        line_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure {
-            figure: stem.into(),
-            reason: e,
-        })?;
+        let svg = write_line(out, stem, &chart)?;
         self.items.push((stem.into(), chart.title.clone(), svg));
         Ok(())
     }
     fn scatter(&mut self, out: &OutputDir, stem: &str, chart: ScatterChart) -> Result<(), StudyError> {
-        let svg = scatter_svg(&chart).map_err(|e| StudyError::Figure {
-            figure: stem.into(),
-            reason: e,
-        })?;
-        out.write(&format!("{stem}.svg"), &svg)
-            .map_err(|e| io(&out.path(stem), e))?;
-        scatter_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure {
-            figure: stem.into(),
-            reason: e,
-        })?;
+        let svg = write_scatter(out, stem, &chart)?;
         self.items
             .push((stem.into(), format!("{} ({})", chart.title, chart.colour_note), svg));
         Ok(())

@@ -234,15 +234,8 @@ pub struct Response {
     pub x: Mat,
 }
 
-/// Simulates `scenario` for `duration` seconds at step `h` (output every step).
-pub fn run(
-    sys: &StateSpace,
-    a_d: &Mat,
-    reg: &Regulator,
-    scenario: &Scenario,
-    duration: f64,
-    h: f64,
-) -> Result<Response, ControlError> {
+/// Number of steps of `h` in `duration`, after checking both (shared by every simulation).
+pub fn step_count(duration: f64, h: f64) -> Result<usize, ControlError> {
     if !(duration > 0.0 && duration.is_finite()) {
         return Err(ControlError::Invalid {
             what: "duration".into(),
@@ -257,7 +250,19 @@ pub fn run(
             allowed: format!("a number of seconds > 0 and ≤ the duration ({duration} s)"),
         });
     }
-    let steps = (duration / h).round() as usize;
+    Ok((duration / h).round() as usize)
+}
+
+/// Simulates `scenario` for `duration` seconds at step `h` (output every step).
+pub fn run(
+    sys: &StateSpace,
+    a_d: &Mat,
+    reg: &Regulator,
+    scenario: &Scenario,
+    duration: f64,
+    h: f64,
+) -> Result<Response, ControlError> {
+    let steps = step_count(duration, h)?;
     let n = sys.n();
     let q = sys.e.ncols();
     let acl = &sys.a - &sys.b * &reg.f1;

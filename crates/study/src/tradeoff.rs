@@ -4,7 +4,7 @@
 
 use crate::StudyError;
 use crate::analysis::{Analysis, analyze, passive};
-use crate::figures::{ScatterChart, scatter_png, scatter_svg};
+use crate::figures::{ScatterChart, write_scatter};
 use crate::output::{OutputDir, csv};
 use crate::sweep::logspace;
 use rayon::prelude::*;
@@ -226,16 +226,7 @@ pub fn write_tradeoff(
             marked,
             colour_note: "colour: design index (ρ sweep, then pitch-weight sweep)".into(),
         };
-        let svg = scatter_svg(&chart).map_err(|e| StudyError::Figure {
-            figure: stem.into(),
-            reason: e,
-        })?;
-        out.write(&format!("{stem}.svg"), &svg)
-            .map_err(|e| io(&out.path(stem), e))?;
-        scatter_png(&chart, &out.path(&format!("{stem}.png"))).map_err(|e| StudyError::Figure {
-            figure: stem.into(),
-            reason: e,
-        })?;
+        let svg = write_scatter(&out, stem, &chart)?;
         let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
         let _ = write!(
             html,
