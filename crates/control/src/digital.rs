@@ -90,6 +90,44 @@ pub fn sampled_lqg(
     })
 }
 
+/// The delay-aware sampled LQG design: the regulator of [`crate::delay::delay_aware_lqr`] on
+/// `z = [x; u_{k−1}]` and the steady-state Kalman filter of the same augmented model
+/// ([`crate::kalman::kalman_discrete`]). Sensors read `y_k = C·x(kh) + D·u_{k−1} + v_k`, so
+/// on `z` the measurement matrix is `[C, D]` and accelerometers (which see the applied
+/// force) need no feedthrough. `gwg` is the continuous process-noise intensity `G·W·Gᵀ`,
+/// sampled by Van Loan's method over one period; the held-input block carries no noise (the
+/// controller knows what it sent). `V` is the sensor noise covariance per sample.
+pub fn delay_aware_lqg(
+    a: &Mat,
+    b: &Mat,
+    c: &Mat,
+    d: &Mat,
+    weights: (&Mat, &Mat),
+    gwg: &Mat,
+    v: &Mat,
+    h: f64,
+    tau: f64,
+) -> Result<(SampledLqg, crate::delay::DigitalRegulator, crate::kalman::Kalman), ControlError> {
+    let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
+    let reg = crate::delay::delay_aware_lqr(a, b, weights.0, weights.1, h, tau)?;
+    let (_, wd) = rideheight_equations::van_loan_noise(a, gwg, h)?;
+    let mut wz = Mat::zeros(n + m, n + m);
+    wz.view_mut((0, 0), (n, n)).copy_from(&wd);
+    let mut cz = Mat::zeros(p, n + m);
+    cz.view_mut((0, 0), (p, n)).copy_from(c);
+    cz.view_mut((0, n), (p, m)).copy_from(d);
+    let phi = reg.plant.phi_z();
+    let kf = crate::kalman::kalman_discrete(&phi, &cz, &wz, v)?;
+    let design = SampledLqg {
+        phi,
+        gamma: reg.plant.gamma_z(),
+        c: cz,
+        k: reg.riccati.k.clone(),
+        l: kf.l.clone(),
+    };
+    Ok((design, reg, kf))
+}
+
 /// The design-side reference of one controller sample, in the operation order the embedded
 /// controller (`rideheight-controller`) documents: innovation `e_i = y_i − Σ_j C_ij·x̂_j`
 /// (subtracting term by term, j ascending), `x̂_i += Σ_j L_ij·e_j`, `u_i = clamp(−Σ_j K_ij·x̂_j)`,

@@ -7,9 +7,13 @@
 
 #![deny(missing_docs)]
 
+pub mod delay;
 pub mod digital;
+pub mod kalman;
 pub mod lqr;
+pub mod margins;
 pub mod pade;
+pub mod sampled;
 pub mod sim;
 pub mod statespace;
 pub mod stochastic;

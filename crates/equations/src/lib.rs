@@ -36,6 +36,7 @@
 #![deny(missing_docs)]
 
 mod accurate;
+pub mod balance;
 pub mod eig;
 pub mod error;
 pub mod expm;

@@ -34,6 +34,18 @@ fn sym(x: Mat) -> Mat {
     (&x + x.transpose()) * 0.5
 }
 
+/// Balances the equation: with `A = D·A'·D⁻¹` (exact, [`crate::balance`]) both equations
+/// hold for `X = D·X'·D` where `X'` solves them for `(A', D⁻¹·Q·D⁻¹)`.
+fn balanced(a: &Mat, q: &Mat) -> (Mat, Mat, Vec<f64>) {
+    let (ab, d) = crate::balance::balance(a);
+    let qb = Mat::from_fn(q.nrows(), q.ncols(), |i, j| q[(i, j)] / (d[i] * d[j]));
+    (ab, qb, d)
+}
+
+fn unbalance(x: &Mat, d: &[f64]) -> Mat {
+    Mat::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)] * d[i] * d[j])
+}
+
 fn prep(a: &Mat, q: &Mat) -> Result<(usize, Mat), EquationError> {
     let n = validate::square("A", a)?;
     validate::shape("Q", q, n, n, || format!("{n}×{n} (the order of A)"))?;
@@ -50,6 +62,8 @@ fn prep(a: &Mat, q: &Mat) -> Result<(usize, Mat), EquationError> {
 /// the controllability-type Gramian `∫₀^∞ e^{At} Q e^{Aᵀt} dt ⪰ 0`.
 pub fn lyapunov(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
     let (_, q) = prep(a, q)?;
+    let (a, q, dscale) = balanced(a, &q);
+    let a = &a;
     // A X + X Aᵀ = −Q ⇔ Mᵀ X + X M = −Q with M = Aᵀ.
     let m = a.transpose();
     let s = RealSchur::new(&m)?;
@@ -60,7 +74,7 @@ pub fn lyapunov(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
     let denom = 2.0 * a.norm() * x.norm() + q.norm();
     Ok(LinearSolution {
         relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE),
-        x,
+        x: unbalance(&x, &dscale),
         eigenvalue_gap: gap,
     })
 }
@@ -71,6 +85,8 @@ pub fn lyapunov(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
 /// `w` white of intensity `Q`.
 pub fn lyapunov_if_stable(a: &Mat, q: &Mat, margin: f64) -> Result<Option<LinearSolution>, EquationError> {
     let (_, q) = prep(a, q)?;
+    let (a, q, dscale) = balanced(a, &q);
+    let a = &a;
     let m = a.transpose();
     let s = RealSchur::new(&m)?;
     let eig = s.eigenvalues();
@@ -83,7 +99,7 @@ pub fn lyapunov_if_stable(a: &Mat, q: &Mat, margin: f64) -> Result<Option<Linear
     let denom = 2.0 * a.norm() * x.norm() + q.norm();
     Ok(Some(LinearSolution {
         relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE),
-        x,
+        x: unbalance(&x, &dscale),
         eigenvalue_gap: 2.0 * -abscissa,
     }))
 }
@@ -94,16 +110,24 @@ pub fn lyapunov_if_stable(a: &Mat, q: &Mat, margin: f64) -> Result<Option<Linear
 /// multiply to (nearly) one. When `A` is Schur-stable and `Q ⪰ 0`, `X = Σ Aᵏ Q Aᵀᵏ ⪰ 0`.
 pub fn dlyap(a: &Mat, q: &Mat) -> Result<LinearSolution, EquationError> {
     let (_, q) = prep(a, q)?;
+    let (a, q, dscale) = balanced(a, &q);
+    let a = &a;
     let s = RealSchur::new(a)?;
     let an = a.norm();
-    let tol = 1e3 * f64::EPSILON * (1.0 + an * an);
-    let gap = check_gap("discrete Lyapunov", &s.eigenvalues(), true, tol)?;
+    // An eigenvalue is computed to about ε·‖A‖ (backward stability of the Schur form), so a
+    // product λ_i·λ_j to about ε·‖A‖·max|λ|: the tolerance, with a safety factor, scales with
+    // ‖A‖·ρ(A), not ‖A‖² (which would refuse well-separated spectra of badly scaled matrices,
+    // such as a closed loop that mixes metres and newtons).
+    let eigs = s.eigenvalues();
+    let rho = eigs.iter().fold(0.0f64, |r, e| r.max(e.0.hypot(e.1)));
+    let tol = 1e3 * f64::EPSILON * (1.0 + an * rho.max(1.0));
+    let gap = check_gap("discrete Lyapunov", &eigs, true, tol)?;
     let x = sym(stein_from_schur(&s, &(-&q)));
     let res = a * &x * a.transpose() - &x + &q;
     let denom = (an * an + 1.0) * x.norm() + q.norm();
     Ok(LinearSolution {
         relative_residual: res.norm() / denom.max(f64::MIN_POSITIVE),
-        x,
+        x: unbalance(&x, &dscale),
         eigenvalue_gap: gap,
     })
 }
@@ -145,6 +169,56 @@ mod tests {
                 d.relative_residual
             );
             assert!(validate::min_eigenvalue(&d.x) > -1e-12 * d.x.norm());
+        }
+    }
+
+    #[test]
+    fn badly_scaled_equations_are_solved_accurately() {
+        // A stable closed loop that mixes metres and newtons: rows of 1e5 beside entries of
+        // 1e-6. Unbalanced, Bartels–Stewart lost every digit of X here (a negative "cost");
+        // balanced, X matches the series Σ AᵏQAᵀᵏ.
+        let s = 1e5;
+        let a = Mat::from_row_slice(3, 3, &[0.99, 0.01, 2e-6, -0.02, 0.98, 1e-6, -0.3 * s, -0.1 * s, 0.0]);
+        let q = Mat::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 2.0, 0.0]));
+        assert!(crate::eig::spectral_radius(&a).unwrap() < 1.0);
+        let x = dlyap(&a, &q).unwrap().x;
+        let mut sum = Mat::zeros(3, 3);
+        let mut term = q.clone();
+        for _ in 0..20_000 {
+            sum += &term;
+            term = &a * &term * a.transpose();
+        }
+        for i in 0..3 {
+            assert!(
+                (x[(i, i)] - sum[(i, i)]).abs() < 1e-9 * sum[(i, i)],
+                "{i}: {} vs {}",
+                x[(i, i)],
+                sum[(i, i)]
+            );
+        }
+        // The continuous equation likewise, against the 3×3 linear system in (x11, x12, x22).
+        let ac = Mat::from_row_slice(2, 2, &[-1.0, 1e-6, -3e5, -2.0]);
+        let qc = Mat::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, 0.0]));
+        let xc = lyapunov(&ac, &qc).unwrap().x;
+        let (a11, a12, a21, a22) = (ac[(0, 0)], ac[(0, 1)], ac[(1, 0)], ac[(1, 1)]);
+        let m = Mat::from_row_slice(
+            3,
+            3,
+            &[
+                2.0 * a11,
+                2.0 * a12,
+                0.0,
+                a21,
+                a11 + a22,
+                a12,
+                0.0,
+                2.0 * a21,
+                2.0 * a22,
+            ],
+        );
+        let v = m.lu().solve(&Mat::from_column_slice(3, 1, &[-1.0, 0.0, 0.0])).unwrap();
+        for (got, want) in [(xc[(0, 0)], v[0]), (xc[(0, 1)], v[1]), (xc[(1, 1)], v[2])] {
+            assert!((got - want).abs() < 1e-10 * want.abs(), "{got} vs {want}");
         }
     }
 
