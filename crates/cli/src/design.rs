@@ -46,7 +46,7 @@ pub struct CarArgs {
 }
 
 /// Loads the car of `--car`, at `--speed` if given.
-fn load_car(c: &CarArgs) -> Result<rideheight_vehicle::HalfCarParams, Failure> {
+pub(crate) fn load_car(c: &CarArgs) -> Result<rideheight_vehicle::HalfCarParams, Failure> {
     let p = load(c.car.as_deref())?;
     match &c.speed {
         None => Ok(p),
@@ -76,7 +76,7 @@ pub struct WeightArgs {
 }
 
 impl WeightArgs {
-    fn weights(&self) -> Weights {
+    pub(crate) fn weights(&self) -> Weights {
         let q = self.q.clone().unwrap_or_else(|| vec![self.rho; 2]);
         let r = self.r.clone().unwrap_or_else(|| vec![1.0; 2]);
         Weights { q, r }
@@ -99,7 +99,7 @@ pub struct PaperArgs {
     sweep_points: usize,
 }
 
-fn time(name: &str, s: &str) -> Result<f64, Failure> {
+pub(crate) fn time(name: &str, s: &str) -> Result<f64, Failure> {
     let v = parse_quantity(s, Dimension::Time).map_err(|e| {
         Failure::input(format!(
             "--{name} {s:?} is not a time: {e:?}; write seconds, e.g. 0.001 or \"1 ms\""
@@ -111,7 +111,7 @@ fn time(name: &str, s: &str) -> Result<f64, Failure> {
     Ok(v)
 }
 
-fn length(name: &str, s: &str) -> Result<f64, Failure> {
+pub(crate) fn length(name: &str, s: &str) -> Result<f64, Failure> {
     parse_quantity(s, Dimension::Length).map_err(|e| {
         Failure::input(format!(
             "--{name} {s:?} is not a length: {e:?}; write metres, e.g. 0.0254 or \"1 in\""
@@ -550,7 +550,7 @@ pub struct AnalyzeArgs {
 /// The road of `--road` (`paper`, or `iso:A` … `iso:H`) with `--road-rms` for the paper's;
 /// a `+delay` suffix puts the rear wheels on the front's track, delayed by wheelbase/speed
 /// through a second-order Padé approximant.
-fn road_model(
+pub(crate) fn road_model(
     p: &rideheight_vehicle::HalfCarParams,
     road: &str,
     rms: &str,
@@ -681,101 +681,6 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
         path.display(),
         pts.len(),
         t0.elapsed().as_secs_f64()
-    );
-    Ok(())
-}
-
-/// Arguments of `rideheight export`.
-#[derive(Args)]
-pub struct ExportArgs {
-    #[command(flatten)]
-    car: CarArgs,
-    /// QR ratio ρ of the design.
-    #[arg(long, default_value_t = 1e6)]
-    rho: f64,
-    /// Sample period, e.g. "1 ms".
-    #[arg(long, default_value = "1 ms")]
-    step: String,
-    /// Force limit per actuator, e.g. "2 kN" (default: the car's force limits, else 10 kN).
-    #[arg(long)]
-    force_limit: Option<String>,
-    /// Ride-height laser noise (standard deviation per sample), e.g. "0.1 mm".
-    #[arg(long, default_value = "0.1 mm")]
-    laser_noise: String,
-    /// Pitch-rate gyro noise (standard deviation per sample, rad/s).
-    #[arg(long, default_value_t = 1e-3)]
-    gyro_noise: f64,
-    /// Output directory for gains.rs, gains.json and gains.h (replaced atomically).
-    #[arg(long, default_value = "results/export")]
-    out: PathBuf,
-}
-
-/// Runs `rideheight export`.
-pub fn export(a: ExportArgs) -> Result<(), Failure> {
-    use rideheight_study::digital::{ChassisLqgOptions, chassis_lqg};
-    let p = load_car(&a.car)?;
-    let h = time("step", &a.step)?;
-    let laser = length("laser-noise", &a.laser_noise)?;
-    if !(laser > 0.0 && a.gyro_noise > 0.0 && a.gyro_noise.is_finite()) {
-        return Err(Failure::input(format!(
-            "--laser-noise {:?} and --gyro-noise {} must be greater than zero",
-            a.laser_noise, a.gyro_noise
-        )));
-    }
-    if !(a.rho > 0.0 && a.rho.is_finite()) {
-        return Err(Failure::input(format!("--rho {} must be a finite number > 0", a.rho)));
-    }
-    let lim = match &a.force_limit {
-        Some(s) => {
-            let v = parse_quantity(s, Dimension::Force).map_err(|e| {
-                Failure::input(format!(
-                    "--force-limit {s:?} is not a force: {e:?}; write N, e.g. 2000 or \"2 kN\""
-                ))
-            })?;
-            if !(v > 0.0) {
-                return Err(Failure::input(format!("--force-limit {s:?} must be greater than zero")));
-            }
-            [v, v]
-        }
-        None => [p.force_limit[0].unwrap_or(1e4), p.force_limit[1].unwrap_or(1e4)],
-    };
-    let d = chassis_lqg(
-        &p,
-        &ChassisLqgOptions {
-            rho: a.rho,
-            h,
-            laser_sigma: laser,
-            gyro_sigma: a.gyro_noise,
-            ..ChassisLqgOptions::default()
-        },
-    )?;
-    let e = rideheight_study::export::Export {
-        design: &d,
-        u_min: vec![-lim[0], -lim[1]],
-        u_max: vec![lim[0], lim[1]],
-        h,
-        description: format!(
-            "{}; chassis LQG, rho = {:e}, lasers front/rear and pitch gyro",
-            p.name, a.rho
-        ),
-    };
-    let out = rideheight_study::output::OutputDir::create(&a.out)
-        .map_err(|e| Failure::compute(format!("cannot create {}: {e}", a.out.display())))?;
-    for (name, text) in [
-        ("gains.rs", e.rust()),
-        ("gains.json", e.json()),
-        ("gains.h", e.c_header()),
-    ] {
-        out.write(name, &text)
-            .map_err(|err| Failure::compute(format!("cannot write {name}: {err}")))?;
-    }
-    let dir = out
-        .commit()
-        .map_err(|err| Failure::compute(format!("cannot finish {}: {err}", a.out.display())))?;
-    println!(
-        "exported: {} (gains.rs, gains.json, gains.h; 4 states, 2 actuators, 3 sensors, {} s)",
-        dir.display(),
-        h
     );
     Ok(())
 }

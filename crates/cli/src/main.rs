@@ -6,6 +6,7 @@
 
 mod car;
 mod design;
+mod digital;
 mod solve;
 
 use clap::{Parser, Subcommand};
@@ -36,8 +37,13 @@ enum Command {
     Analyze(design::AnalyzeArgs),
     /// Trade-off sweeps (ρ, pitch weight) with Pareto plots; the passive car marked.
     Tradeoff(design::TradeoffArgs),
+    /// Digital control with computation delay: the delay-aware design and the h/τ study
+    /// against the naive one.
+    Digital(digital::DigitalArgs),
+    /// Sampled LQG with a sensor set: observability, margins, k_a robustness, loss, simulation.
+    Lqg(digital::LqgCommand),
     /// Export a sampled LQG design for the embedded controller: Rust constants, JSON, C header.
-    Export(design::ExportArgs),
+    Export(digital::ExportArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -101,7 +107,9 @@ fn main() -> ExitCode {
         Command::Sweep(a) => design::sweep(a),
         Command::Analyze(a) => design::analyze(a),
         Command::Tradeoff(a) => design::tradeoff(a),
-        Command::Export(a) => design::export(a),
+        Command::Digital(a) => digital::digital(a),
+        Command::Lqg(a) => digital::lqg(a),
+        Command::Export(a) => digital::export(a),
         Command::Solve(args) => solve::run(args),
     };
     match result {

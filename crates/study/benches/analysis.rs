@@ -87,17 +87,42 @@ fn bench(c: &mut Criterion) {
 }
 
 /// One embedded controller step (estimator update, saturated control law, time update) of
-/// the chassis LQG: 4 states, 2 actuators, 3 sensors.
+/// the sampled LQG with 0.5 ms delay at 1 kHz: the chassis design (lasers and gyro: 6
+/// estimator states, 3 sensors) and the half-car design with every sensor (12 states, 9
+/// sensors).
 fn embedded(c: &mut Criterion) {
     use rideheight_controller::{Controller, Gains};
-    let d = rideheight_study::digital::chassis_lqg(&HalfCarParams::march_83c(), &Default::default()).unwrap();
-    let g: Gains<4, 2, 3> = rideheight_study::export::to_gains(&d, [-1e4; 2], [1e4; 2]);
-    let mut c64 = Controller::<f64, 4, 2, 3>::new(&g);
-    let mut c32 = Controller::<f32, 4, 2, 3>::new(&g);
-    let y = [1e-3, -2e-3, 1e-2];
-    let y32 = [1e-3f32, -2e-3, 1e-2];
-    c.bench_function("embedded_step_f64", |b| b.iter(|| c64.step(std::hint::black_box(&y))));
-    c.bench_function("embedded_step_f32", |b| b.iter(|| c32.step(std::hint::black_box(&y32))));
+    use rideheight_study::digital::{LqgOptions, lqg_design};
+    use rideheight_vehicle::sensors::parse_set;
+    let p = HalfCarParams::march_83c();
+    let d6 = lqg_design(&p, &LqgOptions::new(&p, parse_set("lasers,gyro").unwrap()))
+        .unwrap()
+        .design;
+    let d12 = lqg_design(&p, &LqgOptions::new(&p, parse_set("all").unwrap()))
+        .unwrap()
+        .design;
+    let g6: Gains<6, 2, 3> = rideheight_study::export::to_gains(&d6, [-1e4; 2], [1e4; 2]);
+    let g12: Gains<12, 2, 9> = rideheight_study::export::to_gains(&d12, [-1e4; 2], [1e4; 2]);
+    let mut c6 = Controller::<f64, 6, 2, 3>::new(&g6);
+    let mut c6f = Controller::<f32, 6, 2, 3>::new(&g6);
+    let mut c12 = Controller::<f64, 12, 2, 9>::new(&g12);
+    let mut c12f = Controller::<f32, 12, 2, 9>::new(&g12);
+    let y3 = [1e-3, -2e-3, 1e-2];
+    let y3f = [1e-3f32, -2e-3, 1e-2];
+    let y9: [f64; 9] = std::array::from_fn(|i| 1e-3 * i as f64);
+    let y9f: [f32; 9] = std::array::from_fn(|i| 1e-3 * i as f32);
+    c.bench_function("embedded_step_chassis_f64", |b| {
+        b.iter(|| c6.step(std::hint::black_box(&y3)))
+    });
+    c.bench_function("embedded_step_chassis_f32", |b| {
+        b.iter(|| c6f.step(std::hint::black_box(&y3f)))
+    });
+    c.bench_function("embedded_step_halfcar_f64", |b| {
+        b.iter(|| c12.step(std::hint::black_box(&y9)))
+    });
+    c.bench_function("embedded_step_halfcar_f32", |b| {
+        b.iter(|| c12f.step(std::hint::black_box(&y9f)))
+    });
 }
 
 criterion_group!(benches, bench, embedded);

@@ -29,6 +29,10 @@ pub struct LineChart {
     pub y_label: String,
     /// The lines.
     pub series: Vec<Series>,
+    /// Logarithmic x axis (non-positive abscissae are left out).
+    pub log_x: bool,
+    /// Logarithmic y axis (non-positive ordinates are left out).
+    pub log_y: bool,
 }
 
 /// A scatter of points coloured by a value (the pole map).
@@ -131,8 +135,40 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let (x0, x1) = bounds(c.series.iter().flat_map(|s| s.x.iter().copied()));
-    let (y0, y1) = bounds(c.series.iter().flat_map(|s| s.y.iter().copied()));
+    // Log axes: plot log10 of the values, label the ticks with the values.
+    let tx = |v: f64| {
+        if c.log_x {
+            if v > 0.0 { v.log10() } else { f64::NAN }
+        } else {
+            v
+        }
+    };
+    let ty = |v: f64| {
+        if c.log_y {
+            if v > 0.0 { v.log10() } else { f64::NAN }
+        } else {
+            v
+        }
+    };
+    let series: Vec<Series> = c
+        .series
+        .iter()
+        .map(|s| {
+            let (x, y): (Vec<f64>, Vec<f64>) =
+                s.x.iter()
+                    .zip(&s.y)
+                    .map(|(&x, &y)| (tx(x), ty(y)))
+                    .filter(|(x, y)| x.is_finite() && y.is_finite())
+                    .unzip();
+            Series {
+                label: s.label.clone(),
+                x,
+                y,
+            }
+        })
+        .collect();
+    let (x0, x1) = bounds(series.iter().flat_map(|s| s.x.iter().copied()));
+    let (y0, y1) = bounds(series.iter().flat_map(|s| s.y.iter().copied()));
     let mut chart = ChartBuilder::on(&root)
         .caption(&c.title, ("sans-serif", 20))
         .margin(12)
@@ -140,15 +176,18 @@ where
         .y_label_area_size(80)
         .build_cartesian_2d(x0..x1, y0..y1)
         .map_err(|e| e.to_string())?;
+    let fx = |v: &f64| format_tick(if c.log_x { 10f64.powf(*v) } else { *v });
+    let fy = |v: &f64| format_tick(if c.log_y { 10f64.powf(*v) } else { *v });
     chart
         .configure_mesh()
         .x_desc(&c.x_label)
         .y_desc(&c.y_label)
         .label_style(("sans-serif", 14))
-        .y_label_formatter(&|v| format_tick(*v))
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
         .draw()
         .map_err(|e| e.to_string())?;
-    for (i, s) in c.series.iter().enumerate() {
+    for (i, s) in series.iter().enumerate() {
         let col = colour(i);
         chart
             .draw_series(LineSeries::new(thin(s, 2500), col.stroke_width(2)))

@@ -11,6 +11,7 @@
 pub mod analysis;
 pub mod claims;
 pub mod digital;
+pub mod digital_report;
 pub mod export;
 pub mod figures;
 pub mod nonlinear;
@@ -34,6 +35,14 @@ pub enum StudyError {
         path: String,
         /// Why.
         source: std::io::Error,
+    },
+    /// A sensor set cannot support an estimator.
+    #[error("the sensor set {sensors} cannot be used: {detail}")]
+    Sensors {
+        /// The sensors.
+        sensors: String,
+        /// What they cannot see, and why it matters.
+        detail: String,
     },
     /// Drawing a figure failed.
     #[error("drawing {figure}: {reason}")]

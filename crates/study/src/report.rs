@@ -84,6 +84,8 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
         &out,
         "fig08-pitch",
         LineChart {
+            log_x: false,
+            log_y: false,
             title: "Fig. 8: pitch after an initial pitch of 0.1 rad".into(),
             x_label: "time (s)".into(),
             y_label: "pitch x7 (rad)".into(),
@@ -94,6 +96,8 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
         &out,
         "fig09-cpdp",
         LineChart {
+            log_x: false,
+            log_y: false,
             title: "Fig. 9: centre-of-pressure displacement (CPDP)".into(),
             x_label: "time (s)".into(),
             y_label: "CPDP y1 = x3 − d·x7 (m)".into(),
@@ -104,6 +108,8 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
         &out,
         "fig10-front-force",
         LineChart {
+            log_x: false,
+            log_y: false,
             title: "Fig. 10: front suspension force F_f".into(),
             x_label: "time (s)".into(),
             y_label: "F_f (N)".into(),
@@ -114,6 +120,8 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
         &out,
         "fig11-rear-force",
         LineChart {
+            log_x: false,
+            log_y: false,
             title: "Fig. 11: rear suspension force F_r".into(),
             x_label: "time (s)".into(),
             y_label: "F_r (N)".into(),
@@ -190,6 +198,8 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
                 &out,
                 &stem,
                 LineChart {
+                    log_x: false,
+                    log_y: false,
                     title: format!(
                         "Road input {} at ρ = 1e6: the wheels move, the chassis does not",
                         sc.label()

@@ -4,51 +4,65 @@
 use rideheight_control::Mat;
 use rideheight_control::digital::{SampledLqg, reference_step};
 use rideheight_controller::{Controller, Gains};
-use rideheight_study::digital::{ChassisLqgOptions, chassis_lqg};
+use rideheight_study::digital::{LqgOptions, lqg_design};
 use rideheight_study::export::Export;
 use rideheight_vehicle::HalfCarParams;
+use rideheight_vehicle::sensors::parse_set;
 
-/// The paper's chassis with lasers front and rear and a pitch-rate gyro, at 1 kHz.
-fn design() -> (SampledLqg, Mat) {
-    let d = chassis_lqg(&HalfCarParams::march_83c(), &ChassisLqgOptions::default()).unwrap();
-    let c = d.c.clone();
-    (d, c)
+/// The paper's car at 1 kHz with 0.5 ms computation delay and the sensor set given.
+fn design(sensors: &str) -> SampledLqg {
+    let p = HalfCarParams::march_83c();
+    lqg_design(&p, &LqgOptions::new(&p, parse_set(sensors).unwrap()))
+        .unwrap()
+        .design
 }
 
-fn gains(d: &SampledLqg, lim: f64) -> Gains<4, 2, 3> {
-    rideheight_study::export::to_gains(d, [-lim; 2], [lim; 2])
+/// Runs the f64 and f32 embedded controllers beside the design-side reference on the design
+/// model, started pitched by 0.1 rad with the estimate at zero; returns the largest f32
+/// force error and whether the limits were hit.
+fn compare<const N: usize, const M: usize, const P: usize>(
+    d: &SampledLqg,
+    lim: f64,
+    samples: usize,
+) -> (f64, bool, Mat) {
+    let g: Gains<N, M, P> = rideheight_study::export::to_gains(d, [-lim; M], [lim; M]);
+    let mut ctl64 = Controller::<f64, N, M, P>::new(&g);
+    let mut ctl32 = Controller::<f32, N, M, P>::new(&g);
+    let mut xhat = vec![0.0; N];
+    let mut x = Mat::zeros(N, 1);
+    // x7 (pitch) is the third chassis state of the design model in both sets used here.
+    let pitch = if N == 6 { 2 } else { 6 };
+    x[pitch] = 0.1;
+    let mut worst32 = 0.0f64;
+    let mut saturated = false;
+    for _ in 0..samples {
+        let y = &d.c * &x;
+        let yv: [f64; P] = std::array::from_fn(|i| y[i]);
+        let u_ref = reference_step(d, &[-lim; M], &[lim; M], &mut xhat, &yv);
+        let u64 = ctl64.step(&yv);
+        for i in 0..M {
+            assert_eq!(u64[i].to_bits(), u_ref[i].to_bits());
+        }
+        for (a, b) in ctl64.estimate().iter().zip(&xhat) {
+            assert_eq!(a.to_bits(), b.to_bits());
+        }
+        let u32v = ctl32.step(&std::array::from_fn(|i| yv[i] as f32));
+        for i in 0..M {
+            worst32 = worst32.max((u32v[i] as f64 - u64[i]).abs());
+        }
+        saturated |= u64.iter().any(|v| v.abs() == lim);
+        let u = Mat::from_column_slice(M, 1, &u64);
+        x = &d.phi * &x + &d.gamma * u;
+    }
+    (worst32, saturated, x)
 }
 
 #[test]
 fn embedded_step_matches_the_design_side_bit_for_bit_and_f32_closely() {
-    let (d, c) = design();
-    let lim = 1500.0; // saturates early in the pitch transient
-    let g = gains(&d, lim);
-    let mut ctl64 = Controller::<f64, 4, 2, 3>::new(&g);
-    let mut ctl32 = Controller::<f32, 4, 2, 3>::new(&g);
-    let mut xhat = vec![0.0; 4];
-    // The true plant starts pitched by 0.1 rad; the estimator starts at zero.
-    let mut x = Mat::from_column_slice(4, 1, &[0.0, 0.0, 0.1, 0.0]);
-    let mut worst32 = 0.0f64;
-    let mut saturated = false;
-    for _ in 0..8000 {
-        let y = &c * &x;
-        let yv = [y[0], y[1], y[2]];
-        let u_ref = reference_step(&d, &[-lim; 2], &[lim; 2], &mut xhat, &yv);
-        let u64 = ctl64.step(&yv);
-        assert_eq!(u64[0].to_bits(), u_ref[0].to_bits());
-        assert_eq!(u64[1].to_bits(), u_ref[1].to_bits());
-        for (a, b) in ctl64.estimate().iter().zip(&xhat) {
-            assert_eq!(a.to_bits(), b.to_bits());
-        }
-        let u32v = ctl32.step(&[yv[0] as f32, yv[1] as f32, yv[2] as f32]);
-        for i in 0..2 {
-            worst32 = worst32.max((u32v[i] as f64 - u64[i]).abs());
-        }
-        saturated |= u64.iter().any(|v| v.abs() == lim);
-        let u = Mat::from_column_slice(2, 1, &u64);
-        x = &d.phi * &x + &d.gamma * u;
-    }
+    // Lasers and gyro: the chassis (4 states) and the two held forces.
+    let d = design("lasers,gyro");
+    let lim = 2000.0; // saturates early in the pitch transient (at 1500 N the saturated unstable car is lost)
+    let (worst32, saturated, x) = compare::<6, 2, 3>(&d, lim, 8000);
     assert!(saturated, "the test should exercise the saturation");
     // f32: forces within 1 N of f64 (force scale ~1 kN, f32 has ~7 digits).
     assert!(worst32 < 1.0, "f32 differs by {worst32} N");
@@ -57,8 +71,17 @@ fn embedded_step_matches_the_design_side_bit_for_bit_and_f32_closely() {
 }
 
 #[test]
+fn the_full_half_car_controller_matches_too() {
+    // Every sensor: wheels and road states join (10 + 2 held forces, 9 sensors).
+    let d = design("all");
+    let (worst32, saturated, _) = compare::<12, 2, 9>(&d, 1500.0, 4000);
+    assert!(saturated);
+    assert!(worst32 < 2.0, "f32 differs by {worst32} N");
+}
+
+#[test]
 fn three_export_formats_carry_identical_numbers() {
-    let (d, _) = design();
+    let d = design("lasers,gyro");
     let e = Export {
         design: &d,
         u_min: vec![-800.0; 2],
@@ -94,9 +117,9 @@ fn three_export_formats_carry_identical_numbers() {
             .collect()
     };
     let (a, b, c) = (numbers(&rs), numbers(&js), numbers(&ch));
-    assert!(a.len() >= 16 + 8 + 12 + 12 + 8);
+    assert!(a.len() >= 36 + 12 + 18 + 18 + 12);
     assert_eq!(a, b);
     assert_eq!(b, c);
-    assert!(rs.contains("rideheight_controller::Gains<4, 2, 3>"));
-    assert!(ch.contains("#define RH_N 4"));
+    assert!(rs.contains("rideheight_controller::Gains<6, 2, 3>"));
+    assert!(ch.contains("#define RH_N 6"));
 }

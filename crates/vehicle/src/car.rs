@@ -1,7 +1,7 @@
 //! Half-car parameters: the built-in 1983 March 83C, and car files in TOML with units.
 
 use crate::VehicleError;
-use crate::units::{Dimension, UnitError, parse_quantity, to_unit, units_for};
+use crate::units::{Dimension, UnitError, parse_quantity, to_unit_of, units_for};
 use serde::Serialize;
 
 /// Parameters of the Metz & Maddock half-car (section 2 of the paper). All SI.
@@ -59,6 +59,40 @@ pub struct HalfCarParams {
     pub stroke_limit: [Option<f64>; 2],
     /// Bump-stop stiffness (N/m; default 10× the front tyre stiffness when a stroke limit is set).
     pub bump_stop_stiffness: Option<f64>,
+    /// Sensor noise standard deviations per sample, for state estimation (None: the
+    /// documented default of [`SensorNoise`]).
+    pub sensor_noise: SensorNoise,
+}
+
+/// Noise standard deviations (per sample, SI) of the sensors a race car carries, used by the
+/// state estimator. Defaults are typical of motorsport instrumentation and are documented per
+/// field; the car file overrides them (`laser_noise`, `gyro_noise`, `accel_noise`,
+/// `stroke_noise`, `force_noise`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct SensorNoise {
+    /// Ride-height laser, each (m; default 0.25 mm: sensor noise plus track texture).
+    pub laser: f64,
+    /// Pitch-rate gyro (rad/s; default 0.05 deg/s).
+    pub gyro: f64,
+    /// Vertical accelerometer on the chassis at each axle (m/s²; default 0.02 g).
+    pub accel: f64,
+    /// Actuator stroke (suspension travel) sensor, each (m; default 0.05 mm: a linear
+    /// potentiometer).
+    pub stroke: f64,
+    /// Actuator force (load cell), each (N; default 20 N).
+    pub force: f64,
+}
+
+impl Default for SensorNoise {
+    fn default() -> Self {
+        Self {
+            laser: 0.25e-3,
+            gyro: 0.05f64.to_radians(),
+            accel: 0.02 * 9.80665,
+            stroke: 0.05e-3,
+            force: 20.0,
+        }
+    }
 }
 
 /// An optional key of the car file: absent means the paper's value (zero, or unknown).
@@ -146,6 +180,36 @@ pub const OPTIONAL_KEYS: &[OptionalKey] = &[
         dim: Dimension::Stiffness,
         paper_unit: "lbf/in",
         description: "bump-stop stiffness beyond the stroke limit (default: 10 x k_f)",
+    },
+    OptionalKey {
+        key: "laser_noise",
+        dim: Dimension::Length,
+        paper_unit: "mm",
+        description: "ride-height laser noise, standard deviation per sample (default 0.25 mm)",
+    },
+    OptionalKey {
+        key: "gyro_noise",
+        dim: Dimension::AngularRate,
+        paper_unit: "deg/s",
+        description: "pitch-rate gyro noise, standard deviation per sample (default 0.05 deg/s)",
+    },
+    OptionalKey {
+        key: "accel_noise",
+        dim: Dimension::Acceleration,
+        paper_unit: "g",
+        description: "chassis accelerometer noise, standard deviation per sample (default 0.02 g)",
+    },
+    OptionalKey {
+        key: "stroke_noise",
+        dim: Dimension::Length,
+        paper_unit: "mm",
+        description: "actuator stroke sensor noise, standard deviation per sample (default 0.05 mm)",
+    },
+    OptionalKey {
+        key: "force_noise",
+        dim: Dimension::Force,
+        paper_unit: "lbf",
+        description: "actuator load-cell noise, standard deviation per sample (default 20 N)",
     },
     OptionalKey {
         key: "actuator_bandwidth",
@@ -280,6 +344,7 @@ impl HalfCarParams {
             force_limit: [None; 2],
             stroke_limit: [None; 2],
             bump_stop_stiffness: None,
+            sensor_noise: SensorNoise::default(),
         }
     }
 
@@ -444,6 +509,11 @@ impl HalfCarParams {
                     | "stroke_limit_front"
                     | "stroke_limit_rear"
                     | "bump_stop_stiffness"
+                    | "laser_noise"
+                    | "gyro_noise"
+                    | "accel_noise"
+                    | "stroke_noise"
+                    | "force_noise"
             );
             if !(si >= 0.0) || (ride && si == 0.0) {
                 return Err(VehicleError::BadValue {
@@ -469,6 +539,11 @@ impl HalfCarParams {
                 "stroke_limit_front" => p.stroke_limit[0] = Some(si),
                 "stroke_limit_rear" => p.stroke_limit[1] = Some(si),
                 "bump_stop_stiffness" => p.bump_stop_stiffness = Some(si),
+                "laser_noise" => p.sensor_noise.laser = si,
+                "gyro_noise" => p.sensor_noise.gyro = si,
+                "accel_noise" => p.sensor_noise.accel = si,
+                "stroke_noise" => p.sensor_noise.stroke = si,
+                "force_noise" => p.sensor_noise.force = si,
                 _ => p.ride_height = Some(si),
             }
         }
@@ -524,7 +599,7 @@ impl HalfCarParams {
         for k in KEYS {
             let units = units_for(k.dim).join(", ");
             s.push_str(&format!("# {} [{}]\n", k.description, units));
-            let v = to_unit(self.get(k.key), k.paper_unit).expect("paper unit known");
+            let v = to_unit_of(self.get(k.key), k.paper_unit, k.dim).expect("paper unit known");
             s.push_str(&format!("{} = \"{} {}\"\n\n", k.key, trim_float(v), k.paper_unit));
         }
         s.push_str("# Optional keys (absent: the paper's model).\n");
@@ -535,7 +610,7 @@ impl HalfCarParams {
                 Some(v) => s.push_str(&format!(
                     "{} = \"{} {}\"\n\n",
                     k.key,
-                    trim_float(to_unit(v, k.paper_unit).expect("known")),
+                    trim_float(to_unit_of(v, k.paper_unit, k.dim).expect("known")),
                     k.paper_unit
                 )),
                 None => s.push_str(&format!("# {} = \"...\"\n\n", k.key)),
@@ -558,6 +633,18 @@ impl HalfCarParams {
             "stroke_limit_front" => return self.stroke_limit[0],
             "stroke_limit_rear" => return self.stroke_limit[1],
             "bump_stop_stiffness" => return self.bump_stop_stiffness,
+            // Sensor noise levels always have a value; shown when not the default.
+            "laser_noise" | "gyro_noise" | "accel_noise" | "stroke_noise" | "force_noise" => {
+                let (n, d) = (&self.sensor_noise, SensorNoise::default());
+                let (v, dv) = match key {
+                    "laser_noise" => (n.laser, d.laser),
+                    "gyro_noise" => (n.gyro, d.gyro),
+                    "accel_noise" => (n.accel, d.accel),
+                    "stroke_noise" => (n.stroke, d.stroke),
+                    _ => (n.force, d.force),
+                };
+                return (v != dv).then_some(v);
+            }
             _ => return self.ride_height,
         };
         (v > 0.0).then_some(v)
@@ -568,7 +655,7 @@ impl HalfCarParams {
         let mut s = format!("{}\n", self.name);
         for k in KEYS {
             let si = self.get(k.key);
-            let paper = to_unit(si, k.paper_unit).expect("paper unit known");
+            let paper = to_unit_of(si, k.paper_unit, k.dim).expect("paper unit known");
             s.push_str(&format!(
                 "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
                 k.key,
@@ -589,7 +676,7 @@ impl HalfCarParams {
         ));
         for k in OPTIONAL_KEYS {
             if let Some(si) = self.optional(k.key) {
-                let v = to_unit(si, k.paper_unit).expect("known");
+                let v = to_unit_of(si, k.paper_unit, k.dim).expect("known");
                 s.push_str(&format!(
                     "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
                     k.key,
@@ -606,7 +693,7 @@ impl HalfCarParams {
 }
 
 fn example(k: &Key) -> String {
-    let v = to_unit(HalfCarParams::march_83c().get(k.key), k.paper_unit).expect("known");
+    let v = to_unit_of(HalfCarParams::march_83c().get(k.key), k.paper_unit, k.dim).expect("known");
     format!("{} {}", trim_float(v), k.paper_unit)
 }
 

@@ -3,13 +3,15 @@
 //! Vehicle models and their parameters: [`units`] reads quantities written with units,
 //! [`car`] holds the half-car parameters (the built-in 1983 March 83C, car files in TOML),
 //! [`halfcar`] builds the Metz & Maddock model (9)–(17), its printed variant and the road
-//! shaping filter with the augmented system (21)–(22).
+//! shaping filter with the augmented system (21)–(22); [`road`] the road models; [`sensors`]
+//! the sensors a race car carries as measurement rows.
 
 #![deny(missing_docs)]
 
 pub mod car;
 pub mod halfcar;
 pub mod road;
+pub mod sensors;
 pub mod units;
 
 pub use car::HalfCarParams;

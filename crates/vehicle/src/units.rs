@@ -29,6 +29,10 @@ pub enum Dimension {
     Time,
     /// N
     Force,
+    /// rad/s (an angular velocity, for gyro noise: no Hz)
+    AngularRate,
+    /// m/s²
+    Acceleration,
 }
 
 impl Dimension {
@@ -44,6 +48,8 @@ impl Dimension {
             Self::Rate => "rad/s",
             Self::Time => "s",
             Self::Force => "N",
+            Self::AngularRate => "rad/s",
+            Self::Acceleration => "m/s^2",
         }
     }
 
@@ -58,6 +64,8 @@ impl Dimension {
             Self::Rate => "a rate",
             Self::Time => "a time",
             Self::Force => "a force",
+            Self::AngularRate => "an angular velocity",
+            Self::Acceleration => "an acceleration",
         }
     }
 }
@@ -114,6 +122,14 @@ const UNITS: &[(&str, Dimension, f64)] = &[
     ("N", Dimension::Force, 1.0),
     ("kN", Dimension::Force, 1e3),
     ("lbf", Dimension::Force, LBF),
+    ("rad/s", Dimension::AngularRate, 1.0),
+    ("mrad/s", Dimension::AngularRate, 1e-3),
+    ("deg/s", Dimension::AngularRate, std::f64::consts::PI / 180.0),
+    ("m/s^2", Dimension::Acceleration, 1.0),
+    ("mm/s^2", Dimension::Acceleration, 1e-3),
+    ("g", Dimension::Acceleration, 9.80665),
+    ("mg", Dimension::Acceleration, 9.80665e-3),
+    ("in/s^2", Dimension::Acceleration, INCH),
 ];
 
 /// Why a quantity could not be read.
@@ -182,11 +198,22 @@ pub fn parse_quantity(text: &str, dim: Dimension) -> Result<f64, UnitError> {
     if unit.is_empty() {
         return Ok(value);
     }
+    // A spelling may name units of different dimensions ("g": gram or standard gravity;
+    // "rad/s": a rate or an angular velocity): the one of the wanted dimension wins.
+    if let Some(&(_, _, f)) = UNITS.iter().find(|u| u.0 == unit && u.1 == dim) {
+        return Ok(value * f);
+    }
     match UNITS.iter().find(|u| u.0 == unit) {
-        Some(&(_, d, f)) if d == dim => Ok(value * f),
         Some(&(_, d, _)) => Err(UnitError::WrongDimension { unit, found: d }),
         None => Err(UnitError::UnknownUnit(unit)),
     }
+}
+
+/// An SI value of dimension `dim` in the unit `unit`, e.g. `to_unit_of(9.80665, "g",
+/// Dimension::Acceleration) = 1`.
+pub fn to_unit_of(si: f64, unit: &str, dim: Dimension) -> Option<f64> {
+    let u = normalize(unit);
+    UNITS.iter().find(|x| x.0 == u && x.1 == dim).map(|x| si / x.2)
 }
 
 /// Formats an SI value in a chosen unit, e.g. `format_in(612944.0, "lbf/in")`.
@@ -212,6 +239,16 @@ mod tests {
         assert_eq!(parse_quantity("612.944 N/mm", Dimension::Stiffness).unwrap(), 612_944.0);
         assert_eq!(parse_quantity("790.13 kg m^2", Dimension::Inertia).unwrap(), 790.13);
         assert_eq!(parse_quantity("12", Dimension::Mass).unwrap(), 12.0);
+        // Same spelling, different dimensions.
+        assert_eq!(parse_quantity("2 g", Dimension::Acceleration).unwrap(), 2.0 * 9.80665);
+        assert_eq!(parse_quantity("2 g", Dimension::Mass).unwrap(), 2e-3);
+        assert_eq!(parse_quantity("0.5 rad/s", Dimension::AngularRate).unwrap(), 0.5);
+        assert!((parse_quantity("180 deg/s", Dimension::AngularRate).unwrap() - std::f64::consts::PI).abs() < 1e-15);
+        assert_eq!(to_unit_of(9.80665, "g", Dimension::Acceleration), Some(1.0));
+        assert!(matches!(
+            parse_quantity("1 Hz", Dimension::AngularRate),
+            Err(UnitError::WrongDimension { .. })
+        ));
     }
 
     #[test]
