@@ -250,3 +250,85 @@ fn export_writes_three_formats() {
     let out = bin().args(["export", "--force-limit", "2 in"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn digital_writes_the_study_and_refuses_bad_timing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["digital", "--points", "6", "--fractions", "0,1", "--out"])
+        .arg(dir.path().join("d"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("naive design goes unstable beyond h ="), "{text}");
+    for f in [
+        "digital.html",
+        "digital.csv",
+        "digital.json",
+        "digital-cost.svg",
+        "digital-radius.png",
+    ] {
+        assert!(dir.path().join("d").join(f).exists(), "{f}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("d/digital.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 6 * 2);
+    for (args, needle) in [
+        (
+            vec!["digital", "--sample-period", "2 ms", "--delay", "3 ms"],
+            "longer than",
+        ),
+        (vec!["digital", "--fractions", "0,1.5"], "[0, 1]"),
+        (vec!["digital", "--sample-period", "0"], "sample-period"),
+        (vec!["digital", "--rho=-1"], "weight"),
+    ] {
+        let out = bin().args(&args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(needle) && err.lines().count() == 1, "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn lqg_reports_margins_and_names_what_a_sensor_set_cannot_see() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["lqg", "--duration", "3 s", "--out"])
+        .arg(dir.path().join("l"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("phase margin") && text.contains("aero stiffness"),
+        "{text}"
+    );
+    for f in [
+        "lqg.html",
+        "lqg.json",
+        "lqg-sim.csv",
+        "lqg-ka.csv",
+        "lqg-sim.svg",
+        "lqg-ka.png",
+    ] {
+        assert!(dir.path().join("l").join(f).exists(), "{f}");
+    }
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("l/lqg.json")).unwrap()).unwrap();
+    assert_eq!(v["sensors"].as_array().unwrap().len(), 3);
+    assert_eq!(v["analysis"]["margins"].as_array().unwrap().len(), 2);
+    // A gyro alone cannot see the pitch angle: exit 2, the mode and the state named, and no
+    // results left behind.
+    let out = bin()
+        .args(["lqg", "--sensors", "gyro", "--out"])
+        .arg(dir.path().join("g"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("x7") && err.contains("cannot see"), "{err}");
+    assert!(!dir.path().join("g").exists());
+    let out = bin().args(["lqg", "--sensors", "lasers,sonar"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("sonar"));
+}

@@ -610,6 +610,23 @@ fn perturbed_loop(
     radius_excluding(&closed_loop(&dp.phi_z(), &dp.gamma_z(), &cz, ctrl), skip)
 }
 
+/// The spectral radius of the nominal controller on the car with `k_a` changed by `pct` %,
+/// without one eigenvalue near each of `skip` (the modes left on the unit circle; pass `&[]`
+/// for the plain spectral radius).
+pub fn ka_radius(
+    p: &HalfCarParams,
+    d: &LqgDesign,
+    o: &LqgOptions,
+    pct: f64,
+    skip: &[[f64; 2]],
+) -> Result<f64, StudyError> {
+    let g = &d.design;
+    let ctrl = DiscreteController::lqg(&g.phi, &g.gamma, &g.c, &g.k, &g.l);
+    let mut p2 = p.clone();
+    p2.k_a = p.k_a * (1.0 + pct / 100.0);
+    perturbed_loop(&p2, d, o, &ctrl, skip)
+}
+
 /// The spectral radius of `a` without one eigenvalue near each of `skip` (within 1e-6).
 fn radius_excluding(a: &Mat, skip: &[[f64; 2]]) -> Result<f64, StudyError> {
     let mut eig = rideheight_equations::eigenvalues(a).map_err(rideheight_control::ControlError::from)?;
@@ -666,11 +683,7 @@ pub fn lqg_analysis(
         ms.push((name.to_string(), margins(&l, 0.01, nyquist, 3000)?));
     }
     // k_a robustness.
-    let at = |pct: f64| -> Result<f64, StudyError> {
-        let mut p2 = p.clone();
-        p2.k_a = p.k_a * (1.0 + pct / 100.0);
-        perturbed_loop(&p2, d, o, &ctrl, &marginal)
-    };
+    let at = |pct: f64| ka_radius(p, d, o, pct, &marginal);
     let sweep: Vec<(f64, f64)> = (0..=40)
         .map(|i| -ka_percent + 2.0 * ka_percent * i as f64 / 40.0)
         .collect::<Vec<_>>()

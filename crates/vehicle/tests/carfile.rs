@@ -233,3 +233,27 @@ fn every_optional_key_refuses_bad_values() {
         assert!(e.contains(k.key) && e.contains("a mass"), "{}: {e}", k.key);
     }
 }
+
+#[test]
+fn sensor_noise_keys_take_units() {
+    let p = HalfCarParams::from_toml(&format!(
+        "{}\nlaser_noise = \"0.1 mm\"\ngyro_noise = \"0.2 deg/s\"\naccel_noise = \"0.05 g\"\nstroke_noise = \"0.01 mm\"\nforce_noise = \"5 lbf\"\n",
+        base()
+    ))
+    .unwrap();
+    let n = p.sensor_noise;
+    assert!((n.laser - 1e-4).abs() < 1e-18);
+    assert!((n.gyro - 0.2f64.to_radians()).abs() < 1e-15);
+    assert!((n.accel - 0.05 * 9.80665).abs() < 1e-12);
+    assert!((n.stroke - 1e-5).abs() < 1e-18);
+    assert!((n.force - 5.0 * 4.4482216152605).abs() < 1e-12);
+    // Absent: the documented defaults; a frequency is not an angular velocity.
+    assert_eq!(
+        HalfCarParams::from_toml(&base()).unwrap().sensor_noise,
+        Default::default()
+    );
+    let e = err(&format!("{}\ngyro_noise = \"1 Hz\"\n", base()));
+    assert!(e.contains("gyro_noise") && e.contains("angular velocity"), "{e}");
+    let e = err(&format!("{}\nlaser_noise = 0\n", base()));
+    assert!(e.contains("laser_noise") && e.contains("greater than zero"), "{e}");
+}
