@@ -80,47 +80,139 @@ impl RealSchur {
     /// A complex pair is judged by one call with `im > 0`. If swapping makes a 2×2 block
     /// split into two real eigenvalues (only possible when the pair is numerically real), each
     /// is judged on its own.
+    ///
+    /// Method: DTRSEN's order of adjacent swaps ([`swap_blocks`]), organized in windows as in
+    /// Kressner, "Block algorithms for reordering standard and generalized Schur forms", ACM
+    /// TOMS 32 (2006): the swaps of one window are applied to a copy of its diagonal block while
+    /// their orthogonal factor is accumulated, and the rest of `T` and `Z` is updated once per
+    /// window by matrix products instead of once per swap by rotations.
     pub fn reorder<F: Fn(f64, f64) -> bool>(&mut self, select: F) -> Result<usize, EquationError> {
         let n = self.n();
+        if n <= REORDER_WINDOW {
+            return reorder_unblocked(&mut self.t, &mut self.z, &select, 0, n);
+        }
         let mut ks = 0usize;
         loop {
-            // Advance over the leading run of selected blocks.
-            while ks < n {
-                let s = block_size_at(&self.t, ks);
-                let (l, _) = block_eigs(&self.t, ks, s);
-                if select(l.0, l.1) {
-                    ks += s;
-                } else {
-                    break;
-                }
-            }
-            // Find the next selected block after ks.
+            // The next group: up to REORDER_GROUP selected blocks after ks; `hi` ends the last.
             let mut k = ks;
-            let mut found = None;
-            while k < n {
+            let mut count = 0;
+            let mut hi = ks;
+            let mut leading = true;
+            while k < n && count < REORDER_GROUP {
                 let s = block_size_at(&self.t, k);
                 let (l, _) = block_eigs(&self.t, k, s);
                 if select(l.0, l.1) {
-                    found = Some((k, s));
-                    break;
+                    if leading {
+                        ks = k + s; // already in place
+                    } else {
+                        count += 1;
+                    }
+                    hi = k + s;
+                } else {
+                    leading = false;
                 }
                 k += s;
             }
-            let Some((mut here, mut s)) = found else {
+            if count == 0 {
                 return Ok(ks);
-            };
-            // Move it up to ks by adjacent swaps.
-            while here > ks {
-                let prev = if here >= ks + 2 && self.t[(here - 1, here - 2)] != 0.0 {
-                    2
-                } else {
-                    1
-                };
-                let start = here - prev;
-                swap_blocks(&mut self.t, &mut self.z, start, prev, s)?;
-                here = start;
-                s = block_size_at(&self.t, here);
             }
+            // Carry the group up to ks, one window at a time from the bottom.
+            loop {
+                let mut lo = hi.saturating_sub(REORDER_WINDOW).max(ks);
+                if lo > ks && self.t[(lo, lo - 1)] != 0.0 {
+                    lo -= 1; // do not split a 2×2 block
+                }
+                let placed = self.reorder_window(&select, lo, hi)?;
+                if lo == ks {
+                    ks += placed;
+                    break;
+                }
+                hi = lo + placed;
+            }
+        }
+    }
+
+    /// Reorders the diagonal block `lo..hi` on a copy, then applies its orthogonal factor to
+    /// the rest of `T` and to `Z`; returns the size of the selected leading part of the window.
+    fn reorder_window<F: Fn(f64, f64) -> bool>(&mut self, select: &F, lo: usize, hi: usize) -> Result<usize, EquationError> {
+        let n = self.n();
+        let w = hi - lo;
+        let mut tw = self.t.view((lo, lo), (w, w)).into_owned();
+        let mut qw = Mat::identity(w, w);
+        let placed = reorder_unblocked(&mut tw, &mut qw, select, 0, w).map_err(|e| match e {
+            EquationError::ReorderFailed { position, residual } => EquationError::ReorderFailed {
+                position: position + lo,
+                residual,
+            },
+            other => other,
+        })?;
+        self.t.view_mut((lo, lo), (w, w)).copy_from(&tw);
+        if hi < n {
+            let right = self.t.view((lo, hi), (w, n - hi)).into_owned();
+            self.t.view_mut((lo, hi), (w, n - hi)).copy_from(&(qw.transpose() * right));
+        }
+        if lo > 0 {
+            let above = self.t.view((0, lo), (lo, w)).into_owned();
+            self.t.view_mut((0, lo), (lo, w)).copy_from(&(above * &qw));
+        }
+        let nz = self.z.nrows();
+        let zc = self.z.view((0, lo), (nz, w)).into_owned();
+        self.z.view_mut((0, lo), (nz, w)).copy_from(&(zc * &qw));
+        Ok(placed)
+    }
+}
+
+/// Orders of `T` up to which [`RealSchur::reorder`] swaps on the whole matrix, and the window
+/// size above it.
+const REORDER_WINDOW: usize = 48;
+/// Selected blocks carried up together through the windows.
+const REORDER_GROUP: usize = 12;
+
+/// DTRSEN's reordering by adjacent swaps on the blocks `from..to` of `T` (the whole of `T`
+/// and `Z` is updated): every selected block is moved up, in order, to follow the selected
+/// ones before it. Returns the size of the selected leading part, counted from `from`.
+fn reorder_unblocked<F: Fn(f64, f64) -> bool>(
+    t: &mut Mat,
+    z: &mut Mat,
+    select: &F,
+    from: usize,
+    to: usize,
+) -> Result<usize, EquationError> {
+    let n = to;
+    let mut ks = from;
+    loop {
+        // Advance over the leading run of selected blocks.
+        while ks < n {
+            let s = block_size_at(t, ks);
+            let (l, _) = block_eigs(t, ks, s);
+            if select(l.0, l.1) {
+                ks += s;
+            } else {
+                break;
+            }
+        }
+        // Find the next selected block after ks.
+        let mut k = ks;
+        let mut found = None;
+        while k < n {
+            let s = block_size_at(t, k);
+            let (l, _) = block_eigs(t, k, s);
+            if select(l.0, l.1) {
+                found = Some((k, s));
+                break;
+            }
+            k += s;
+        }
+        let Some((mut here, mut s)) = found else {
+            return Ok(ks - from);
+        };
+        // Move it up to ks by adjacent swaps.
+        while here > ks {
+            let prev = if here >= ks + 2 && t[(here - 1, here - 2)] != 0.0 { 2 } else { 1 };
+            let start = here - prev;
+            swap_blocks(t, z, start, prev, s)?;
+            here = start;
+            s = block_size_at(t, here);
         }
     }
 }
@@ -164,16 +256,185 @@ pub(crate) fn block_eigs(t: &Mat, k: usize, s: usize) -> (Eig, Eig) {
     }
 }
 
-/// Householder reduction to upper Hessenberg form: `A ← Qᵀ A Q`, `Z ← Z Q`.
+/// Orders from which the Hessenberg reduction is blocked, and the panel width.
+const HESSENBERG_BLOCKED_FROM: usize = 96;
+const HESSENBERG_PANEL: usize = 32;
+
+/// Householder reduction to upper Hessenberg form, `A ← Qᵀ A Q`, `Z ← Q` (`Z` the identity on
+/// entry): unblocked for small orders, blocked above [`HESSENBERG_BLOCKED_FROM`].
+///
+/// The blocked form is LAPACK's `DGEHRD`/`DLAHR2` (Quintana-Ortí & van de Geijn, "Improving
+/// the performance of reduction to Hessenberg form", ACM TOMS 32 (2006)): a panel of `nb`
+/// reflectors is built with the compact WY form `Q = I − V·T·Vᵀ` and `Y = A·V·T`, and the rest
+/// of the matrix is updated by matrix products, `A ← A − Y·Vᵀ` (right) and
+/// `A ← A − V·Tᵀ·(Vᵀ·A)` (left); `Q` is accumulated backwards panel by panel the same way.
 fn hessenberg(a: &mut Mat, z: &mut Mat) {
+    let n = a.nrows();
+    if n < HESSENBERG_BLOCKED_FROM {
+        hessenberg_unblocked(a, z);
+        return;
+    }
+    let mut panels: Vec<(usize, Mat, Mat)> = Vec::new();
+    let mut k = 0usize;
+    while k + 2 < n {
+        let ib = HESSENBERG_PANEL.min(n - 2 - k);
+        let m = n - k - 1; // rows k+1..n
+        let mut v = Mat::zeros(m, ib);
+        let mut t = Mat::zeros(ib, ib);
+        let mut y = Mat::zeros(n, ib);
+        for i in 0..ib {
+            let col = k + i;
+            if i > 0 {
+                // Right transformation of the previous reflectors on rows k+1.. of this column:
+                // a[:, col] −= Y[:, 0..i]·V[i−1, 0..i]ᵀ.
+                for p in 0..i {
+                    let f = v[(i - 1, p)];
+                    if f != 0.0 {
+                        for r in k + 1..n {
+                            a[(r, col)] -= y[(r, p)] * f;
+                        }
+                    }
+                }
+                // Left: b ← (I − V T Vᵀ)ᵀ b on rows k+1.. (b = a[k+1.., col]).
+                let mut w = vec![0.0; i];
+                for p in 0..i {
+                    let mut s = 0.0;
+                    for r in p..m {
+                        s += v[(r, p)] * a[(k + 1 + r, col)];
+                    }
+                    w[p] = s;
+                }
+                // w ← Tᵀ w (T upper triangular).
+                for p in (0..i).rev() {
+                    let mut s = 0.0;
+                    for q in 0..=p {
+                        s += t[(q, p)] * w[q];
+                    }
+                    w[p] = s;
+                }
+                for p in 0..i {
+                    let wp = w[p];
+                    if wp != 0.0 {
+                        for r in p..m {
+                            a[(k + 1 + r, col)] -= v[(r, p)] * wp;
+                        }
+                    }
+                }
+            }
+            // The reflector for a[col+1.., col].
+            let alpha = a[(col + 1, col)];
+            let mut xnorm2 = 0.0;
+            for r in col + 2..n {
+                xnorm2 += a[(r, col)] * a[(r, col)];
+            }
+            let tau;
+            v[(i, i)] = 1.0;
+            if xnorm2 == 0.0 {
+                tau = 0.0;
+            } else {
+                let norm = (alpha * alpha + xnorm2).sqrt();
+                let beta = if alpha >= 0.0 { -norm } else { norm };
+                tau = (beta - alpha) / beta;
+                let scal = 1.0 / (alpha - beta);
+                for r in col + 2..n {
+                    v[(r - k - 1, i)] = a[(r, col)] * scal;
+                    a[(r, col)] = 0.0;
+                }
+                a[(col + 1, col)] = beta;
+            }
+            // Y[k+1.., i] = τ·(A[k+1.., col+1..]·v − Y[k+1.., 0..i]·(V[:, 0..i]ᵀ·v)).
+            {
+                let data = a.as_slice();
+                let ycol = &mut vec![0.0; m];
+                for c in col + 1..n {
+                    let vc = v[(c - k - 1, i)];
+                    if vc != 0.0 {
+                        let acol = &data[c * n + k + 1..(c + 1) * n];
+                        for (yr, ar) in ycol.iter_mut().zip(acol) {
+                            *yr += ar * vc;
+                        }
+                    }
+                }
+                let mut tv = vec![0.0; i];
+                for p in 0..i {
+                    let mut s = 0.0;
+                    for r in i..m {
+                        s += v[(r, p)] * v[(r, i)];
+                    }
+                    tv[p] = s;
+                }
+                for p in 0..i {
+                    if tv[p] != 0.0 {
+                        for r in 0..m {
+                            ycol[r] -= y[(k + 1 + r, p)] * tv[p];
+                        }
+                    }
+                }
+                for r in 0..m {
+                    y[(k + 1 + r, i)] = tau * ycol[r];
+                }
+                // T[0..i, i] = −τ·T[0..i, 0..i]·tv; T[i, i] = τ.
+                for q in 0..i {
+                    let mut s = 0.0;
+                    for p in q..i {
+                        s += t[(q, p)] * tv[p];
+                    }
+                    t[(q, i)] = -tau * s;
+                }
+                t[(i, i)] = tau;
+            }
+        }
+        // Y[0..=k, :] = A[0..=k, k+1..]·V·T (those rows of the panel were not touched).
+        if k + 1 > 0 {
+            let top = a.view((0, k + 1), (k + 1, m)) * &v * &t;
+            y.view_mut((0, 0), (k + 1, ib)).copy_from(&top);
+        }
+        // Rows 0..=k of the panel's columns k+1..k+ib−1: −Y_top·V[0..ib−1, :]ᵀ.
+        if ib > 1 {
+            let vt = v.view((0, 0), (ib - 1, ib)).transpose();
+            let yt = y.view((0, 0), (k + 1, ib)).into_owned();
+            a.view_mut((0, k + 1), (k + 1, ib - 1)).gemm(-1.0, &yt, &vt, 1.0);
+        }
+        // Trailing columns c ≥ k+ib: right update A[:, c] −= Y·V[c−k−1, :]ᵀ, then left update.
+        let nt = n - k - ib;
+        if nt > 0 {
+            let vt = v.view((ib - 1, 0), (nt, ib)).transpose();
+            a.view_mut((0, k + ib), (n, nt)).gemm(-1.0, &y, &vt, 1.0);
+            let trail = a.view((k + 1, k + ib), (m, nt)).into_owned();
+            let w = t.transpose() * (v.transpose() * &trail);
+            a.view_mut((k + 1, k + ib), (m, nt)).gemm(-1.0, &v, &w, 1.0);
+        }
+        panels.push((k, v, t));
+        k += ib;
+    }
+    // Z = P_0·P_1⋯ with P = I − V·T·Vᵀ on rows/columns k+1.., backwards on the identity.
+    for (k, v, t) in panels.iter().rev() {
+        let m = n - k - 1;
+        let zt = z.view((k + 1, k + 1), (m, m)).into_owned();
+        let w = t * (v.transpose() * &zt);
+        z.view_mut((k + 1, k + 1), (m, m)).gemm(-1.0, v, &w, 1.0);
+    }
+}
+
+/// Householder reduction to upper Hessenberg form: `A ← Qᵀ A Q`, `Z ← Q` (`Z` must be the
+/// identity on entry).
+///
+/// Per reflector the left update and the product `w = (QᵀA)·v` that the right update needs
+/// are fused into one pass over the trailing columns (each column is updated and immediately
+/// accumulated into `w` while it is in cache), followed by the rank-one right update: two
+/// passes over the matrix instead of three. `Q = H₁·H₂⋯` is accumulated afterwards, backwards
+/// (LAPACK `DORGHR`/`DORG2R` order), where each reflector only meets the trailing block that is
+/// not yet the identity: `4n³/3` flops instead of `2n³`.
+fn hessenberg_unblocked(a: &mut Mat, z: &mut Mat) {
     let n = a.nrows();
     if n < 3 {
         return;
     }
-    let mut v = vec![0.0; n];
+    // Reflectors: v (with v[0] = 1) stored contiguously, one slot of length n per step.
+    let mut vs = vec![0.0; n * (n - 2)];
+    let mut taus = vec![0.0; n - 2];
     let mut w = vec![0.0; n];
     for k in 0..n - 2 {
-        // x = a[k+1.., k]
         let m = n - k - 1;
         let alpha = a[(k + 1, k)];
         let mut xnorm2 = 0.0;
@@ -185,54 +446,73 @@ fn hessenberg(a: &mut Mat, z: &mut Mat) {
         }
         let norm = (alpha * alpha + xnorm2).sqrt();
         let beta = if alpha >= 0.0 { -norm } else { norm };
-        // v = [1, x[1..]/(alpha - beta)], tau = (beta - alpha)/beta
         let tau = (beta - alpha) / beta;
         let scal = 1.0 / (alpha - beta);
+        let v = &mut vs[k * n..k * n + m];
         v[0] = 1.0;
         for i in 1..m {
             v[i] = a[(k + 1 + i, k)] * scal;
         }
-        // Column k becomes [.., beta, 0, ...]
+        taus[k] = tau;
         a[(k + 1, k)] = beta;
         for i in k + 2..n {
             a[(i, k)] = 0.0;
         }
-        // Left: A[k+1.., k+1..] -= tau v (vᵀ A)
+        let v = &vs[k * n..k * n + m];
         let data = a.as_mut_slice();
+        w.fill(0.0);
+        // Left update of column j, then w += A[:, j]·v_j with the updated column.
         for j in k + 1..n {
-            let cs = &mut data[j * n + k + 1..(j + 1) * n];
+            let col = &mut data[j * n..(j + 1) * n];
+            let (top, bottom) = col.split_at_mut(k + 1);
             let mut s = 0.0;
-            for i in 0..m {
-                s += v[i] * cs[i];
+            for (x, vi) in bottom.iter().zip(v) {
+                s += x * vi;
             }
             s *= tau;
-            for i in 0..m {
-                cs[i] -= s * v[i];
+            for (x, vi) in bottom.iter_mut().zip(v) {
+                *x -= s * vi;
+            }
+            let vj = v[j - k - 1];
+            for (wr, x) in w[..k + 1].iter_mut().zip(top.iter()) {
+                *wr += x * vj;
+            }
+            for (wr, x) in w[k + 1..].iter_mut().zip(bottom.iter()) {
+                *wr += x * vj;
             }
         }
-        // Right: A[.., k+1..] -= tau (A v) vᵀ
-        apply_right(a, &v[..m], tau, k + 1, &mut w);
-        apply_right(z, &v[..m], tau, k + 1, &mut w);
-    }
-}
-
-/// `M[:, off..off+len] ← M[:, off..off+len]·(I − τ v vᵀ)` for every row.
-fn apply_right(mt: &mut Mat, v: &[f64], tau: f64, off: usize, w: &mut [f64]) {
-    let nr = mt.nrows();
-    let w = &mut w[..nr];
-    w.fill(0.0);
-    let data = mt.as_mut_slice();
-    for (i, &vi) in v.iter().enumerate() {
-        let cs = &data[(off + i) * nr..(off + i + 1) * nr];
-        for r in 0..nr {
-            w[r] += cs[r] * vi;
+        // Right update A[:, k+1..] -= τ·w·vᵀ.
+        for j in k + 1..n {
+            let f = tau * v[j - k - 1];
+            let col = &mut data[j * n..(j + 1) * n];
+            for (x, wr) in col.iter_mut().zip(w.iter()) {
+                *x -= f * wr;
+            }
         }
     }
-    for (i, &vi) in v.iter().enumerate() {
-        let f = tau * vi;
-        let cs = &mut data[(off + i) * nr..(off + i + 1) * nr];
-        for r in 0..nr {
-            cs[r] -= w[r] * f;
+    // Z = H_0·H_1⋯H_{n−3}, accumulated backwards on the identity.
+    debug_assert!(z.nrows() == n && z.ncols() == n);
+    let zd = z.as_mut_slice();
+    for k in (0..n - 2).rev() {
+        let tau = taus[k];
+        if tau == 0.0 {
+            continue;
+        }
+        let m = n - k - 1;
+        let v = &vs[k * n..k * n + m];
+        for j in k + 1..n {
+            let col = &mut zd[j * n + k + 1..(j + 1) * n];
+            let mut s = 0.0;
+            for (x, vi) in col.iter().zip(v) {
+                s += x * vi;
+            }
+            if s == 0.0 {
+                continue;
+            }
+            s *= tau;
+            for (x, vi) in col.iter_mut().zip(v) {
+                *x -= s * vi;
+            }
         }
     }
 }
@@ -876,10 +1156,33 @@ mod tests {
 
     #[test]
     fn schur_random_sizes() {
-        for (idx, &n) in [1usize, 2, 3, 4, 7, 14, 31, 64].iter().enumerate() {
+        // 97, 150 and 230 exercise the blocked Hessenberg reduction and the windowed reordering.
+        for (idx, &n) in [1usize, 2, 3, 4, 7, 14, 31, 64, 97, 150, 230].iter().enumerate() {
             let a = random(n, 100 + idx as u64);
             let s = RealSchur::new(&a).unwrap();
             check_schur(&a, &s);
+        }
+    }
+
+    #[test]
+    fn blocked_and_unblocked_hessenberg_agree() {
+        for (n, seed) in [(96usize, 1u64), (121, 2), (200, 3)] {
+            let a = random(n, seed);
+            let (mut h1, mut z1) = (a.clone(), Mat::identity(n, n));
+            let (mut h2, mut z2) = (a.clone(), Mat::identity(n, n));
+            hessenberg(&mut h1, &mut z1);
+            hessenberg_unblocked(&mut h2, &mut z2);
+            // Same reflectors in the same order: the same H and Q up to rounding.
+            let tol = 1e3 * f64::EPSILON * (n as f64);
+            assert!((&h1 - &h2).norm() < tol * a.norm(), "H differs at n = {n}: {:e}", (&h1 - &h2).norm());
+            assert!((&z1 - &z2).norm() < tol, "Q differs at n = {n}");
+            for j in 0..n {
+                for i in j + 2..n {
+                    assert_eq!(h1[(i, j)], 0.0);
+                }
+            }
+            let recon = &z1 * &h1 * z1.transpose();
+            assert!((&recon - &a).norm() < tol * a.norm());
         }
     }
 
@@ -904,7 +1207,8 @@ mod tests {
 
     #[test]
     fn reorder_moves_selected_first() {
-        for (idx, &n) in [2usize, 5, 8, 20, 41].iter().enumerate() {
+        // 120 and 260 go through the windowed reordering.
+        for (idx, &n) in [2usize, 5, 8, 20, 41, 120, 260].iter().enumerate() {
             let a = random(n, 7 + idx as u64);
             let mut s = RealSchur::new(&a).unwrap();
             let before = s.eigenvalues();
