@@ -5,12 +5,13 @@ use crate::schur::{Eig, RealSchur};
 use crate::{Mat, validate};
 
 /// Eigenvalues `(re, im)` of the square matrix `a`, computed from the real Schur form
-/// ([`RealSchur`]: Hessenberg reduction and Francis double-shift QR). Complex pairs appear
-/// together, positive imaginary part first.
+/// ([`RealSchur::triangular_only`]: Hessenberg reduction and Francis double-shift QR, without
+/// accumulating the Schur vectors). Complex pairs appear together, positive imaginary part
+/// first.
 pub fn eigenvalues(a: &Mat) -> Result<Vec<Eig>, EquationError> {
     validate::square("A", a)?;
     validate::finite("A", a)?;
-    Ok(RealSchur::new(a)?.eigenvalues())
+    Ok(RealSchur::triangular_only(a)?.eigenvalues())
 }
 
 /// Spectral radius `max |λ|`.

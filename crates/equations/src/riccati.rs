@@ -647,11 +647,34 @@ fn solve(
     opts: &RiccatiOptions,
 ) -> Result<RiccatiSolution, EquationError> {
     let p = prepare(a, b, q, r, n_cross, opts)?;
+    // The common case first, without the staircases: if the Schur method finds a solution whose
+    // closed loop is asymptotically stable and shares no eigenvalue with the open loop, no mode
+    // was left unmoved (an uncontrollable mode, or one the cost does not see, stays an
+    // eigenvalue of A − BK), so the staircases could only have confirmed it. Otherwise the
+    // structured path below decides, names the modes, or reports the error.
+    if time == Time::Continuous && p.q_psd {
+        if let Some(s) = solve_with(time, a, b, &p, opts, false)? {
+            return Ok(s);
+        }
+    }
+    Ok(solve_with(time, a, b, &p, opts, true)?.expect("the structured path always answers"))
+}
+
+/// The solver proper; `structured = false` skips the staircases and returns `None` where
+/// they would be needed (see [`solve`]).
+fn solve_with(
+    time: Time,
+    a: &Mat,
+    b: &Mat,
+    p: &Problem,
+    opts: &RiccatiOptions,
+    structured: bool,
+) -> Result<Option<RiccatiSolution>, EquationError> {
     let n = a.nrows();
     let tol_b = boundary_tol(&p.a_hat);
     let mut unmoved: Vec<Mode> = Vec::new();
     let mut reduce_to: Option<(Mat, usize)> = None;
-    if p.q_psd {
+    if structured && p.q_psd {
         let obs = observability(&p.a_hat, &p.q_hat, opts.rank_tolerance)?;
         let ctrl = controllability(&p.a_hat, &p.b, opts.rank_tolerance)?;
         let seen_bad: Vec<Mode> = ctrl
@@ -710,7 +733,11 @@ fn solve(
         (Mat::zeros(0, 0), 0, vec![0.0])
     } else {
         let x0 = match time {
-            Time::Continuous => care_schur(&sub.a, &sub.g, &sub.q)?,
+            Time::Continuous => match care_schur(&sub.a, &sub.g, &sub.q) {
+                Ok(x) => x,
+                Err(_) if !structured => return Ok(None),
+                Err(e) => return Err(e),
+            },
             Time::Discrete => dare_sda(&sub.a, &sub.g, &sub.q)?,
         };
         let res_fn = |xs: &Mat| -> (Mat, f64) {
@@ -771,6 +798,16 @@ fn solve(
     };
     let tol_cl = boundary_tol(&acl);
     let stable = cl.iter().all(|&e| !unstable(time, e, tol_cl));
+    if !structured {
+        // Verify what the staircases were skipped for (see [`solve`]).
+        if !stable {
+            return Ok(None);
+        }
+        let open = crate::eig::eigenvalues(&p.a_hat)?;
+        if open.iter().any(|&o| cl.iter().any(|&c| same_eig(o, c))) {
+            return Ok(None);
+        }
+    }
     let (_, relres) = residual(time, &p.a_hat, &p.g, &p.q_hat, &p.b, &p.r, &x);
     // Condition and forward error on the solved part (its closed loop must be stable).
     let (cond, ferr) = if opts.estimate_condition && solved_order > 0 {
@@ -871,7 +908,7 @@ fn solve(
             )
         }
     };
-    Ok(RiccatiSolution {
+    Ok(Some(RiccatiSolution {
         x,
         k,
         closed_loop_eigenvalues: cl,
@@ -891,5 +928,5 @@ fn solve(
             residual_history: hist,
             statement,
         },
-    })
+    }))
 }

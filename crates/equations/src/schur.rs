@@ -50,6 +50,18 @@ impl RealSchur {
         Ok(Self { t, z })
     }
 
+    /// The quasi-triangular factor `T` alone (no `Z`: the orthogonal transformations are not
+    /// accumulated, about a third less work), for eigenvalues. The result has `z` with no rows.
+    pub fn triangular_only(a: &Mat) -> Result<Self, EquationError> {
+        let n = a.nrows();
+        assert_eq!(n, a.ncols(), "RealSchur::triangular_only needs a square matrix");
+        let mut t = a.clone();
+        let mut z = Mat::zeros(0, n);
+        hessenberg(&mut t, &mut z);
+        francis_qr(&mut t, &mut z)?;
+        Ok(Self { t, z })
+    }
+
     /// Order of the matrix.
     pub fn n(&self) -> usize {
         self.t.nrows()
@@ -134,7 +146,12 @@ impl RealSchur {
 
     /// Reorders the diagonal block `lo..hi` on a copy, then applies its orthogonal factor to
     /// the rest of `T` and to `Z`; returns the size of the selected leading part of the window.
-    fn reorder_window<F: Fn(f64, f64) -> bool>(&mut self, select: &F, lo: usize, hi: usize) -> Result<usize, EquationError> {
+    fn reorder_window<F: Fn(f64, f64) -> bool>(
+        &mut self,
+        select: &F,
+        lo: usize,
+        hi: usize,
+    ) -> Result<usize, EquationError> {
         let n = self.n();
         let w = hi - lo;
         let mut tw = self.t.view((lo, lo), (w, w)).into_owned();
@@ -149,7 +166,9 @@ impl RealSchur {
         self.t.view_mut((lo, lo), (w, w)).copy_from(&tw);
         if hi < n {
             let right = self.t.view((lo, hi), (w, n - hi)).into_owned();
-            self.t.view_mut((lo, hi), (w, n - hi)).copy_from(&(qw.transpose() * right));
+            self.t
+                .view_mut((lo, hi), (w, n - hi))
+                .copy_from(&(qw.transpose() * right));
         }
         if lo > 0 {
             let above = self.t.view((0, lo), (lo, w)).into_owned();
@@ -208,7 +227,11 @@ fn reorder_unblocked<F: Fn(f64, f64) -> bool>(
         };
         // Move it up to ks by adjacent swaps.
         while here > ks {
-            let prev = if here >= ks + 2 && t[(here - 1, here - 2)] != 0.0 { 2 } else { 1 };
+            let prev = if here >= ks + 2 && t[(here - 1, here - 2)] != 0.0 {
+                2
+            } else {
+                1
+            };
             let start = here - prev;
             swap_blocks(t, z, start, prev, s)?;
             here = start;
@@ -407,7 +430,11 @@ fn hessenberg(a: &mut Mat, z: &mut Mat) {
         panels.push((k, v, t));
         k += ib;
     }
-    // Z = P_0·P_1⋯ with P = I − V·T·Vᵀ on rows/columns k+1.., backwards on the identity.
+    // Z = P_0·P_1⋯ with P = I − V·T·Vᵀ on rows/columns k+1.., backwards on the identity
+    // (not wanted when `z` has no rows).
+    if z.nrows() == 0 {
+        return;
+    }
     for (k, v, t) in panels.iter().rev() {
         let m = n - k - 1;
         let zt = z.view((k + 1, k + 1), (m, m)).into_owned();
@@ -490,7 +517,11 @@ fn hessenberg_unblocked(a: &mut Mat, z: &mut Mat) {
             }
         }
     }
-    // Z = H_0·H_1⋯H_{n−3}, accumulated backwards on the identity.
+    // Z = H_0·H_1⋯H_{n−3}, accumulated backwards on the identity (not wanted when `z` has
+    // no rows).
+    if z.nrows() == 0 {
+        return;
+    }
     debug_assert!(z.nrows() == n && z.ncols() == n);
     let zd = z.as_mut_slice();
     for k in (0..n - 2).rev() {
@@ -1165,6 +1196,18 @@ mod tests {
     }
 
     #[test]
+    fn triangular_only_gives_the_same_t() {
+        for (n, seed) in [(5usize, 9u64), (40, 10), (130, 11)] {
+            let a = random(n, seed);
+            let full = RealSchur::new(&a).unwrap();
+            let t_only = RealSchur::triangular_only(&a).unwrap();
+            assert_eq!(t_only.z.nrows(), 0);
+            // The same operations on T: identical bits.
+            assert_eq!(full.t, t_only.t, "n = {n}");
+        }
+    }
+
+    #[test]
     fn blocked_and_unblocked_hessenberg_agree() {
         for (n, seed) in [(96usize, 1u64), (121, 2), (200, 3)] {
             let a = random(n, seed);
@@ -1174,7 +1217,11 @@ mod tests {
             hessenberg_unblocked(&mut h2, &mut z2);
             // Same reflectors in the same order: the same H and Q up to rounding.
             let tol = 1e3 * f64::EPSILON * (n as f64);
-            assert!((&h1 - &h2).norm() < tol * a.norm(), "H differs at n = {n}: {:e}", (&h1 - &h2).norm());
+            assert!(
+                (&h1 - &h2).norm() < tol * a.norm(),
+                "H differs at n = {n}: {:e}",
+                (&h1 - &h2).norm()
+            );
             assert!((&z1 - &z2).norm() < tol, "Q differs at n = {n}");
             for j in 0..n {
                 for i in j + 2..n {
