@@ -208,7 +208,12 @@ fn prepare(
         tolerance: 0.0,
     })?;
     let rinv_bt = refined_solve(&r, &r_chol, &b.transpose());
-    let g = accurate_product(b, &rinv_bt);
+    // Compensated where the residuals are (small orders); a plain product above.
+    let g = if n <= ACCURATE_RESIDUAL_MAX_N {
+        accurate_product(b, &rinv_bt)
+    } else {
+        b * &rinv_bt
+    };
     let g = (&g + g.transpose()) * 0.5;
     let (a_hat, q_hat) = match n_cross {
         Some(nc) => {
@@ -420,7 +425,8 @@ fn dare_sda(a: &Mat, g: &Mat, q: &Mat) -> Result<Mat, EquationError> {
 }
 
 /// Newton refinement in residual-correction form. Returns the best iterate, the steps taken,
-/// the residual history and the Schur form of the final closed-loop matrix.
+/// the residual history and the Schur form of the closed-loop matrix (transposed for the
+/// DARE) at the iterate the last accepted step started from.
 ///
 /// `res_fn` evaluates the residual of an iterate in the subproblem's coordinates together with
 /// the relative residual on the original data, so that the limiting accuracy is set by the
@@ -431,9 +437,10 @@ fn refine(
     x0: Mat,
     max_steps: usize,
     res_fn: &dyn Fn(&Mat) -> (Mat, f64),
-) -> (Mat, usize, Vec<f64>) {
+) -> (Mat, usize, Vec<f64>, Option<RealSchur>) {
     let (mut res, mut rel) = res_fn(&x0);
     let mut hist = vec![rel];
+    let mut last_schur = None;
     let mut x = x0;
     // Below this the residual is rounding noise of its own evaluation: no step can help.
     // Compensated residuals (n ≤ ACCURATE_RESIDUAL_MAX_N) resolve down to ε; plain ones
@@ -475,6 +482,7 @@ fn refine(
             x = xn;
             res = rn;
             rel = reln;
+            last_schur = Some(s);
             if gain > 0.5 {
                 stalls += 1;
                 if stalls >= 2 {
@@ -487,7 +495,7 @@ fn refine(
             break;
         }
     }
-    (x, steps, hist)
+    (x, steps, hist, last_schur)
 }
 
 /// Minimizes `‖(1 − t)·R − t²·V‖_F²` over `t ∈ [0, 2]` (Benner & Byers 1998).
@@ -729,8 +737,8 @@ fn solve_with(
         }
     };
     let solved_order = sub.a.nrows();
-    let (x_sub, steps, hist) = if solved_order == 0 {
-        (Mat::zeros(0, 0), 0, vec![0.0])
+    let (x_sub, steps, hist, step_schur) = if solved_order == 0 {
+        (Mat::zeros(0, 0), 0, vec![0.0], None)
     } else {
         let x0 = match time {
             Time::Continuous => match care_schur(&sub.a, &sub.g, &sub.q) {
@@ -790,8 +798,18 @@ fn solve_with(
         }
     };
     let acl = a - b * &k;
-    let cl_schur = RealSchur::new(&acl)?;
-    let cl = cl_schur.eigenvalues();
+    // The closed loop's Schur form serves the condition estimate (continuous, full problem).
+    // After a Newton step the step's own Schur form (of the closed loop one step earlier, a
+    // change of the order of the final correction) serves it, and the eigenvalues of the
+    // final closed loop are computed without Schur vectors.
+    let reuse = time == Time::Continuous && reduce_to.is_none() && step_schur.is_some();
+    let (cl_schur, cl) = if reuse {
+        (step_schur, RealSchur::triangular_only(&acl)?.eigenvalues())
+    } else {
+        let s = RealSchur::new(&acl)?;
+        let e = s.eigenvalues();
+        (Some(s), e)
+    };
     let margin = match time {
         Time::Continuous => cl.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max),
         Time::Discrete => cl.iter().map(|e| e.0.hypot(e.1)).fold(0.0, f64::max),
@@ -812,7 +830,11 @@ fn solve_with(
     // Condition and forward error on the solved part (its closed loop must be stable).
     let (cond, ferr) = if opts.estimate_condition && solved_order > 0 {
         let ac_sub = closed_loop(time, &sub, &x_sub);
-        let shared = (time == Time::Continuous && reduce_to.is_none()).then_some(&cl_schur);
+        let shared = if time == Time::Continuous && reduce_to.is_none() {
+            cl_schur.as_ref()
+        } else {
+            None
+        };
         match inverse_operator_norm(time, &ac_sub, shared) {
             Some(om) => {
                 let xn = x_sub.norm().max(f64::MIN_POSITIVE);
