@@ -346,8 +346,35 @@ fn residual_plain(a: &Mat, g: &Mat, q: &Mat, x: &Mat) -> (Mat, f64) {
     (res, rel)
 }
 
-/// Laub's Schur method on the scaled Hamiltonian; returns the stabilizing solution or an error.
-fn care_schur(a: &Mat, g: &Mat, q: &Mat) -> Result<Mat, EquationError> {
+/// The closed loop of the Schur solution in the form Laub's method gives for free: with the
+/// stable invariant subspace `[U11; U21]` of the (scaled) Hamiltonian and its Schur block
+/// `T11`, `A − G·X = U11·T11·U11⁻¹`. Lyapunov equations in the closed loop are then solved
+/// without another Schur form: `A_clᵀ·Δ + Δ·A_cl = C` ⇔ `T11ᵀ·Y + Y·T11 = U11ᵀ·C·U11`,
+/// `Δ = U11⁻ᵀ·Y·U11⁻¹`. Used for Newton refinement (a simplified Newton step with this
+/// frozen closed loop) and the condition estimate at orders above
+/// [`ACCURATE_RESIDUAL_MAX_N`]; its accuracy degrades with `cond(U11)`, which both uses
+/// tolerate (a refinement step is kept only if it lowers the residual).
+struct Similar {
+    t11: Mat,
+    u11: Mat,
+    u11t_lu: nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>,
+}
+
+impl Similar {
+    /// Solves `A_clᵀ·Δ + Δ·A_cl = C`.
+    fn lyap(&self, c: &Mat) -> Option<Mat> {
+        let mut y = self.u11.transpose() * c * &self.u11;
+        crate::sylvester::quasi_sylvester(&self.t11, crate::sylvester::Op::T, &self.t11, &mut y);
+        let w = self.u11t_lu.solve(&y)?;
+        let d = self.u11t_lu.solve(&w.transpose())?;
+        let d = d.transpose();
+        Some((&d + d.transpose()) * 0.5)
+    }
+}
+
+/// Laub's Schur method on the scaled Hamiltonian; returns the stabilizing solution and the
+/// closed loop's similarity form ([`Similar`]), or an error.
+fn care_schur(a: &Mat, g: &Mat, q: &Mat) -> Result<(Mat, Similar), EquationError> {
     let n = a.nrows();
     let (qn, gn) = (q.norm(), g.norm());
     let sigma = if qn > 0.0 && gn > 0.0 { (qn / gn).sqrt() } else { 1.0 };
@@ -382,7 +409,12 @@ fn care_schur(a: &Mat, g: &Mat, q: &Mat) -> Result<Mat, EquationError> {
         eigenvalues: Vec::new(),
     })?;
     let x = xt.transpose() * sigma;
-    Ok((&x + x.transpose()) * 0.5)
+    let similar = Similar {
+        t11: s.t.view((0, 0), (n, n)).into_owned(),
+        u11,
+        u11t_lu: lu,
+    };
+    Ok(((&x + x.transpose()) * 0.5, similar))
 }
 
 /// Structure-preserving doubling for the DARE `X = AᵀX(I + GX)⁻¹A + Q`.
@@ -437,6 +469,7 @@ fn refine(
     x0: Mat,
     max_steps: usize,
     res_fn: &dyn Fn(&Mat) -> (Mat, f64),
+    frozen: Option<&Similar>,
 ) -> (Mat, usize, Vec<f64>, Option<RealSchur>) {
     let (mut res, mut rel) = res_fn(&x0);
     let mut hist = vec![rel];
@@ -454,16 +487,27 @@ fn refine(
     let mut steps = 0;
     let mut stalls = 0;
     while steps < max_steps && rel > floor {
-        let ac = closed_loop(time, p, &x);
-        let Ok(s) = RealSchur::new(&match time {
-            Time::Continuous => ac.clone(),
-            Time::Discrete => ac.transpose(),
-        }) else {
-            break;
-        };
-        let delta = match time {
-            Time::Continuous => lyap_transposed_from_schur(&s, &(-&res)),
-            Time::Discrete => stein_from_schur(&s, &(-&res)),
+        let (delta, s) = match frozen {
+            Some(f) => {
+                let Some(d) = f.lyap(&(-&res)) else {
+                    break;
+                };
+                (d, None)
+            }
+            None => {
+                let ac = closed_loop(time, p, &x);
+                let Ok(s) = RealSchur::new(&match time {
+                    Time::Continuous => ac.clone(),
+                    Time::Discrete => ac.transpose(),
+                }) else {
+                    break;
+                };
+                let d = match time {
+                    Time::Continuous => lyap_transposed_from_schur(&s, &(-&res)),
+                    Time::Discrete => stein_from_schur(&s, &(-&res)),
+                };
+                (d, Some(s))
+            }
         };
         let delta = (&delta + delta.transpose()) * 0.5;
         if !delta.iter().all(|v| v.is_finite()) {
@@ -482,7 +526,7 @@ fn refine(
             x = xn;
             res = rn;
             rel = reln;
-            last_schur = Some(s);
+            last_schur = s;
             if gain > 0.5 {
                 stalls += 1;
                 if stalls >= 2 {
@@ -555,7 +599,6 @@ fn closed_loop(time: Time, p: &Sub, x: &Mat) -> Mat {
 ///
 /// `schur`, when given, is the Schur form of `A_c` (continuous) or `A_cᵀ` (discrete).
 fn inverse_operator_norm(time: Time, ac: &Mat, schur: Option<&RealSchur>) -> Option<f64> {
-    let n = ac.nrows();
     let owned;
     let s = match schur {
         Some(s) => s,
@@ -568,16 +611,24 @@ fn inverse_operator_norm(time: Time, ac: &Mat, schur: Option<&RealSchur>) -> Opt
             &owned
         }
     };
+    inverse_operator_norm_with(ac.nrows(), &|z: &Mat| {
+        Some(match time {
+            Time::Continuous => lyap_transposed_from_schur(s, z),
+            Time::Discrete => stein_from_schur(s, z),
+        })
+    })
+}
+
+/// Three steps of power iteration on `Ω⁻¹` given a solver of `Ω(Y) = Z`, from a fixed
+/// symmetric start: an estimate (from below) of `‖Ω⁻¹‖_F`.
+fn inverse_operator_norm_with(n: usize, solve: &dyn Fn(&Mat) -> Option<Mat>) -> Option<f64> {
     // Deterministic symmetric start.
     let mut z = Mat::from_fn(n, n, |i, j| 1.0 + 0.1 * (((i * 7 + j * 7 + i * j) % 13) as f64));
     z = (&z + z.transpose()) * 0.5;
     z /= z.norm();
     let mut est = 0.0f64;
     for _ in 0..3 {
-        let y = match time {
-            Time::Continuous => lyap_transposed_from_schur(s, &z),
-            Time::Discrete => stein_from_schur(s, &z),
-        };
+        let y = solve(&z)?;
         let ny = y.norm();
         if !ny.is_finite() {
             return None;
@@ -737,12 +788,19 @@ fn solve_with(
         }
     };
     let solved_order = sub.a.nrows();
+    let mut similar: Option<Similar> = None;
     let (x_sub, steps, hist, step_schur) = if solved_order == 0 {
         (Mat::zeros(0, 0), 0, vec![0.0], None)
     } else {
+        let use_similar = time == Time::Continuous && reduce_to.is_none() && n > ACCURATE_RESIDUAL_MAX_N;
         let x0 = match time {
             Time::Continuous => match care_schur(&sub.a, &sub.g, &sub.q) {
-                Ok(x) => x,
+                Ok((x, sim)) => {
+                    if use_similar {
+                        similar = Some(sim);
+                    }
+                    x
+                }
                 Err(_) if !structured => return Ok(None),
                 Err(e) => return Err(e),
             },
@@ -761,7 +819,7 @@ fn solve_with(
                 }
             }
         };
-        refine(time, &sub, x0, opts.max_refinement_steps, &res_fn)
+        refine(time, &sub, x0, opts.max_refinement_steps, &res_fn, similar.as_ref())
     };
     let x = match &reduce_to {
         None => x_sub.clone(),
@@ -802,7 +860,7 @@ fn solve_with(
     // After a Newton step the step's own Schur form (of the closed loop one step earlier, a
     // change of the order of the final correction) serves it, and the eigenvalues of the
     // final closed loop are computed without Schur vectors.
-    let reuse = time == Time::Continuous && reduce_to.is_none() && step_schur.is_some();
+    let reuse = time == Time::Continuous && reduce_to.is_none() && (step_schur.is_some() || similar.is_some());
     let (cl_schur, cl) = if reuse {
         (step_schur, RealSchur::triangular_only(&acl)?.eigenvalues())
     } else {
@@ -835,7 +893,11 @@ fn solve_with(
         } else {
             None
         };
-        match inverse_operator_norm(time, &ac_sub, shared) {
+        let est = match &similar {
+            Some(sim) => inverse_operator_norm_with(ac_sub.nrows(), &|c: &Mat| sim.lyap(c)),
+            None => inverse_operator_norm(time, &ac_sub, shared),
+        };
+        match est {
             Some(om) => {
                 let xn = x_sub.norm().max(f64::MIN_POSITIVE);
                 let (res_sub, _) = residual(time, &sub.a, &sub.g, &sub.q, &sub.b, &sub.r, &x_sub);

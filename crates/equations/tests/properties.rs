@@ -171,3 +171,39 @@ fn van_loan_noise_against_stationary_identity() {
         );
     }
 }
+
+#[test]
+fn large_orders_solve_accurately_through_the_closed_loop_similarity() {
+    // Above the compensated-residual order (64) the CARE refines and estimates its condition
+    // through A − GX = U11·T11·U11⁻¹ instead of new Schur forms; the answers must meet the
+    // same standard: small residual, X symmetric PSD, closed loop stable, and the result of
+    // the closed-loop Lyapunov identity AclᵀX + XAcl + Q + KᵀRK = 0.
+    for (n, seed) in [(70usize, 3u64), (96, 4), (130, 5)] {
+        let (a, b, q, r) = system(n, seed);
+        let s = care(&a, &b, &q, &r, None, &RiccatiOptions::default()).unwrap();
+        let rep = &s.report;
+        assert_eq!(rep.kind, SolutionKind::Stabilizing);
+        assert!(
+            rep.relative_residual < 50.0 * n as f64 * EPS,
+            "n = {n}: {:e}",
+            rep.relative_residual
+        );
+        assert!(
+            rep.closed_loop_asymptotically_stable && rep.stabilizing_certified,
+            "n = {n}"
+        );
+        assert!((&s.x - s.x.transpose()).norm() <= 1e-14 * s.x.norm());
+        assert!(min_eig(&s.x) > -1e-12 * s.x.norm());
+        let acl = &a - &b * &s.k;
+        let id = acl.transpose() * &s.x + &s.x * &acl + &q + s.k.transpose() * &r * &s.k;
+        let scale = 2.0 * (acl.norm() * s.x.norm()) + q.norm() + (s.k.transpose() * &r * &s.k).norm();
+        assert!(
+            id.norm() < 1e3 * n as f64 * EPS * scale,
+            "n = {n}: {:e}",
+            id.norm() / scale
+        );
+        // The condition estimate is there.
+        let cond = rep.condition_estimate.expect("estimated");
+        assert!(cond.is_finite() && cond > 0.0);
+    }
+}
