@@ -470,7 +470,7 @@ fn refine(
     max_steps: usize,
     res_fn: &dyn Fn(&Mat) -> (Mat, f64),
     frozen: Option<&Similar>,
-) -> (Mat, usize, Vec<f64>, Option<RealSchur>) {
+) -> Refined {
     let (mut res, mut rel) = res_fn(&x0);
     let mut hist = vec![rel];
     let mut last_schur = None;
@@ -539,7 +539,29 @@ fn refine(
             break;
         }
     }
-    (x, steps, hist, last_schur)
+    Refined {
+        x,
+        steps,
+        hist,
+        schur: last_schur,
+        residual: res,
+        relative_residual: rel,
+    }
+}
+
+/// What [`refine`] returns.
+struct Refined {
+    /// The best iterate.
+    x: Mat,
+    /// Steps taken.
+    steps: usize,
+    /// Relative residual before refinement and after each step.
+    hist: Vec<f64>,
+    /// Schur form of the closed loop the last accepted step started from.
+    schur: Option<RealSchur>,
+    /// The residual of `x` (subproblem coordinates) and its relative size on the original data.
+    residual: Mat,
+    relative_residual: f64,
 }
 
 /// Minimizes `‖(1 − t)·R − t²·V‖_F²` over `t ∈ [0, 2]` (Benner & Byers 1998).
@@ -789,8 +811,15 @@ fn solve_with(
     };
     let solved_order = sub.a.nrows();
     let mut similar: Option<Similar> = None;
-    let (x_sub, steps, hist, step_schur) = if solved_order == 0 {
-        (Mat::zeros(0, 0), 0, vec![0.0], None)
+    let refined = if solved_order == 0 {
+        Refined {
+            x: Mat::zeros(0, 0),
+            steps: 0,
+            hist: vec![0.0],
+            schur: None,
+            residual: Mat::zeros(0, 0),
+            relative_residual: 0.0,
+        }
     } else {
         let use_similar = time == Time::Continuous && reduce_to.is_none() && n > ACCURATE_RESIDUAL_MAX_N;
         let x0 = match time {
@@ -821,6 +850,14 @@ fn solve_with(
         };
         refine(time, &sub, x0, opts.max_refinement_steps, &res_fn, similar.as_ref())
     };
+    let Refined {
+        x: x_sub,
+        steps,
+        hist,
+        schur: step_schur,
+        residual: res_final,
+        relative_residual: rel_final,
+    } = refined;
     let x = match &reduce_to {
         None => x_sub.clone(),
         Some((z, no)) => {
@@ -884,7 +921,12 @@ fn solve_with(
             return Ok(None);
         }
     }
-    let (_, relres) = residual(time, &p.a_hat, &p.g, &p.q_hat, &p.b, &p.r, &x);
+    // Without a reduction the refinement's last residual is that of X on the original data.
+    let relres = if reduce_to.is_none() && solved_order > 0 {
+        rel_final
+    } else {
+        residual(time, &p.a_hat, &p.g, &p.q_hat, &p.b, &p.r, &x).1
+    };
     // Condition and forward error on the solved part (its closed loop must be stable).
     let (cond, ferr) = if opts.estimate_condition && solved_order > 0 {
         let ac_sub = closed_loop(time, &sub, &x_sub);
@@ -900,7 +942,11 @@ fn solve_with(
         match est {
             Some(om) => {
                 let xn = x_sub.norm().max(f64::MIN_POSITIVE);
-                let (res_sub, _) = residual(time, &sub.a, &sub.g, &sub.q, &sub.b, &sub.r, &x_sub);
+                let res_sub = if reduce_to.is_none() {
+                    res_final.clone()
+                } else {
+                    residual(time, &sub.a, &sub.g, &sub.q, &sub.b, &sub.r, &x_sub).0
+                };
                 let terms = match time {
                     Time::Continuous => {
                         2.0 * (&x_sub * &sub.a).norm() + (&x_sub * &sub.g * &x_sub).norm() + sub.q.norm()

@@ -422,7 +422,8 @@ pub struct SampledMode {
 impl SampledMode {
     fn new(m: &Mode, h: f64, states: &[Signal]) -> Self {
         let mag = m.re.hypot(m.im);
-        let (sre, sim) = if mag > 0.0 {
+        // z = 0 to rounding: a state that is gone after one sample (the held forces).
+        let (sre, sim) = if mag > 1e-12 {
             (mag.ln() / h, m.im.atan2(m.re) / h)
         } else {
             (f64::NEG_INFINITY, 0.0)
@@ -445,6 +446,9 @@ impl SampledMode {
 
 impl std::fmt::Display for SampledMode {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if !self.s[0].is_finite() {
+            return write!(f, "z = 0 (gone after one sample) in {}", self.states.join(", "));
+        }
         write!(
             f,
             "|z| = {:.6} at {:.2} Hz (s = {:.3} {} {:.2}i rad/s) in {}",

@@ -406,12 +406,12 @@ pub fn write_lqg(
     }
     let _ = write!(
         html,
-        "<p>Stationary values from the discrete Lyapunov equation of each loop with the same process noise; the LQG adds the sensor noise. The simulated column is the second half of the seeded run below (the truth model, force limits {}); it scatters around the stationary value by the run's length.</p><h2>Simulation</h2><p>Forces at a limit in {:.2} % of the samples.</p><figure>{sim_svg}</figure><figure>{force_svg}</figure><p>Data: lqg.json, lqg-sim.csv, lqg-ka.csv.</p></body></html>",
+        "<p>Stationary values from the discrete Lyapunov equation of each loop with the same process noise; the LQG adds the sensor noise. The simulated column is the second half of the seeded run below, on the truth model with force limits: {}; it scatters around the stationary value by the run's length.</p><h2>Simulation</h2><p>Forces at a limit in {:.2} % of the samples.</p><figure>{sim_svg}</figure><figure>{force_svg}</figure><p>Data: lqg.json, lqg-sim.csv, lqg-ka.csv.</p></body></html>",
         match p.force_limit {
             [Some(f), Some(r)] => format!("±{f:.0} N front, ±{r:.0} N rear"),
             [Some(f), None] => format!("±{f:.0} N front"),
             [None, Some(r)] => format!("±{r:.0} N rear"),
-            [None, None] => "none in the car file".into(),
+            [None, None] => "none (the car file sets none)".into(),
         },
         100.0 * a.saturated_fraction
     );
