@@ -9,7 +9,7 @@
 //!   [`rideheight_equations::care`] (the minimal positive semidefinite solution where modes
 //!   invisible to the cost sit on the imaginary axis, as the half-car's tyre modes do);
 //! - (28) `0 = P11·E + (A − B·F1)ᵀP12 + P12·A_d`, `F2 = R⁻¹BᵀP12`: a Sylvester equation,
-//!   solved by [`rideheight_equations::sylvester`] (Bartels–Stewart).
+//!   solved by [`rideheight_equations::sylvester()`] (Bartels–Stewart).
 
 use crate::{ControlError, Mat, StateSpace};
 use rideheight_equations::{Eig, Mode, RiccatiOptions, RiccatiReport, care, sylvester};

@@ -10,7 +10,7 @@
 //! the controllability staircase of `(A, G)` keeps the excited states, the observability
 //! staircase of that part against `C` keeps what the outputs see
 //! ([`rideheight_equations::controllability`], [`rideheight_equations::observability`]).
-//! If the minimal part is Hurwitz, `P` comes from [`rideheight_equations::lyapunov`]
+//! If the minimal part is Hurwitz, `P` comes from [`rideheight_equations::lyapunov()`]
 //! (Bartels–Stewart); otherwise the answer is [`Stationary::Unbounded`] with the modes that
 //! make the variance grow without bound. The paper's undamped tyres are the example: the
 //! road excites them, so tyre deflection has no stationary variance, while the chassis

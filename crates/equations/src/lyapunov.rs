@@ -7,7 +7,7 @@
 //! Barraud 1977, Kitagawa 1977): `A = U·T·Uᵀ`, solve the quasi-triangular equation for
 //! `Y = Uᵀ·X·U` block by block, return `X = U·Y·Uᵀ` symmetrized. The continuous equation is
 //! singular when two eigenvalues of `A` sum to zero, the discrete one when two multiply to
-//! one; both are refused with the eigenvalues named (see [`crate::sylvester`] for the
+//! one; both are refused with the eigenvalues named (see [`crate::sylvester`](mod@crate::sylvester) for the
 //! tolerance).
 
 use crate::error::EquationError;

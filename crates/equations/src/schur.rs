@@ -93,7 +93,7 @@ impl RealSchur {
     /// split into two real eigenvalues (only possible when the pair is numerically real), each
     /// is judged on its own.
     ///
-    /// Method: DTRSEN's order of adjacent swaps ([`swap_blocks`]), organized in windows as in
+    /// Method: DTRSEN's order of adjacent Bai–Demmel swaps, organized in windows as in
     /// Kressner, "Block algorithms for reordering standard and generalized Schur forms", ACM
     /// TOMS 32 (2006): the swaps of one window are applied to a copy of its diagonal block while
     /// their orthogonal factor is accumulated, and the rest of `T` and `Z` is updated once per
