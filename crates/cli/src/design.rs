@@ -545,6 +545,10 @@ pub struct AnalyzeArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also write analyze.json, analyze.csv and analyze.html into this directory (replaced
+    /// atomically).
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 /// The road of `--road` (`paper`, or `iso:A` … `iso:H`) with `--road-rms` for the paper's;
@@ -606,6 +610,16 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     } else {
         None
     };
+    if let Some(dest) = &a.out {
+        let secs = time("mc-duration", &a.mc_duration)?;
+        let dir = rideheight_study::analysis_report::write_analysis(
+            &p,
+            &an,
+            mc.as_ref().map(|m| (m.as_slice(), a.monte_carlo, secs)),
+            dest,
+        )?;
+        eprintln!("wrote {}", dir.join("analyze.html").display());
+    }
     if a.json {
         let v = json!({"analysis": an, "monte_carlo": mc.as_ref().map(|m| m.iter().map(|(n, mean, se)| json!({"name": n, "mean": mean, "standard_error": se})).collect::<Vec<_>>())});
         println!("{}", serde_json::to_string_pretty(&v).expect("serializable"));

@@ -332,3 +332,38 @@ fn lqg_reports_margins_and_names_what_a_sensor_set_cannot_see() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("sonar"));
 }
+
+#[test]
+fn analyze_writes_a_page_with_the_monte_carlo_beside_the_exact_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args([
+            "analyze",
+            "--road",
+            "iso:C",
+            "--monte-carlo",
+            "2",
+            "--mc-duration",
+            "5 s",
+            "--out",
+        ])
+        .arg(dir.path().join("a"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let html = std::fs::read_to_string(dir.path().join("a/analyze.html")).unwrap();
+    assert!(
+        html.contains("rms_cpdp") && html.contains("Monte Carlo (2 seeded runs"),
+        "{html}"
+    );
+    assert!(
+        html.contains("unbounded"),
+        "the paper's undamped tyres make stroke unbounded"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("a/analyze.csv")).unwrap();
+    let row = csv.lines().find(|l| l.starts_with("rms_pitch,")).unwrap();
+    assert_eq!(row.split(',').count(), 6, "{row}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("a/analyze.json")).unwrap()).unwrap();
+    assert_eq!(v["monte_carlo"]["runs"], 2);
+}

@@ -9,6 +9,7 @@
 #![deny(missing_docs)]
 
 pub mod analysis;
+pub mod analysis_report;
 pub mod claims;
 pub mod digital;
 pub mod digital_report;
