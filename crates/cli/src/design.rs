@@ -615,7 +615,11 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
         let dir = rideheight_study::analysis_report::write_analysis(
             &p,
             &an,
-            mc.as_ref().map(|m| (m.as_slice(), a.monte_carlo, secs)),
+            mc.as_ref().map(|m| rideheight_study::analysis_report::MonteCarloRun {
+                rows: m.as_slice(),
+                runs: a.monte_carlo,
+                seconds: secs,
+            }),
             dest,
         )?;
         eprintln!("wrote {}", dir.join("analyze.html").display());

@@ -20,23 +20,34 @@ fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
-/// Writes `analyze.json`, `analyze.csv` and `analyze.html` into `dest` (replaced atomically);
-/// `mc` holds `(name, mean, standard error)` of a Monte Carlo run, if one was made.
+/// A Monte Carlo cross-check to show beside the exact values.
+#[derive(Clone, Copy, Debug)]
+pub struct MonteCarloRun<'a> {
+    /// `(name, mean, standard error)` per quantity.
+    pub rows: &'a [(String, f64, f64)],
+    /// Number of seeded runs.
+    pub runs: usize,
+    /// Length of each run (s).
+    pub seconds: f64,
+}
+
+/// Writes `analyze.json`, `analyze.csv` and `analyze.html` into `dest` (replaced atomically),
+/// with the Monte Carlo cross-check if one was made.
 pub fn write_analysis(
     p: &HalfCarParams,
     an: &Analysis,
-    mc: Option<(&[(String, f64, f64)], usize, f64)>,
+    mc: Option<MonteCarloRun<'_>>,
     dest: &Path,
 ) -> Result<PathBuf, StudyError> {
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
-    let mc_rows = mc.map(|m| m.0);
+    let mc_rows = mc.map(|m| m.rows);
     let json = serde_json::json!({
         "car": p,
         "analysis": an,
-        "monte_carlo": mc.map(|(rows, runs, seconds)| serde_json::json!({
-            "runs": runs,
-            "seconds_each": seconds,
-            "quantities": rows.iter().map(|(n, mean, se)| serde_json::json!({"name": n, "mean": mean, "standard_error": se})).collect::<Vec<_>>(),
+        "monte_carlo": mc.map(|m| serde_json::json!({
+            "runs": m.runs,
+            "seconds_each": m.seconds,
+            "quantities": m.rows.iter().map(|(n, mean, se)| serde_json::json!({"name": n, "mean": mean, "standard_error": se})).collect::<Vec<_>>(),
         })),
     });
     out.write(
@@ -68,8 +79,8 @@ pub fn write_analysis(
         an.road_rms
     );
     html.push_str("<table><tr><th>quantity</th><th>unit</th><th>exact</th>");
-    if let Some((_, runs, seconds)) = mc {
-        let _ = write!(html, "<th>Monte Carlo ({runs} seeded runs of {seconds} s)</th>");
+    if let Some(m) = mc {
+        let _ = write!(html, "<th>Monte Carlo ({} seeded runs of {} s)</th>", m.runs, m.seconds);
     }
     html.push_str("</tr>");
     for q in &an.quantities {
