@@ -212,3 +212,25 @@ fn bad_options_refused() {
     assert!(matches!(e, EquationError::BadOption { .. }), "{e}");
     assert!(zoh(&a, &a, 0.0).is_err());
 }
+
+#[test]
+fn stable_modes_left_alone_are_named_although_a_stabilizing_solution_exists() {
+    // The CARE first tries the Schur method without the staircases; a stable mode that the
+    // cost does not see (−3, decoupled) or that no input reaches (−5) stays an eigenvalue of
+    // the closed loop, which sends it down the structured path that names both.
+    let a = m(3, 3, &[1.0, 0.0, 0.0, 0.0, -3.0, 0.0, 0.0, 0.0, -5.0]);
+    let b = m(3, 1, &[1.0, 1.0, 0.0]);
+    let q = m(3, 3, &[1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+    let s = care(&a, &b, &q, &m(1, 1, &[1.0]), None, &opts()).unwrap();
+    assert_eq!(s.report.kind, SolutionKind::Stabilizing);
+    assert!(s.report.closed_loop_asymptotically_stable);
+    let mut eigs: Vec<f64> = s.report.unmoved_modes.iter().map(|md| md.re).collect();
+    eigs.sort_by(f64::total_cmp);
+    assert_eq!(eigs.len(), 2, "{:?}", s.report.unmoved_modes);
+    assert!(
+        (eigs[0] + 5.0).abs() < 1e-12 && (eigs[1] + 3.0).abs() < 1e-12,
+        "{eigs:?}"
+    );
+    // x' = x + u, cost x² + u²: X11 = 1 + √2.
+    assert!((s.x[(0, 0)] - (1.0 + 2f64.sqrt())).abs() < 1e-14);
+}
