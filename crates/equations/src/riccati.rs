@@ -733,7 +733,13 @@ fn solve(
     // was left unmoved (an uncontrollable mode, or one the cost does not see, stays an
     // eigenvalue of A − BK), so the staircases could only have confirmed it. Otherwise the
     // structured path below decides, names the modes, or reports the error.
-    if time == Time::Continuous && p.q_psd {
+    // States that are exactly unreachable or unseen by the sparsity pattern alone (the
+    // half-car's tyres) are certain to be left alone: go straight to the structured path.
+    let exact_gap = || {
+        crate::structure::structurally_reachable(&p.a_hat, &p.b).contains(&false)
+            || crate::structure::structurally_reachable(&p.a_hat.transpose(), &p.q_hat).contains(&false)
+    };
+    if time == Time::Continuous && p.q_psd && !exact_gap() {
         if let Some(s) = solve_with(time, a, b, &p, opts, false)? {
             return Ok(s);
         }

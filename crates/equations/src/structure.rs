@@ -153,7 +153,7 @@ pub fn default_tolerance(a: &Mat, b: &Mat) -> f64 {
 
 /// States structurally reachable from the inputs: BFS from the rows where `B` is nonzero,
 /// along edges `j → i` wherever `A[i][j] ≠ 0`. The others are exactly unreachable.
-fn structurally_reachable(a: &Mat, b: &Mat) -> Vec<bool> {
+pub(crate) fn structurally_reachable(a: &Mat, b: &Mat) -> Vec<bool> {
     let n = a.nrows();
     let mut reach = vec![false; n];
     let mut stack: Vec<usize> = (0..n).filter(|&i| (0..b.ncols()).any(|j| b[(i, j)] != 0.0)).collect();
