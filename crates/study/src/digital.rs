@@ -579,6 +579,9 @@ pub struct LqgAnalysis {
     pub unmoved: Vec<SampledMode>,
     /// Loop-at-a-time margins at each actuator.
     pub margins: Vec<(String, Margins)>,
+    /// Frequency response of each broken loop: `(actuator, [(Hz, |L| in dB, ∠L in degrees)])`
+    /// on 400 log-spaced frequencies up to the Nyquist frequency.
+    pub loop_response: Vec<(String, Vec<(f64, f64, f64)>)>,
     /// Aero-stiffness robustness.
     pub ka: KaRobustness,
     /// Stationary RMS values and the simulation's.
@@ -682,9 +685,19 @@ pub fn lqg_analysis(
     let acting_radius = radius_excluding(&acl, &marginal)?;
     let nyquist = 0.5 / d.h;
     let mut ms = Vec::new();
+    let mut loop_response = Vec::new();
     for (i, name) in ["front actuator", "rear actuator"].iter().enumerate() {
         let l = discrete_loop(&g.phi, &g.gamma, &g.c, &ctrl, i, d.h);
         ms.push((name.to_string(), margins(&l, 0.01, nyquist, 3000)?));
+        let pts = 400;
+        let resp = (0..pts)
+            .map(|k| {
+                let f = 0.01 * (nyquist / 0.01).powf(k as f64 / (pts - 1) as f64);
+                let v = l.response(2.0 * std::f64::consts::PI * f);
+                (f, 20.0 * v.norm().log10(), v.arg().to_degrees())
+            })
+            .collect();
+        loop_response.push((name.to_string(), resp));
     }
     // k_a robustness.
     let at = |pct: f64| ka_radius(p, d, o, pct, &marginal);
@@ -855,6 +868,7 @@ pub fn lqg_analysis(
             acting_radius,
             unmoved,
             margins: ms,
+            loop_response,
             ka,
             loss,
             loss_note,

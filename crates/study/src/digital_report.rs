@@ -313,6 +313,69 @@ pub fn write_lqg(
             ],
         },
     )?;
+    let loops_svg = write_line(
+        &out,
+        "lqg-loops",
+        &LineChart {
+            log_x: true,
+            log_y: false,
+            title: "Loop gain at each actuator, the other loop closed".into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "|L| (dB)".into(),
+            series: a
+                .loop_response
+                .iter()
+                .map(|(name, r)| Series {
+                    label: name.clone(),
+                    x: r.iter().map(|p| p.0).collect(),
+                    y: r.iter().map(|p| p.1).collect(),
+                })
+                .chain(std::iter::once(Series {
+                    label: "0 dB".into(),
+                    x: vec![
+                        a.loop_response
+                            .first()
+                            .map_or(0.01, |r| r.1.first().map_or(0.01, |p| p.0)),
+                        a.loop_response
+                            .first()
+                            .map_or(500.0, |r| r.1.last().map_or(500.0, |p| p.0)),
+                    ],
+                    y: vec![0.0, 0.0],
+                }))
+                .collect(),
+        },
+    )?;
+    let phase_svg = write_line(
+        &out,
+        "lqg-loops-phase",
+        &LineChart {
+            log_x: true,
+            log_y: false,
+            title: "Loop phase at each actuator".into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "∠L (degrees)".into(),
+            series: a
+                .loop_response
+                .iter()
+                .map(|(name, r)| Series {
+                    label: name.clone(),
+                    x: r.iter().map(|p| p.0).collect(),
+                    y: r.iter().map(|p| p.2).collect(),
+                })
+                .collect(),
+        },
+    )?;
+    let loop_csv = {
+        let mut t = String::from("actuator,frequency_hz,gain_db,phase_deg\n");
+        for (name, r) in &a.loop_response {
+            for p in r {
+                let _ = writeln!(t, "{},{:e},{:e},{:e}", name.replace(' ', "_"), p.0, p.1, p.2);
+            }
+        }
+        t
+    };
+    out.write("lqg-loops.csv", &loop_csv)
+        .map_err(|e| io(&out.path("lqg-loops.csv"), e))?;
     let mut html = format!(
         "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight lqg</title>{STYLE}</head><body><h1>Sampled LQG controller</h1><p>Car: {}. Sample period {} ms, computation delay {} ms. Sensors: {}. Design model: {} states plus the two held forces; the estimator and the controller run on it, the simulation on the full model ({} states with the road).</p>",
         p.name,
@@ -373,7 +436,7 @@ pub fn write_lqg(
     }
     let _ = write!(
         html,
-        "</table><p>Loop at a time: the other actuator's loop closed. The open loop is unstable (the aero spring), so the loop needs a minimum gain as well as tolerating a maximum.</p><h2>Aero stiffness</h2><p>Stable for k_a from {:+.1} % to {:+.1} % of the design value; over ±{} %: {}.</p><figure>{ka_svg}</figure>",
+        "</table><p>Loop at a time: the other actuator's loop closed. The open loop is unstable (the aero spring), so the loop needs a minimum gain as well as tolerating a maximum.</p><figure>{loops_svg}<figcaption>Loop gain; the phase margin is read where a line crosses 0 dB.</figcaption></figure><figure>{phase_svg}</figure><h2>Aero stiffness</h2><p>Stable for k_a from {:+.1} % to {:+.1} % of the design value; over ±{} %: {}.</p><figure>{ka_svg}</figure>",
         a.ka.lowest_stable,
         a.ka.highest_stable,
         a.ka.percent,
@@ -406,7 +469,7 @@ pub fn write_lqg(
     }
     let _ = write!(
         html,
-        "<p>Stationary values from the discrete Lyapunov equation of each loop with the same process noise; the LQG adds the sensor noise. The simulated column is the second half of the seeded run below, on the truth model with force limits: {}; it scatters around the stationary value by the run's length.</p><h2>Simulation</h2><p>Forces at a limit in {:.2} % of the samples.</p><figure>{sim_svg}</figure><figure>{force_svg}</figure><p>Data: lqg.json, lqg-sim.csv, lqg-ka.csv.</p></body></html>",
+        "<p>Stationary values from the discrete Lyapunov equation of each loop with the same process noise; the LQG adds the sensor noise. The simulated column is the second half of the seeded run below, on the truth model with force limits: {}; it scatters around the stationary value by the run's length.</p><h2>Simulation</h2><p>Forces at a limit in {:.2} % of the samples.</p><figure>{sim_svg}</figure><figure>{force_svg}</figure><p>Data: lqg.json, lqg-sim.csv, lqg-ka.csv, lqg-loops.csv.</p></body></html>",
         match p.force_limit {
             [Some(f), Some(r)] => format!("±{f:.0} N front, ±{r:.0} N rear"),
             [Some(f), None] => format!("±{f:.0} N front"),
