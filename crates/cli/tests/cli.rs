@@ -310,6 +310,8 @@ fn lqg_reports_margins_and_names_what_a_sensor_set_cannot_see() {
         "lqg-ka.csv",
         "lqg-sim.svg",
         "lqg-ka.png",
+        "lqg-loops.svg",
+        "lqg-loops.csv",
     ] {
         assert!(dir.path().join("l").join(f).exists(), "{f}");
     }

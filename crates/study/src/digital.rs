@@ -567,6 +567,9 @@ pub struct LossRow {
     pub simulated: Option<f64>,
 }
 
+/// A frequency response as `(Hz, gain in dB, phase in degrees)` points.
+pub type FrequencyResponse = Vec<(f64, f64, f64)>;
+
 /// The analysis of an LQG design.
 #[derive(Clone, Debug, Serialize)]
 pub struct LqgAnalysis {
@@ -581,7 +584,7 @@ pub struct LqgAnalysis {
     pub margins: Vec<(String, Margins)>,
     /// Frequency response of each broken loop: `(actuator, [(Hz, |L| in dB, ∠L in degrees)])`
     /// on 400 log-spaced frequencies up to the Nyquist frequency.
-    pub loop_response: Vec<(String, Vec<(f64, f64, f64)>)>,
+    pub loop_response: Vec<(String, FrequencyResponse)>,
     /// Aero-stiffness robustness.
     pub ka: KaRobustness,
     /// Stationary RMS values and the simulation's.
