@@ -542,6 +542,10 @@ pub struct AnalyzeArgs {
     /// Length of each Monte Carlo run, e.g. "100 s".
     #[arg(long, default_value = "100 s")]
     mc_duration: String,
+    /// First seed of the Monte Carlo runs (run k uses seed + k): change it to draw fresh noise,
+    /// e.g. when comparing two roads.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
@@ -605,7 +609,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
             a.monte_carlo,
             time("mc-duration", &a.mc_duration)?,
             1e-3,
-            1,
+            a.seed,
         )?)
     } else {
         None
@@ -619,6 +623,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
                 rows: m.as_slice(),
                 runs: a.monte_carlo,
                 seconds: secs,
+                seed: a.seed,
             }),
             dest,
         )?;

@@ -29,6 +29,8 @@ pub struct MonteCarloRun<'a> {
     pub runs: usize,
     /// Length of each run (s).
     pub seconds: f64,
+    /// Seed of the first run (run k uses seed + k).
+    pub seed: u64,
 }
 
 /// Writes `analyze.json`, `analyze.csv` and `analyze.html` into `dest` (replaced atomically),
@@ -47,6 +49,7 @@ pub fn write_analysis(
         "monte_carlo": mc.map(|m| serde_json::json!({
             "runs": m.runs,
             "seconds_each": m.seconds,
+            "first_seed": m.seed,
             "quantities": m.rows.iter().map(|(n, mean, se)| serde_json::json!({"name": n, "mean": mean, "standard_error": se})).collect::<Vec<_>>(),
         })),
     });
