@@ -5,13 +5,11 @@
 //!   TAC 23 (1978), Theorem 1): with `x(t) = e^{At}x_k + ∫₀ᵗe^{As}ds·B·u_k` over one period,
 //!   `∫₀ʰ xᵀQx + uᵀRu dt = [x_k; u_k]ᵀ·[[Q_d, N], [Nᵀ, R_d]]·[x_k; u_k]`, read off one block
 //!   exponential of `[[−Fᵀ, Q_z], [0, F]]·h` with `F = [[A, B], [0, 0]]`, `Q_z = diag(Q, R)`.
-//! - Discrete LQR: `K` from the DARE with the cross term ([`rideheight_equations::dare`]).
-//! - Kalman filter: the prior covariance `P` from the dual DARE `(Φᵀ, Cᵀ, W, V)`, and the
-//!   measurement-update gain `L = P·Cᵀ·(C·P·Cᵀ + V)⁻¹` (Anderson & Moore, *Optimal Filtering*,
-//!   1979, ch. 4).
+//! - The delay-aware LQG ([`delay_aware_lqg`]): the regulator of [`crate::delay`] and the
+//!   discrete Kalman filter of [`crate::kalman`] on the delay-augmented model.
 
 use crate::{ControlError, Mat};
-use rideheight_equations::{RiccatiOptions, dare, expm, zoh};
+use rideheight_equations::expm;
 
 /// The sampled cost `(Q_d, R_d, N)` of `∫ xᵀQx + uᵀRu dt` over one period `h` with the input
 /// held (module docs).
@@ -53,41 +51,6 @@ pub struct SampledLqg {
     pub k: Mat,
     /// Measurement-update gain.
     pub l: Mat,
-}
-
-/// Designs the sampled LQG controller: cost `∫ xᵀQx + uᵀRu`, process noise `W` (intensity,
-/// continuous, sampled by Van Loan), measurement noise covariance `V` per sample.
-pub fn sampled_lqg(
-    a: &Mat,
-    b: &Mat,
-    c: &Mat,
-    q: &Mat,
-    r: &Mat,
-    w: &Mat,
-    v: &Mat,
-    h: f64,
-) -> Result<SampledLqg, ControlError> {
-    let (phi, gamma) = zoh(a, b, h)?;
-    let (qd, rd, nd) = sampled_cost(a, b, q, r, h)?;
-    let opts = RiccatiOptions::default();
-    let lq = dare(&phi, &gamma, &qd, &rd, Some(&nd), &opts)?;
-    let (_, wd) = rideheight_equations::van_loan_noise(a, w, h)?;
-    let kf = dare(&phi.transpose(), &c.transpose(), &wd, v, None, &opts)?;
-    let p = &kf.x;
-    let s = c * p * c.transpose() + v;
-    let l = (s.lu().solve(&(c * p)).ok_or_else(|| ControlError::Invalid {
-        what: "innovation covariance C·P·Cᵀ + V".into(),
-        value: "singular".into(),
-        allowed: "positive definite".into(),
-    })?)
-    .transpose();
-    Ok(SampledLqg {
-        phi,
-        gamma,
-        c: c.clone(),
-        k: lq.k,
-        l,
-    })
 }
 
 /// The delay-aware sampled LQG design: the regulator of [`crate::delay::delay_aware_lqr`] on
@@ -182,6 +145,7 @@ pub fn reference_step(d: &SampledLqg, u_min: &[f64], u_max: &[f64], xhat: &mut [
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rideheight_equations::zoh;
 
     #[test]
     fn sampled_cost_matches_a_fine_riemann_sum() {
@@ -210,24 +174,26 @@ mod tests {
 
     #[test]
     fn sampled_lqg_is_stable() {
-        // An unstable scalar-like plant (aero spring) with position measured.
+        // An unstable scalar-like plant (aero spring) with position measured, no delay.
         let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, 80.0, 0.0]);
         let b = Mat::from_row_slice(2, 1, &[0.0, 1.0]);
         let c = Mat::from_row_slice(1, 2, &[1.0, 0.0]);
-        let d = sampled_lqg(
+        let (d, _, _) = delay_aware_lqg(
             &a,
             &b,
             &c,
-            &Mat::identity(2, 2),
-            &Mat::from_element(1, 1, 1e-3),
+            &Mat::zeros(1, 1),
+            (&Mat::identity(2, 2), &Mat::from_element(1, 1, 1e-3)),
             &Mat::identity(2, 2),
             &Mat::from_element(1, 1, 1e-6),
             1e-3,
+            0.0,
         )
         .unwrap();
+        let id = Mat::identity(3, 3);
         let acl = &d.phi - &d.gamma * &d.k;
         assert!(rideheight_equations::spectral_radius(&acl).unwrap() < 1.0);
-        let aest = (Mat::identity(2, 2) - &d.l * &d.c) * &d.phi;
+        let aest = (id - &d.l * &d.c) * &d.phi;
         assert!(rideheight_equations::spectral_radius(&aest).unwrap() < 1.0);
     }
 }

@@ -9,12 +9,7 @@ use rideheight_vehicle::HalfCarParams;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-fn io(path: &Path, e: std::io::Error) -> StudyError {
-    StudyError::Io {
-        path: path.display().to_string(),
-        source: e,
-    }
-}
+use crate::io_error as io;
 
 fn esc(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")

@@ -637,6 +637,12 @@ pub fn ka_radius(
     perturbed_loop(&p2, d, o, &ctrl, skip)
 }
 
+/// RMS of CPDP, pitch, front and rear force from the covariances of the outputs `y` and of
+/// the forces `u` (the order of [`LossRow`]s).
+fn rms_of(y: &Mat, u: &Mat) -> Vec<f64> {
+    vec![y[(0, 0)].sqrt(), y[(1, 1)].sqrt(), u[(0, 0)].sqrt(), u[(1, 1)].sqrt()]
+}
+
 /// The spectral radius of `a` without one eigenvalue near each of `skip` (within 1e-6).
 fn radius_excluding(a: &Mat, skip: &[[f64; 2]]) -> Result<f64, StudyError> {
     let mut eig = rideheight_equations::eigenvalues(a).map_err(rideheight_control::ControlError::from)?;
@@ -757,14 +763,7 @@ pub fn lqg_analysis(
         w.view_mut((0, 0), (n, n)).copy_from(&wd);
         if spectral_radius(&a).map_err(rideheight_control::ControlError::from)? < 1.0 - 1e-9 {
             let s = dlyap(&a, &w).map_err(rideheight_control::ControlError::from)?.x;
-            let y = &cost_z * &s * cost_z.transpose();
-            let u = k * &s * k.transpose();
-            Some(vec![
-                y[(0, 0)].sqrt(),
-                y[(1, 1)].sqrt(),
-                u[(0, 0)].sqrt(),
-                u[(1, 1)].sqrt(),
-            ])
+            Some(rms_of(&(&cost_z * &s * cost_z.transpose()), &(k * &s * k.transpose())))
         } else {
             None
         }
@@ -780,17 +779,11 @@ pub fn lqg_analysis(
         let s = dlyap(&acl, &w).map_err(rideheight_control::ControlError::from)?.x;
         let mut cy = Mat::zeros(2, nz + nk);
         cy.view_mut((0, 0), (2, nz)).copy_from(&cost_z);
-        let y = &cy * &s * cy.transpose();
         let mut cu = Mat::zeros(m, nz + nk);
         cu.view_mut((0, 0), (m, nz)).copy_from(&(&ctrl.d * &g.c));
         cu.view_mut((0, nz), (m, nk)).copy_from(&ctrl.c);
         let u = &cu * &s * cu.transpose() + &ctrl.d * &v * ctrl.d.transpose();
-        Some(vec![
-            y[(0, 0)].sqrt(),
-            y[(1, 1)].sqrt(),
-            u[(0, 0)].sqrt(),
-            u[(1, 1)].sqrt(),
-        ])
+        Some(rms_of(&(&cy * &s * cy.transpose()), &u))
     } else {
         None
     };

@@ -10,12 +10,7 @@ use rideheight_vehicle::HalfCarParams;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-fn io(path: &Path, e: std::io::Error) -> StudyError {
-    StudyError::Io {
-        path: path.display().to_string(),
-        source: e,
-    }
-}
+use crate::io_error as io;
 
 const STYLE: &str = "<style>body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f4f4f4}figcaption{color:#555;font-size:.9em}.bad{color:#a00}</style>";
 
@@ -25,6 +20,19 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
         Some(x) => format!("{x}"),
         None => "—".into(),
     }
+}
+
+/// One line per actuator of the loop frequency response against frequency; `pick` chooses
+/// gain or phase from `(Hz, dB, degrees)`.
+fn loop_series(a: &LqgAnalysis, pick: fn(&(f64, f64, f64)) -> f64) -> Vec<Series> {
+    a.loop_response
+        .iter()
+        .map(|(name, r)| Series {
+            label: name.clone(),
+            x: r.iter().map(|p| p.0).collect(),
+            y: r.iter().map(pick).collect(),
+        })
+        .collect()
 }
 
 /// The design at the chosen `(h, τ)`, summarised for the page and the JSON.
@@ -322,14 +330,8 @@ pub fn write_lqg(
             title: "Loop gain at each actuator, the other loop closed".into(),
             x_label: "frequency (Hz)".into(),
             y_label: "|L| (dB)".into(),
-            series: a
-                .loop_response
-                .iter()
-                .map(|(name, r)| Series {
-                    label: name.clone(),
-                    x: r.iter().map(|p| p.0).collect(),
-                    y: r.iter().map(|p| p.1).collect(),
-                })
+            series: loop_series(a, |p| p.1)
+                .into_iter()
                 .chain(std::iter::once(Series {
                     label: "0 dB".into(),
                     x: vec![
@@ -354,15 +356,7 @@ pub fn write_lqg(
             title: "Loop phase at each actuator".into(),
             x_label: "frequency (Hz)".into(),
             y_label: "∠L (degrees)".into(),
-            series: a
-                .loop_response
-                .iter()
-                .map(|(name, r)| Series {
-                    label: name.clone(),
-                    x: r.iter().map(|p| p.0).collect(),
-                    y: r.iter().map(|p| p.2).collect(),
-                })
-                .collect(),
+            series: loop_series(a, |p| p.2),
         },
     )?;
     let loop_csv = {

@@ -347,10 +347,8 @@ fn write_both(
     };
     let svg = svg.map_err(fig)?;
     let name = format!("{stem}.svg");
-    out.write(&name, &svg).map_err(|e| crate::StudyError::Io {
-        path: out.path(&name).display().to_string(),
-        source: e,
-    })?;
+    out.write(&name, &svg)
+        .map_err(|e| crate::io_error(&out.path(&name), e))?;
     png(&out.path(&format!("{stem}.png"))).map_err(fig)?;
     Ok(svg)
 }

@@ -23,6 +23,14 @@ pub mod scenario;
 pub mod sweep;
 pub mod tradeoff;
 
+/// The error for a file or directory that could not be written.
+pub(crate) fn io_error(path: &std::path::Path, e: std::io::Error) -> StudyError {
+    StudyError::Io {
+        path: path.display().to_string(),
+        source: e,
+    }
+}
+
 /// Errors of the study layer.
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {

@@ -11,11 +11,21 @@ use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-fn io(path: &Path, e: std::io::Error) -> StudyError {
-    StudyError::Io {
-        path: path.display().to_string(),
-        source: e,
-    }
+use crate::io_error as io;
+
+/// The closed-loop chassis poles (below 100 rad/s, one of each conjugate pair) as text.
+fn chassis_poles(reg: &rideheight_control::Regulator) -> Vec<String> {
+    reg.closed_loop_poles
+        .iter()
+        .filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0)
+        .map(|e| {
+            if e.1 == 0.0 {
+                format!("{:.4}", e.0)
+            } else {
+                format!("{:.4} ± {:.4}i", e.0, e.1)
+            }
+        })
+        .collect()
 }
 
 fn rho_label(r: f64) -> String {
@@ -330,19 +340,7 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     }
     md.push_str("---|---|\n");
     for d in d0 {
-        let chassis: Vec<String> = d
-            .reg
-            .closed_loop_poles
-            .iter()
-            .filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0)
-            .map(|e| {
-                if e.1 == 0.0 {
-                    format!("{:.4}", e.0)
-                } else {
-                    format!("{:.4} ± {:.4}i", e.0, e.1)
-                }
-            })
-            .collect();
+        let chassis = chassis_poles(&d.reg);
         for (i, name) in inputs.iter().enumerate() {
             let _ = write!(
                 md,
@@ -459,19 +457,7 @@ u = −F1·x − F2·x_d,  F1 = R⁻¹BᵀP11,  F2 = R⁻¹BᵀP12
     // Gains.
     s.push_str("<h2>Gains and poles at the paper's four ρ</h2>");
     for d in &study.designs {
-        let chassis: Vec<String> = d
-            .reg
-            .closed_loop_poles
-            .iter()
-            .filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0)
-            .map(|e| {
-                if e.1 == 0.0 {
-                    format!("{:.4}", e.0)
-                } else {
-                    format!("{:.4} ± {:.4}i", e.0, e.1)
-                }
-            })
-            .collect();
+        let chassis = chassis_poles(&d.reg);
         let _ = write!(
             s,
             "<h3>{}</h3><p>F1 (N per state unit):</p>{}<p>F2: max |F2| = {:.1e}. Closed-loop chassis poles: {}. CARE relative residual {:.1e}, {}.</p>",

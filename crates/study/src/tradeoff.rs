@@ -142,10 +142,7 @@ pub fn write_tradeoff(
     pas: &Analysis,
     dest: &Path,
 ) -> Result<PathBuf, StudyError> {
-    let io = |path: &Path, e: std::io::Error| StudyError::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
+    let io = crate::io_error;
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
     let mut header = vec!["family".to_string(), "q_cpdp".into(), "q_pitch".into()];
     header.extend(COLUMNS.iter().map(|s| s.to_string()));

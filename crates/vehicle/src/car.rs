@@ -95,123 +95,112 @@ impl Default for SensorNoise {
     }
 }
 
-/// An optional key of the car file: absent means the paper's value (zero, or unknown).
-pub struct OptionalKey {
-    /// The key.
-    pub key: &'static str,
-    /// Its dimension.
-    pub dim: Dimension,
-    /// Unit for `car init`/`car show`.
-    pub paper_unit: &'static str,
-    /// What it is.
-    pub description: &'static str,
-}
-
-/// Optional keys (values ≥ 0; `ride_height` > 0).
-pub const OPTIONAL_KEYS: &[OptionalKey] = &[
-    OptionalKey {
+/// Optional keys: absent means the paper's value (zero, or unknown); values ≥ 0, and > 0 for
+/// the limits, bandwidth, ride height and noise levels.
+pub const OPTIONAL_KEYS: &[Key] = &[
+    Key {
         key: "c_tf",
         dim: Dimension::Damping,
         paper_unit: "lbf*s/in",
         description: "front tyre damping, both tyres (default 0: the paper's undamped tyres)",
     },
-    OptionalKey {
+    Key {
         key: "c_tr",
         dim: Dimension::Damping,
         paper_unit: "lbf*s/in",
         description: "rear tyre damping, both tyres (default 0)",
     },
-    OptionalKey {
+    Key {
         key: "k_sf",
         dim: Dimension::Stiffness,
         paper_unit: "lbf/in",
         description: "passive spring in parallel with the front actuator (default 0: the paper's ideal actuators; 1980s cars ran about 10000 lbf/in)",
     },
-    OptionalKey {
+    Key {
         key: "k_sr",
         dim: Dimension::Stiffness,
         paper_unit: "lbf/in",
         description: "passive spring in parallel with the rear actuator (default 0)",
     },
-    OptionalKey {
+    Key {
         key: "c_sf",
         dim: Dimension::Damping,
         paper_unit: "lbf*s/in",
         description: "passive damper in parallel with the front actuator (default 0)",
     },
-    OptionalKey {
+    Key {
         key: "c_sr",
         dim: Dimension::Damping,
         paper_unit: "lbf*s/in",
         description: "passive damper in parallel with the rear actuator (default 0)",
     },
-    OptionalKey {
+    Key {
         key: "ride_height",
         dim: Dimension::Length,
         paper_unit: "in",
         description: "static ride height of the floor at the centre of pressure (default: unknown; needed for the floor-contact probability)",
     },
-    OptionalKey {
+    Key {
         key: "force_limit_front",
         dim: Dimension::Force,
         paper_unit: "lbf",
         description: "front actuator force limit, for the non-linear simulation (default: none)",
     },
-    OptionalKey {
+    Key {
         key: "force_limit_rear",
         dim: Dimension::Force,
         paper_unit: "lbf",
         description: "rear actuator force limit, for the non-linear simulation (default: none)",
     },
-    OptionalKey {
+    Key {
         key: "stroke_limit_front",
         dim: Dimension::Length,
         paper_unit: "in",
         description: "front suspension stroke (rattle space) limit; a bump stop engages beyond it (default: none)",
     },
-    OptionalKey {
+    Key {
         key: "stroke_limit_rear",
         dim: Dimension::Length,
         paper_unit: "in",
         description: "rear suspension stroke (rattle space) limit; a bump stop engages beyond it (default: none)",
     },
-    OptionalKey {
+    Key {
         key: "bump_stop_stiffness",
         dim: Dimension::Stiffness,
         paper_unit: "lbf/in",
         description: "bump-stop stiffness beyond the stroke limit (default: 10 x k_f)",
     },
-    OptionalKey {
+    Key {
         key: "laser_noise",
         dim: Dimension::Length,
         paper_unit: "mm",
         description: "ride-height laser noise, standard deviation per sample (default 0.25 mm)",
     },
-    OptionalKey {
+    Key {
         key: "gyro_noise",
         dim: Dimension::AngularRate,
         paper_unit: "deg/s",
         description: "pitch-rate gyro noise, standard deviation per sample (default 0.05 deg/s)",
     },
-    OptionalKey {
+    Key {
         key: "accel_noise",
         dim: Dimension::Acceleration,
         paper_unit: "g",
         description: "chassis accelerometer noise, standard deviation per sample (default 0.02 g)",
     },
-    OptionalKey {
+    Key {
         key: "stroke_noise",
         dim: Dimension::Length,
         paper_unit: "mm",
         description: "actuator stroke sensor noise, standard deviation per sample (default 0.05 mm)",
     },
-    OptionalKey {
+    Key {
         key: "force_noise",
         dim: Dimension::Force,
         paper_unit: "lbf",
         description: "actuator load-cell noise, standard deviation per sample (default 20 N)",
     },
-    OptionalKey {
+    Key {
         key: "actuator_bandwidth",
         dim: Dimension::Rate,
         paper_unit: "Hz",
@@ -435,31 +424,7 @@ impl HalfCarParams {
                 key: k.key.into(),
                 what: format!("{} ({}), e.g. \"{}\"", k.description, k.dim, example(k)),
             })?;
-            let si = match v {
-                toml::Value::Integer(i) => *i as f64,
-                toml::Value::Float(f) => {
-                    if !f.is_finite() {
-                        return Err(VehicleError::BadValue {
-                            key: k.key.into(),
-                            value: f.to_string(),
-                            allowed: "a finite number".into(),
-                        });
-                    }
-                    *f
-                }
-                toml::Value::String(s) => parse_quantity(s, k.dim).map_err(|e| unit_error(k, s, e))?,
-                other => {
-                    return Err(VehicleError::BadValue {
-                        key: k.key.into(),
-                        value: other.to_string(),
-                        allowed: format!(
-                            "a number in {} or a string with a unit ({})",
-                            k.dim.si(),
-                            units_for(k.dim).join(", ")
-                        ),
-                    });
-                }
-            };
+            let si = value_si(k, v)?;
             if !(si > 0.0) {
                 return Err(VehicleError::BadValue {
                     key: k.key.into(),
@@ -471,35 +436,7 @@ impl HalfCarParams {
         }
         for k in OPTIONAL_KEYS {
             let Some(v) = table.get(k.key) else { continue };
-            let as_key = Key {
-                key: k.key,
-                dim: k.dim,
-                paper_unit: k.paper_unit,
-                description: k.description,
-            };
-            let si = match v {
-                toml::Value::Integer(i) => *i as f64,
-                toml::Value::Float(f) if f.is_finite() => *f,
-                toml::Value::Float(f) => {
-                    return Err(VehicleError::BadValue {
-                        key: k.key.into(),
-                        value: f.to_string(),
-                        allowed: "a finite number".into(),
-                    });
-                }
-                toml::Value::String(s) => parse_quantity(s, k.dim).map_err(|e| unit_error(&as_key, s, e))?,
-                other => {
-                    return Err(VehicleError::BadValue {
-                        key: k.key.into(),
-                        value: other.to_string(),
-                        allowed: format!(
-                            "a number in {} or a string with a unit ({})",
-                            k.dim.si(),
-                            units_for(k.dim).join(", ")
-                        ),
-                    });
-                }
-            };
+            let si = value_si(k, v)?;
             let ride = matches!(
                 k.key,
                 "ride_height"
@@ -695,6 +632,29 @@ impl HalfCarParams {
 fn example(k: &Key) -> String {
     let v = to_unit_of(HalfCarParams::march_83c().get(k.key), k.paper_unit, k.dim).expect("known");
     format!("{} {}", trim_float(v), k.paper_unit)
+}
+
+/// The SI value of one key's TOML value: a number (SI) or a string with a unit.
+fn value_si(k: &Key, v: &toml::Value) -> Result<f64, VehicleError> {
+    match v {
+        toml::Value::Integer(i) => Ok(*i as f64),
+        toml::Value::Float(f) if f.is_finite() => Ok(*f),
+        toml::Value::Float(f) => Err(VehicleError::BadValue {
+            key: k.key.into(),
+            value: f.to_string(),
+            allowed: "a finite number".into(),
+        }),
+        toml::Value::String(s) => parse_quantity(s, k.dim).map_err(|e| unit_error(k, s, e)),
+        other => Err(VehicleError::BadValue {
+            key: k.key.into(),
+            value: other.to_string(),
+            allowed: format!(
+                "a number in {} or a string with a unit ({})",
+                k.dim.si(),
+                units_for(k.dim).join(", ")
+            ),
+        }),
+    }
 }
 
 fn unit_error(k: &Key, s: &str, e: UnitError) -> VehicleError {
