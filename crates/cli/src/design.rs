@@ -190,7 +190,9 @@ pub fn paper(a: PaperArgs) -> Result<(), Failure> {
     let study = run_study(&car, &opts, &|d, _| bar.set(d as u64))?;
     bar.finish();
     let elapsed = t0.elapsed().as_secs_f64();
-    let path = write_dir(&dest, |p| rideheight_study::report::write_study(&study, p, elapsed))?;
+    let path = write_dir(&dest, |p| {
+        rideheight_study::report::write_study_timed(&study, p, t0, elapsed)
+    })?;
     let passed = study.claims.iter().filter(|c| c.passed).count();
     println!(
         "report: {} ({passed} of {} claims supported; {:.2} s)",
@@ -904,7 +906,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     } else {
         (
             design_for_road(&sys, &road, &w)?,
-            format!("LQR, Q = diag({:?}), R = diag({:?})", w.q, w.r),
+            format!("LQR, Q = diag({}), R = diag({})", numbers(&w.q), numbers(&w.r)),
         )
     };
     let an = run_analysis(&p, &sys, &reg, &label, (!a.passive).then_some(&w), &road)?;
@@ -1063,4 +1065,18 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
         t0.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// Numbers for a label: `1e6, 1` (shortest form; a power of ten written as one).
+fn numbers(v: &[f64]) -> String {
+    v.iter()
+        .map(|&x| {
+            if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
+                format!("{x:e}")
+            } else {
+                format!("{x}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

@@ -257,8 +257,9 @@ pub fn digital(a: DigitalArgs) -> Result<(), Failure> {
                 l.tau_fraction
             ),
             None => println!(
-                "  naive design at τ/h = {}: no stability limit found in the grid",
-                l.tau_fraction
+                "  naive design at τ/h = {}: {}",
+                l.tau_fraction,
+                st.describe_naive_limit(l)
             ),
         }
     }

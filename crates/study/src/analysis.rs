@@ -248,12 +248,15 @@ fn why(modes: &[rideheight_equations::Mode], states: &[String]) -> String {
                 .iter()
                 .map(|(i, _)| states.get(*i).cloned().unwrap_or_else(|| format!("x{}", i + 1)))
                 .collect();
+            let value = if m.im == 0.0 {
+                format!("{:.4e}", m.re + 0.0)
+            } else {
+                format!("{:.4e} ± {:.4e}i", m.re + 0.0, m.im)
+            };
             format!(
-                "λ = {:.4e}{:+.4e}i ({:.2} Hz, damping {:.2e}) in {}",
-                m.re,
-                m.im,
+                "λ = {value} ({:.2} Hz, damping {:.2e}) in {}",
                 m.frequency_hz,
-                m.damping_ratio,
+                m.damping_ratio + 0.0,
                 st.join(", ")
             )
         })
@@ -289,7 +292,12 @@ pub fn analyze(
 ) -> Result<Analysis, StudyError> {
     let (az, g, wn, _, ff) = closed_loop_with_road(sys, reg, road)?;
     let rd = road.dynamics();
-    let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
+    // The states as the reasons name them: `x1 front unsprung mass displacement (m)`.
+    let mut names: Vec<String> = sys
+        .states
+        .iter()
+        .map(|s| format!("{} {} ({})", s.name, s.description, s.unit))
+        .collect();
     names.extend((0..rd.a.nrows()).map(|i| format!("road state {}", i + 1)));
     let rs = rows(p, sys, reg, &rd, &ff);
     let mut qs = Vec::new();

@@ -4,15 +4,38 @@
 
 use crate::StudyError;
 use crate::analysis::Analysis;
+use crate::html::{self, FileLink};
 use crate::output::OutputDir;
+use askama::Template;
 use rideheight_vehicle::HalfCarParams;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::io_error as io;
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+/// One quantity of the page.
+struct QuantityRow {
+    name: String,
+    unit: String,
+    /// The exact value, formatted (None: unbounded).
+    value: Option<String>,
+    because: String,
+    /// The Monte Carlo cell where a cross-check was run.
+    mc: Option<String>,
+}
+
+#[derive(Template)]
+#[template(path = "analyze.html")]
+struct AnalyzePage<'a> {
+    car: &'a str,
+    design: &'a str,
+    road: &'a str,
+    road_rms: String,
+    tracks: &'a str,
+    warnings: &'a [String],
+    mc_header: Option<String>,
+    quantities: Vec<QuantityRow>,
+    files: &'a [FileLink],
 }
 
 /// A Monte Carlo cross-check to show beside the exact values.
@@ -69,45 +92,40 @@ pub fn write_analysis(
     }
     out.write("analyze.csv", &csv)
         .map_err(|e| io(&out.path("analyze.csv"), e))?;
-    let mut html = format!(
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight analyze</title><style>body{{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}}table{{border-collapse:collapse}}td,th{{border:1px solid #ccc;padding:.25em .6em}}td.n{{text-align:right}}th{{background:#f4f4f4}}.note{{color:#555;font-size:.9em}}</style></head><body><h1>Stationary statistics on the random road</h1><p>Car: {}. Design: {}. Road: {} ({:.4} m RMS). Every value is exact (one Lyapunov equation of the closed loop with the road filter); a quantity that sees a mode the road excites and that is not asymptotically stable has no stationary variance and is named as unbounded, with the mode.</p>",
-        esc(&p.name),
-        esc(&an.design),
-        esc(&an.road),
-        an.road_rms
-    );
-    let _ = write!(html, "<p>Wheel tracks: {}.</p>", esc(&an.tracks));
-    for w in &an.warnings {
-        let _ = write!(html, "<p class=\"note\"><b>Warning:</b> {}</p>", esc(w));
-    }
-    html.push_str("<table><tr><th>quantity</th><th>unit</th><th>exact</th>");
-    if let Some(m) = mc {
-        let _ = write!(html, "<th>Monte Carlo ({} seeded runs of {} s)</th>", m.runs, m.seconds);
-    }
-    html.push_str("</tr>");
-    for q in &an.quantities {
-        let value = match q.value {
-            Some(v) => format!("{v:.6e}"),
-            None => format!(
-                "unbounded <span class=\"note\">({})</span>",
-                esc(q.unbounded_because.as_deref().unwrap_or(""))
-            ),
-        };
-        let _ = write!(
-            html,
-            "<tr><td>{}</td><td>{}</td><td class=\"n\">{value}</td>",
-            esc(&q.name),
-            esc(&q.unit)
-        );
-        if mc.is_some() {
-            let cell = mc_rows
-                .and_then(|rows| rows.iter().find(|r| r.0 == q.name))
-                .map_or("—".to_string(), |r| format!("{:.6e} ± {:.1e}", r.1, r.2));
-            let _ = write!(html, "<td class=\"n\">{cell}</td>");
-        }
-        html.push_str("</tr>");
-    }
-    html.push_str("</table><p>Data: analyze.csv, analyze.json.</p></body></html>");
+    let files = [
+        FileLink::new(
+            "analyze.csv",
+            "every quantity with its unit, exact value or why it is unbounded, and the Monte Carlo mean and standard error where run",
+        ),
+        FileLink::new("analyze.json", "the same with the car and the design"),
+    ];
+    let html = html::render(&AnalyzePage {
+        car: &p.name,
+        design: &an.design,
+        road: &an.road,
+        road_rms: format!("{:.4}", an.road_rms),
+        tracks: &an.tracks,
+        warnings: &an.warnings,
+        mc_header: mc.map(|m| format!("Monte Carlo ({} seeded runs of {} s)", m.runs, html::human(m.seconds))),
+        quantities: an
+            .quantities
+            .iter()
+            .map(|q| QuantityRow {
+                name: q.name.clone(),
+                unit: q.unit.clone(),
+                value: q.value.map(|v| html::sci(v, 6)),
+                because: q.unbounded_because.clone().unwrap_or_default(),
+                mc: mc.map(|_| {
+                    mc_rows
+                        .and_then(|rows| rows.iter().find(|r| r.0 == q.name))
+                        .map_or("—".to_string(), |r| {
+                            format!("{} ± {}", html::sci(r.1, 6), html::sci(r.2, 1))
+                        })
+                }),
+            })
+            .collect(),
+        files: &files,
+    });
     out.write("analyze.html", &html)
         .map_err(|e| io(&out.path("analyze.html"), e))?;
     out.commit().map_err(|e| io(dest, e))

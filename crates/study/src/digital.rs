@@ -207,8 +207,43 @@ pub struct NaiveLimit {
     /// `τ/h`.
     pub tau_fraction: f64,
     /// Largest stable `h` (s), found by bisection between the grid points (None: stable over
-    /// the whole grid, or unstable at its smallest `h`).
+    /// the whole grid, or unstable at its smallest `h`: [`NaiveLimit::grid`] says which).
     pub h_max: Option<f64>,
+    /// Where the limit lies against the grid.
+    pub grid: NaiveGrid,
+}
+
+/// Where the naive design's stability limit lies against the grid of sample periods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NaiveGrid {
+    /// Between two grid points ([`NaiveLimit::h_max`]).
+    LimitFound,
+    /// Stable at every sample period of the grid.
+    StableOverGrid,
+    /// Unstable already at the smallest sample period of the grid.
+    UnstableAtFirstPoint,
+}
+
+impl DelayStudy {
+    /// The naive design's limit at one delay fraction in words: `97.89 ms`, `stable over the
+    /// whole grid (h up to 100 ms)` or `unstable already at the grid's smallest h (0.5 ms)`.
+    pub fn describe_naive_limit(&self, l: &NaiveLimit) -> String {
+        let hs: Vec<f64> = self
+            .points
+            .iter()
+            .filter(|pt| pt.tau_fraction == l.tau_fraction)
+            .map(|pt| pt.h)
+            .collect();
+        let ms = |h: Option<&f64>| h.map_or("—".to_string(), |h| format!("{} ms", (h * 1e9).round() / 1e6));
+        match (l.grid, l.h_max) {
+            (NaiveGrid::LimitFound, Some(h)) => format!("{:.2} ms", h * 1e3),
+            (NaiveGrid::UnstableAtFirstPoint, _) => {
+                format!("unstable already at the grid's smallest h ({})", ms(hs.first()))
+            }
+            _ => format!("stable over the whole grid (h up to {})", ms(hs.last())),
+        }
+    }
 }
 
 /// The delay study.
@@ -299,9 +334,15 @@ pub fn delay_study(
             }
             _ => None,
         };
+        let grid = match (first_bad, h_max) {
+            (_, Some(_)) => NaiveGrid::LimitFound,
+            (Some(_), None) => NaiveGrid::UnstableAtFirstPoint,
+            (None, None) => NaiveGrid::StableOverGrid,
+        };
         naive_limits.push(NaiveLimit {
             tau_fraction: frac,
             h_max,
+            grid,
         });
     }
     Ok(DelayStudy {

@@ -4,7 +4,11 @@
 use crate::StudyError;
 use crate::digital::{DelayStudy, LqgAnalysis, LqgDesign};
 use crate::figures::{LineChart, Series, write_line};
+use crate::html::{self, Figure, FileLink, ModeLine, csv_column};
 use crate::output::{OutputDir, csv};
+use askama::Template;
+use rideheight_control::Signal;
+use rideheight_control::margins::Margins;
 use rideheight_control::sampled::SampledRun;
 use rideheight_vehicle::HalfCarParams;
 use std::fmt::Write as _;
@@ -12,12 +16,9 @@ use std::path::{Path, PathBuf};
 
 use crate::io_error as io;
 
-const STYLE: &str = "<style>body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f4f4f4}figcaption{color:#555;font-size:.9em}.bad{color:#a00}</style>";
-
 fn fmt_opt(v: Option<f64>, digits: usize) -> String {
     match v {
-        Some(x) if x.is_finite() => format!("{x:.digits$}"),
-        Some(x) => format!("{x}"),
+        Some(x) => html::fixed(x, digits),
         None => "—".into(),
     }
 }
@@ -56,18 +57,6 @@ pub struct DelayDesignSummary {
     pub naive_cost_ratio: Option<f64>,
     /// Why the run is legitimate but degraded (shown at the top of the page).
     pub warnings: Vec<String>,
-}
-
-/// The warnings of a run as a highlighted paragraph (empty if none).
-fn warnings_html(w: &[String]) -> String {
-    w.iter()
-        .map(|m| {
-            format!(
-                "<p style=\"border-left:4px solid #c60;padding-left:.5em\"><b>Warning:</b> {}</p>",
-                m.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-            )
-        })
-        .collect()
 }
 
 /// Writes the delay study into `dest` (replaced atomically); returns the directory.
@@ -170,47 +159,48 @@ pub fn write_delay_study(
             series: radius_series,
         },
     )?;
-    let mut html = format!(
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight digital</title>{STYLE}</head><body><h1>Digital control with computation delay</h1><p>Car: {}. Cost: the paper's, sampled exactly; its value is that of the initial-pitch response θ0 = {} rad over [0, ∞), against the continuous optimum {:.6e}. Design model: {} states plus the held forces.</p>",
-        p.name, st.theta0, st.continuous_cost, st.states
-    );
-    html.push_str(&warnings_html(&design.warnings));
-    let _ = write!(
-        html,
-        "<h2>The design at h = {} ms, τ = {} ms</h2><table><tr><th></th><th>spectral radius</th><th>cost / continuous optimum</th></tr><tr><td>delay-aware (DARE on [x; u<sub>k−1</sub>])</td><td>{:.6}</td><td>{}</td></tr><tr><td>naive (continuous F1 at the samples)</td><td>{:.6}</td><td>{}</td></tr></table>",
-        design.h * 1e3,
-        design.tau * 1e3,
-        design.aware_radius,
-        fmt_opt(design.aware_cost_ratio, 6),
-        design.naive_radius,
-        fmt_opt(design.naive_cost_ratio, 6)
-    );
-    html.push_str("<h2>Where the naive design fails</h2><table><tr><th>τ/h</th><th>largest stable h (naive)</th></tr>");
-    for l in &st.naive_limits {
-        let _ = write!(
-            html,
-            "<tr><td>{}</td><td>{}</td></tr>",
-            l.tau_fraction,
-            match l.h_max {
-                Some(h) => format!("{:.2} ms", h * 1e3),
-                None => "stable over the whole grid, or unstable at its first point: see the figure".into(),
-            }
-        );
-    }
-    let _ = write!(
-        html,
-        "</table><p>The delay-aware design stays asymptotically stable at every grid point: {}.</p>",
-        if st.points.iter().all(|pt| pt.aware_radius < 1.0) {
-            "yes"
-        } else {
-            "<span class=\"bad\">no</span>"
-        }
-    );
-    let _ = write!(
-        html,
-        "<figure>{cost_svg}<figcaption>Extra cost in % over the continuous optimum; a naive line ends where its loop goes unstable. Shown: τ/h = {}; digital.csv has every fraction.</figcaption></figure><figure>{radius_svg}<figcaption>Spectral radius of Φ_z − Γ_z·K.</figcaption></figure><p>Data: digital.csv, digital.json.</p></body></html>",
-        shown.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(", ")
-    );
+    let shown_text = shown.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(", ");
+    let figures = vec![
+        Figure::new(
+            "digital-cost",
+            &cost_svg,
+            format!(
+                "Extra cost in % over the continuous optimum; a naive line ends where its loop goes unstable. Shown: τ/h = {shown_text}; digital.csv has every fraction."
+            ),
+        ),
+        Figure::new("digital-radius", &radius_svg, "Spectral radius of Φ_z − Γ_z·K."),
+    ];
+    let files = [
+        FileLink::new(
+            "digital.csv",
+            "spectral radius and cost of both designs at every sample period and delay fraction of the grid",
+        ),
+        FileLink::new(
+            "digital.json",
+            "the same with the car, the design at the chosen h and τ (its gain and state names) and the naive design's limits",
+        ),
+    ];
+    let html = html::render(&DigitalPage {
+        car: &p.name,
+        theta0: st.theta0.to_string(),
+        continuous_cost: html::sci(st.continuous_cost, 6),
+        states: st.states,
+        warnings: &design.warnings,
+        h_ms: html::human(design.h * 1e3),
+        tau_ms: html::human(design.tau * 1e3),
+        aware_radius: html::fixed(design.aware_radius, 6),
+        aware_cost: fmt_opt(design.aware_cost_ratio, 6),
+        naive_radius: html::fixed(design.naive_radius, 6),
+        naive_cost: fmt_opt(design.naive_cost_ratio, 6),
+        limits: st
+            .naive_limits
+            .iter()
+            .map(|l| (l.tau_fraction.to_string(), st.describe_naive_limit(l)))
+            .collect(),
+        aware_stable: st.points.iter().all(|pt| pt.aware_radius < 1.0),
+        figures,
+        files: &files,
+    });
     out.write("digital.html", &html)
         .map_err(|e| io(&out.path("digital.html"), e))?;
     out.commit().map_err(|e| io(dest, e))
@@ -238,6 +228,7 @@ pub fn write_lqg(
         "sensors": sensors,
         "sensor_sigma": d.sensors.sigma,
         "states": crate::digital::z_states(&d.plant).iter().map(|s| &s.name).collect::<Vec<_>>(),
+        "state_signals": crate::digital::z_states(&d.plant),
         "phi": mat(&d.design.phi), "gamma": mat(&d.design.gamma), "c": mat(&d.design.c),
         "k": mat(&d.design.k), "l": mat(&d.design.l),
         "unobservable": d.detectability.unobservable,
@@ -248,10 +239,19 @@ pub fn write_lqg(
     // Time series of the simulation.
     let periods = run.u.ncols();
     let y = &d.plant.full_cost * &run.x;
-    let header: Vec<String> = ["t_s", "cpdp_m", "pitch_rad", "force_front_n", "force_rear_n"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    // The signals of the car's model: its outputs (the rows of `full_cost`) and the commanded
+    // forces the controller sends.
+    let sys = rideheight_vehicle::model(p);
+    let header: Vec<String> = [
+        &Signal::new("t", "s", "time"),
+        &sys.outputs[0],
+        &sys.outputs[1],
+        &sys.inputs[0],
+        &sys.inputs[1],
+    ]
+    .iter()
+    .map(|s| csv_column(s, ""))
+    .collect();
     let text = csv(
         &header,
         (0..periods).map(|k| vec![k as f64 * d.h, y[(0, k)], y[(1, k)], run.u[(0, k)], run.u[(1, k)]]),
@@ -385,108 +385,270 @@ pub fn write_lqg(
     };
     out.write("lqg-loops.csv", &loop_csv)
         .map_err(|e| io(&out.path("lqg-loops.csv"), e))?;
-    let mut html = format!(
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight lqg</title>{STYLE}</head><body><h1>Sampled LQG controller</h1><p>Car: {}. Sample period {} ms, computation delay {} ms. Sensors: {}. Design model: {} states plus the two held forces; the estimator and the controller run on it, the simulation on the full model ({} states with the road).</p>",
-        p.name,
-        d.h * 1e3,
-        d.tau * 1e3,
-        sensors.join(", "),
-        d.plant.states.len(),
-        d.plant.full_a.nrows()
-    );
-    html.push_str(&warnings_html(&a.warnings));
-    html.push_str("<h2>Sensors</h2><table><tr><th>sensor</th><th>noise (σ per sample, SI)</th></tr>");
-    for (s, sig) in d.sensors.sensors.iter().zip(&d.sensors.sigma) {
-        let _ = write!(html, "<tr><td>{}</td><td>{sig:.3e} {}</td></tr>", s.name(), s.unit());
-    }
-    html.push_str("</table>");
-    if d.detectability.unobservable.is_empty() {
-        html.push_str("<p>Every state of the design model is observable from these sensors.</p>");
+    let zs = crate::digital::z_states(&d.plant);
+    let unmoved: Vec<crate::html::SampledMode> = a
+        .unmoved
+        .iter()
+        .zip(&d.regulator.riccati.report.unmoved_modes)
+        .map(|(s, m)| (s.z, s.s, s.frequency_hz, m.states.iter().map(|x| x.0).collect()))
+        .collect();
+    let limits = match p.force_limit {
+        [Some(f), Some(r)] => format!("±{f:.0} N front, ±{r:.0} N rear"),
+        [Some(f), None] => format!("±{f:.0} N front"),
+        [None, Some(r)] => format!("±{r:.0} N rear"),
+        [None, None] => "none (the car file sets none)".into(),
+    };
+    let saturation = if p.force_limit == [None, None] {
+        "The car has no force limits (the car file sets none): no force was clipped.".to_string()
     } else {
-        let _ = write!(
-            html,
-            "<p>Unobservable but asymptotically stable (the estimator runs open loop on them): {}.</p>",
-            d.detectability
-                .unobservable
-                .iter()
-                .map(|m| format!("{:.3} Hz", m.frequency_hz))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-    }
-    let _ = write!(
-        html,
-        "<h2>Stability and margins</h2><p>Spectral radius of the closed loop (plant, estimator, controller): {:.6}; without the modes the regulator leaves on the unit circle: {:.6}.</p>",
-        a.closed_loop_radius, a.acting_radius
-    );
-    if !a.unmoved.is_empty() {
-        html.push_str("<p>Left where they are (the cost does not see them):</p><ul>");
-        for m in a.unmoved.iter().filter(|m| m.s[1] >= 0.0) {
-            let _ = write!(html, "<li>{m}</li>");
-        }
-        html.push_str("</ul>");
-    }
-    html.push_str("<table><tr><th>loop broken at</th><th>gain margin low</th><th>gain margin high</th><th>phase margin</th><th>at</th><th>delay margin</th><th>disk margin α</th><th>disk gains</th><th>disk phase</th></tr>");
-    for (name, m) in &a.margins {
-        let _ = write!(
-            html,
-            "<tr><td>{name}</td><td>{:.3} ({:.1} dB)</td><td>{:.3} ({:.1} dB)</td><td>{:.1}°</td><td>{:.2} Hz</td><td>{:.2} ms</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td><td>±{:.1}°</td></tr>",
-            m.gain_low,
-            m.gain_low_db,
-            m.gain_high,
-            m.gain_high_db,
-            m.phase_deg,
-            m.phase_crossover_hz,
-            m.delay * 1e3,
-            m.disk_alpha,
-            m.disk_gain.0,
-            m.disk_gain.1,
-            m.disk_phase_deg
-        );
-    }
-    let _ = write!(
-        html,
-        "</table><p>Loop at a time: the other actuator's loop closed. The open loop is unstable (the aero spring), so the loop needs a minimum gain as well as tolerating a maximum.</p><figure>{loops_svg}<figcaption>Loop gain; the phase margin is read where a line crosses 0 dB.</figcaption></figure><figure>{phase_svg}</figure><h2>Aero stiffness</h2><p>The loop is {}; over ±{} %: {}.</p><figure>{ka_svg}</figure>",
-        a.ka.describe(),
-        a.ka.percent,
-        if a.ka.stable_over_range {
-            "stable throughout"
-        } else {
-            "<span class=\"bad\">not stable throughout</span>"
-        }
-    );
-    html.push_str("<h2>The price of estimation</h2><table><tr><th>RMS at the samples</th><th>full-state (delay-aware)</th><th>LQG</th><th>LQG / full-state</th><th>LQG, simulated</th></tr>");
-    for r in &a.loss {
-        let ratio = match (r.lqg, r.full_state) {
-            (Some(l), Some(f)) if f > 0.0 => Some(l / f),
-            _ => None,
-        };
-        let _ = write!(
-            html,
-            "<tr><td>{} ({})</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            r.name,
-            r.unit,
-            fmt_opt(r.full_state, 6),
-            fmt_opt(r.lqg, 6),
-            fmt_opt(ratio, 3),
-            fmt_opt(r.simulated, 6)
-        );
-    }
-    html.push_str("</table>");
-    if let Some(n) = &a.loss_note {
-        let _ = write!(html, "<p>{n}</p>");
-    }
-    let _ = write!(
-        html,
-        "<p>Stationary values from the discrete Lyapunov equation of each loop with the same process noise; the LQG adds the sensor noise. The simulated column is the second half of the seeded run below, on the truth model with force limits: {}; it scatters around the stationary value by the run's length.</p><h2>Simulation</h2><p>Forces at a limit in {:.2} % of the samples.</p><figure>{sim_svg}</figure><figure>{force_svg}</figure><p>Data: lqg.json, lqg-sim.csv, lqg-ka.csv, lqg-loops.csv.</p></body></html>",
-        match p.force_limit {
-            [Some(f), Some(r)] => format!("±{f:.0} N front, ±{r:.0} N rear"),
-            [Some(f), None] => format!("±{f:.0} N front"),
-            [None, Some(r)] => format!("±{r:.0} N rear"),
-            [None, None] => "none (the car file sets none)".into(),
-        },
-        100.0 * a.saturated_fraction
-    );
+        format!(
+            "Forces at a limit ({limits}) in {} % of the samples.",
+            html::fixed(100.0 * a.saturated_fraction, 2)
+        )
+    };
+    let loop_note = if a.margins.iter().any(|(_, m)| m.gain_low > 0.0) {
+        "The open loop is unstable (the aero spring), so the loop needs a minimum gain as well as tolerating a maximum."
+    } else {
+        "Each loop stays stable down to zero gain (the open loop is stable at both actuators), so only a maximum gain limits it."
+    };
+    let files = [
+        FileLink::new(
+            "lqg.json",
+            "the design (sampled plant, gains, estimator, state names) and this analysis",
+        ),
+        FileLink::new(
+            "lqg-sim.csv",
+            format!(
+                "the seeded simulation at every sample ({} s): CPDP, pitch and both force commands",
+                html::human(periods as f64 * d.h)
+            ),
+        ),
+        FileLink::new(
+            "lqg-ka.csv",
+            "the closed loop's spectral radius against the change of k_a",
+        ),
+        FileLink::new("lqg-loops.csv", "loop gain and phase at each actuator"),
+    ];
+    let html = html::render(&LqgPage {
+        car: &p.name,
+        h_ms: html::human(d.h * 1e3),
+        tau_ms: html::human(d.tau * 1e3),
+        sensor_names: sensors.join(", "),
+        design_states: d.plant.states.len(),
+        full_states: d.plant.full_a.nrows(),
+        warnings: &a.warnings,
+        sensors: d
+            .sensors
+            .sensors
+            .iter()
+            .zip(&d.sensors.sigma)
+            .map(|(s, sig)| SensorRow {
+                name: s.name(),
+                description: s.description(),
+                sigma: html::sci(*sig, 3),
+                unit: s.unit(),
+            })
+            .collect(),
+        unobservable: d
+            .detectability
+            .unobservable
+            .iter()
+            .map(|m| format!("{} Hz", html::fixed(m.frequency_hz, 3)))
+            .collect::<Vec<_>>()
+            .join(", "),
+        closed_loop_radius: html::fixed(a.closed_loop_radius, 6),
+        acting_radius: html::fixed(a.acting_radius, 6),
+        unmoved: html::sampled_modes(&unmoved, &zs),
+        margins: a.margins.iter().map(|(name, m)| MarginRow::new(name, m)).collect(),
+        loop_note,
+        margin_note: margin_note(&a.margins),
+        loops: Figure::new(
+            "lqg-loops",
+            &loops_svg,
+            "Loop gain; the phase margin is read where a line crosses 0 dB.",
+        ),
+        phase: Figure::new("lqg-loops-phase", &phase_svg, "Loop phase at each actuator."),
+        ka_range: a.ka.describe(),
+        ka_percent: html::human(a.ka.percent),
+        ka_stable: a.ka.stable_over_range,
+        ka: Figure::new(
+            "lqg-ka",
+            &ka_svg,
+            "Spectral radius of the closed loop on a car whose k_a differs from the design's.",
+        ),
+        loss: a
+            .loss
+            .iter()
+            .map(|r| {
+                let ratio = match (r.lqg, r.full_state) {
+                    (Some(l), Some(f)) if f > 0.0 => Some(l / f),
+                    _ => None,
+                };
+                LossView {
+                    name: r.name.clone(),
+                    unit: r.unit.clone(),
+                    full_state: fmt_opt(r.full_state, 6),
+                    lqg: fmt_opt(r.lqg, 6),
+                    ratio: fmt_opt(ratio, 3),
+                    simulated: fmt_opt(r.simulated, 6),
+                }
+            })
+            .collect(),
+        loss_note: a.loss_note.as_deref(),
+        limits,
+        saturation,
+        sim: Figure::new(
+            "lqg-sim",
+            &sim_svg,
+            "CPDP and pitch of the seeded run on the truth model, from an initial pitch.",
+        ),
+        forces: Figure::new("lqg-forces", &force_svg, "The force commands of the same run."),
+        files: &files,
+    });
     out.write("lqg.html", &html).map_err(|e| io(&out.path("lqg.html"), e))?;
     out.commit().map_err(|e| io(dest, e))
+}
+
+#[derive(Template)]
+#[template(path = "digital.html")]
+struct DigitalPage<'a> {
+    car: &'a str,
+    theta0: String,
+    continuous_cost: String,
+    states: usize,
+    warnings: &'a [String],
+    h_ms: String,
+    tau_ms: String,
+    aware_radius: String,
+    aware_cost: String,
+    naive_radius: String,
+    naive_cost: String,
+    /// `(τ/h, the naive design's limit in words)`.
+    limits: Vec<(String, String)>,
+    aware_stable: bool,
+    figures: Vec<Figure>,
+    files: &'a [FileLink],
+}
+
+/// One sensor of the LQG page.
+struct SensorRow {
+    name: &'static str,
+    description: &'static str,
+    sigma: String,
+    unit: &'static str,
+}
+
+/// One loop's margins, formatted for people (`0`, `∞` and `—` where the loop has no limit
+/// or no crossover, not `inf`, `NaN` or `-inf dB`; [`margin_note`] says what they mean).
+struct MarginRow {
+    name: String,
+    gain_low: String,
+    gain_high: String,
+    phase: String,
+    at: String,
+    delay: String,
+    disk_alpha: String,
+    disk_gains: String,
+    disk_phase: String,
+}
+
+impl MarginRow {
+    fn new(name: &str, m: &Margins) -> Self {
+        let gain = |g: f64, db: f64| format!("{} ({} dB)", html::fixed(g, 3), html::fixed(db, 1));
+        Self {
+            name: name.to_string(),
+            gain_low: if m.gain_low == 0.0 {
+                "0".into()
+            } else {
+                gain(m.gain_low, m.gain_low_db)
+            },
+            gain_high: if m.gain_high.is_infinite() {
+                "∞".into()
+            } else {
+                gain(m.gain_high, m.gain_high_db)
+            },
+            phase: if m.phase_deg.is_infinite() {
+                "∞".into()
+            } else {
+                format!("{}°", html::fixed(m.phase_deg, 1))
+            },
+            at: if m.phase_crossover_hz.is_finite() {
+                format!("{} Hz", html::fixed(m.phase_crossover_hz, 2))
+            } else {
+                "—".into()
+            },
+            delay: if m.delay.is_infinite() {
+                "∞".into()
+            } else {
+                format!("{} ms", html::fixed(m.delay * 1e3, 2))
+            },
+            disk_alpha: html::fixed(m.disk_alpha, 3),
+            disk_gains: format!("[{}, {}]", html::fixed(m.disk_gain.0, 3), html::fixed(m.disk_gain.1, 3)),
+            disk_phase: format!("±{}°", html::fixed(m.disk_phase_deg, 1)),
+        }
+    }
+}
+
+/// One row of the price-of-estimation table.
+struct LossView {
+    name: String,
+    unit: String,
+    full_state: String,
+    lqg: String,
+    ratio: String,
+    simulated: String,
+}
+
+/// What the `0`, `∞` and `—` of the margins table mean, where it has any.
+fn margin_note(margins: &[(String, Margins)]) -> String {
+    let mut parts = Vec::new();
+    if margins.iter().any(|(_, m)| m.gain_low == 0.0) {
+        parts.push("a lower gain margin of 0: the loop stays stable down to zero gain");
+    }
+    if margins.iter().any(|(_, m)| m.gain_high.is_infinite()) {
+        parts.push("an upper gain margin of ∞: no gain makes it unstable");
+    }
+    if margins.iter().any(|(_, m)| m.phase_deg.is_infinite()) {
+        parts.push("phase and delay margins of ∞ (at —): |L| never crosses 0 dB");
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        let mut s = parts.join("; ");
+        s[..1].make_ascii_uppercase();
+        s + "."
+    }
+}
+
+#[derive(Template)]
+#[template(path = "lqg.html")]
+struct LqgPage<'a> {
+    car: &'a str,
+    h_ms: String,
+    tau_ms: String,
+    sensor_names: String,
+    design_states: usize,
+    full_states: usize,
+    warnings: &'a [String],
+    sensors: Vec<SensorRow>,
+    unobservable: String,
+    closed_loop_radius: String,
+    acting_radius: String,
+    unmoved: Vec<ModeLine>,
+    margins: Vec<MarginRow>,
+    loop_note: &'static str,
+    margin_note: String,
+    loops: Figure,
+    phase: Figure,
+    ka_range: String,
+    ka_percent: String,
+    ka_stable: bool,
+    ka: Figure,
+    loss: Vec<LossView>,
+    loss_note: Option<&'a str>,
+    limits: String,
+    saturation: String,
+    sim: Figure,
+    forces: Figure,
+    files: &'a [FileLink],
 }

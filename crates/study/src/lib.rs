@@ -15,6 +15,7 @@ pub mod digital;
 pub mod digital_report;
 pub mod export;
 pub mod figures;
+pub(crate) mod html;
 pub mod nonlinear;
 pub mod output;
 pub mod paper;

@@ -2,14 +2,18 @@
 //! `claims.json` and one self-contained `report.html`.
 
 use crate::StudyError;
+use crate::claims::Claim;
 use crate::figures::{LineChart, ScatterChart, Series, write_line, write_scatter};
+use crate::html::{self, Figure, FileLink, Label, Matrix, ModeLine, csv_cell, csv_column};
 use crate::output::{OutputDir, csv};
 use crate::paper::{PAPER_RHOS, PaperStudy};
-use rideheight_control::Mat;
+use askama::Template;
+use rideheight_control::{Mat, Signal};
 use rideheight_vehicle::MatrixSource;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use crate::io_error as io;
 
@@ -20,9 +24,9 @@ fn chassis_poles(reg: &rideheight_control::Regulator) -> Vec<String> {
         .filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0)
         .map(|e| {
             if e.1 == 0.0 {
-                format!("{:.4}", e.0)
+                html::fixed(e.0, 4)
             } else {
-                format!("{:.4} ± {:.4}i", e.0, e.1)
+                format!("{} ± {}i", html::fixed(e.0, 4), html::fixed(e.1, 4))
             }
         })
         .collect()
@@ -32,49 +36,63 @@ fn rho_label(r: f64) -> String {
     format!("ρ = 1e{}", r.log10().round() as i32)
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
-fn mat_html(m: &Mat, rows: &[String], cols: &[String]) -> String {
-    let mut s = String::from("<table class=\"mat\"><tr><th></th>");
-    for c in cols {
-        let _ = write!(s, "<th>{}</th>", esc(c));
-    }
-    s.push_str("</tr>");
-    for i in 0..m.nrows() {
-        let _ = write!(s, "<tr><th>{}</th>", esc(&rows[i]));
-        for j in 0..m.ncols() {
-            let v = m[(i, j)];
-            let _ = write!(s, "<td>{}</td>", if v == 0.0 { "0".into() } else { format!("{v:.6e}") });
-        }
-        s.push_str("</tr>");
-    }
-    s.push_str("</table>");
-    s
-}
-
 struct Figures {
-    /// (file stem, title, svg)
-    items: Vec<(String, String, String)>,
+    items: Vec<Figure>,
 }
 
 impl Figures {
     fn line(&mut self, out: &OutputDir, stem: &str, chart: LineChart) -> Result<(), StudyError> {
         let svg = write_line(out, stem, &chart)?;
-        self.items.push((stem.into(), chart.title.clone(), svg));
+        self.items.push(Figure::new(stem, &svg, chart.title.clone()));
         Ok(())
     }
     fn scatter(&mut self, out: &OutputDir, stem: &str, chart: ScatterChart) -> Result<(), StudyError> {
         let svg = write_scatter(out, stem, &chart)?;
-        self.items
-            .push((stem.into(), format!("{} ({})", chart.title, chart.colour_note), svg));
+        self.items.push(Figure::new(
+            stem,
+            &svg,
+            format!("{} ({})", chart.title, chart.colour_note),
+        ));
         Ok(())
     }
 }
 
-/// Writes everything into `dest` atomically and returns the path of `report.html`.
+/// How long the run took, as the page says it.
+#[derive(Clone, Copy)]
+enum Timing {
+    /// The computation's time (s) only.
+    Computed(f64),
+    /// The computation's time (s) and when the run started (the page measures to itself).
+    Run { computed: f64, started: Instant },
+}
+
+/// Writes everything into `dest` atomically and returns the path of `report.html`;
+/// `elapsed_s` is the computation's time (designs, simulations, claims), and the page says
+/// so ([`write_study_timed`] measures the whole run).
 pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<PathBuf, StudyError> {
+    write(study, dest, Timing::Computed(elapsed_s))
+}
+
+/// As [`write_study`], for a run that started at `started` and spent `computed_s` in the
+/// computation: the page gives the run time from `started` to the writing of the page, as
+/// `rideheight paper` measures it, and the computation's part of it.
+pub fn write_study_timed(
+    study: &PaperStudy,
+    dest: &Path,
+    started: Instant,
+    computed_s: f64,
+) -> Result<PathBuf, StudyError> {
+    write(
+        study,
+        dest,
+        Timing::Run {
+            computed: computed_s,
+            started,
+        },
+    )
+}
+
+fn write(study: &PaperStudy, dest: &Path, timing: Timing) -> Result<PathBuf, StudyError> {
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
     let w = |name: &str, text: &str| out.write(name, text).map_err(|e| io(&out.path(name), e));
     let mut figs = Figures { items: Vec::new() };
@@ -177,6 +195,9 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
             colour_note: format!("dots: {} log-spaced ρ from 1e0 (dark) to 1e9 (yellow); crosses: the four ρ of the paper; the four tyre poles at ±164.6i rad/s are off the chart, unmoved", study.sweep.len()),
         },
     )?;
+    // The time column of the CSV files.
+    let time = Signal::new("t", "s", "time");
+    let mut road_files = Vec::new();
     // Road figures at ρ = 1e6.
     if let Some(d) = d0.iter().find(|d| (d.rho / 1e6 - 1.0).abs() < 1e-9) {
         for (sc, r) in &d.road_examples {
@@ -219,18 +240,22 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
                     series,
                 },
             )?;
-            let mut header = vec![
-                "t_s".to_string(),
-                "w_f_m".into(),
-                "w_r_m".into(),
-                "x1_m".into(),
-                "x5_m".into(),
-                "cpdp_m".into(),
-                "pitch_rad".into(),
-                "F_f_N".into(),
-                "F_r_N".into(),
-            ];
-            header.truncate(9);
+            let sys = &study.sys;
+            let header: Vec<String> = [
+                (&time, ""),
+                (&sys.disturbances[0], ""),
+                (&sys.disturbances[1], ""),
+                (&sys.states[0], ""),
+                (&sys.states[4], ""),
+                (&sys.outputs[0], ""),
+                (&sys.outputs[1], ""),
+                (&sys.inputs[0], ""),
+                (&sys.inputs[1], ""),
+            ]
+            .iter()
+            .map(|(s, suffix)| csv_column(s, suffix))
+            .collect();
+            road_files.push(format!("{stem}-rho1e6.csv"));
             w(
                 &format!("{stem}-rho1e6.csv"),
                 &csv(
@@ -253,10 +278,11 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
         }
     }
     // Time series of the initial-pitch case.
-    let mut header = vec!["t_s".to_string()];
-    for what in ["pitch_rad", "cpdp_m", "F_f_N", "F_r_N"] {
+    let sys = &study.sys;
+    let mut header = vec![csv_column(&time, "")];
+    for what in [&sys.outputs[1], &sys.outputs[0], &sys.inputs[0], &sys.inputs[1]] {
         for d in d0 {
-            header.push(format!("{what}_rho1e{}", d.rho.log10().round() as i32));
+            header.push(csv_column(what, &format!(" at rho = {}", html::power(d.rho))));
         }
     }
     w(
@@ -282,15 +308,32 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     // Gains and poles.
     let states: Vec<String> = study.sys.states.iter().map(|s| s.name.clone()).collect();
     let inputs: Vec<String> = study.sys.inputs.iter().map(|s| s.name.clone()).collect();
+    let gain_unit = |u: &Signal, x: &Signal| {
+        if x.unit.contains('/') {
+            format!("{}/({})", u.unit, x.unit)
+        } else {
+            format!("{}/{}", u.unit, x.unit)
+        }
+    };
+    let gain_column = |f: &str, u: &Signal, x: &Signal| {
+        csv_cell(&format!(
+            "{f} from {} {} to {} {} ({})",
+            x.name,
+            x.description,
+            u.name,
+            u.description,
+            gain_unit(u, x)
+        ))
+    };
     let mut gh = vec!["rho".to_string()];
-    for i in &inputs {
-        for s in &states {
-            gh.push(format!("F1_{i}_{s}"));
+    for u in &study.sys.inputs {
+        for x in &study.sys.states {
+            gh.push(gain_column("F1", u, x));
         }
     }
-    for i in &inputs {
-        for s in ["w_f", "w_r"] {
-            gh.push(format!("F2_{i}_{s}"));
+    for u in &study.sys.inputs {
+        for x in &study.sys.disturbances {
+            gh.push(gain_column("F2", u, x));
         }
     }
     let gain_row = |rho: f64, f1: &Mat, f2: &Mat| {
@@ -331,25 +374,36 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     }
     w("sweep_poles.csv", &poles)?;
     let mut md = String::from("| ρ | input |");
-    for s in &states {
-        let _ = write!(md, " {s} |");
+    for x in &study.sys.states {
+        let _ = write!(md, " {} |", Label::of(x).text());
     }
-    md.push_str(" F2 (w_f, w_r) | closed-loop chassis poles |\n|---|---|");
+    let _ = write!(
+        md,
+        " F2 ({}) | closed-loop chassis poles |\n|---|---|",
+        study
+            .sys
+            .disturbances
+            .iter()
+            .map(|w| w.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     for _ in &states {
         md.push_str("---|");
     }
     md.push_str("---|---|\n");
     for d in d0 {
         let chassis = chassis_poles(&d.reg);
-        for (i, name) in inputs.iter().enumerate() {
+        for i in 0..inputs.len() {
             let _ = write!(
                 md,
-                "| {} | {name} |",
+                "| {} | {} |",
                 if i == 0 {
                     format!("1e{}", d.rho.log10().round() as i32)
                 } else {
                     String::new()
-                }
+                },
+                Label::of(&study.sys.inputs[i]).text()
             );
             for j in 0..states.len() {
                 let _ = write!(md, " {:.6e} |", d.reg.f1[(i, j)]);
@@ -381,8 +435,15 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
         .collect();
     w(
         "gains.json",
-        &serde_json::to_string_pretty(&json!({"states": states, "inputs": inputs, "designs": designs_json}))
-            .expect("serializable"),
+        &serde_json::to_string_pretty(&json!({
+            "states": states,
+            "inputs": inputs,
+            "state_signals": study.sys.states,
+            "input_signals": study.sys.inputs,
+            "disturbance_signals": study.sys.disturbances,
+            "designs": designs_json,
+        }))
+        .expect("serializable"),
     )?;
     w(
         "claims.json",
@@ -390,116 +451,166 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     )?;
     w("car.toml", &study.car.to_toml_commented())?;
     // The HTML page.
-    let html = html(study, &figs, &md, elapsed_s);
+    let mut files = vec![
+        FileLink::new(
+            "gains.csv",
+            format!("F1 and F2 at the paper's four ρ ({})", html::power_list(&PAPER_RHOS)),
+        ),
+        FileLink::new(
+            "gains.json",
+            "the same with the closed-loop poles, the Riccati reports and the initial-pitch metrics",
+        ),
+        FileLink::new("gains.md", "the gains and chassis poles as a Markdown table"),
+        FileLink::new(
+            "sweep_gains.csv",
+            format!("F1 and F2 at the {} ρ of the sweep", study.sweep.len()),
+        ),
+        FileLink::new(
+            "sweep_poles.csv",
+            format!("the closed-loop poles at the {} ρ of the sweep", study.sweep.len()),
+        ),
+        FileLink::new(
+            "initial_pitch.csv",
+            format!(
+                "the initial-pitch response, {} at {} steps: pitch, CPDP and both forces at each ρ",
+                html::duration(study.options.duration),
+                html::duration(study.options.step)
+            ),
+        ),
+    ];
+    files.extend(
+        road_files
+            .iter()
+            .map(|f| FileLink::new(f.clone(), "a road response at ρ = 1e6 (road, wheels, chassis, forces)")),
+    );
+    files.push(FileLink::new(
+        "claims.json",
+        "the claims with their evidence and verdicts",
+    ));
+    files.push(FileLink::new("car.toml", "the car as run"));
+    let html = page(study, &figs, &files, timing);
     w("report.html", &html)?;
     let final_dir = out.commit().map_err(|e| io(dest, e))?;
     Ok(final_dir.join("report.html"))
 }
 
-fn html(study: &PaperStudy, figs: &Figures, _md: &str, elapsed_s: f64) -> String {
-    let passed = study.claims.iter().filter(|c| c.passed).count();
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        r#"<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>rideheight: Metz &amp; Maddock (1986), end to end</title>
-<style>body{{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222;line-height:1.45}}
-h1{{font-size:1.6em}}h2{{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}}table{{border-collapse:collapse;margin:.8em 0}}
-td,th{{border:1px solid #ccc;padding:.25em .5em;font-size:.9em;text-align:right}}th{{background:#f4f4f4}}
-.mat td{{font-family:monospace;font-size:.8em}}pre{{background:#f7f7f7;padding:.8em;overflow-x:auto}}
-.pass{{color:#0a0;font-weight:bold}}.fail{{color:#c00;font-weight:bold}}td.l{{text-align:left}}figure{{margin:1.5em 0}}figcaption{{font-size:.9em;color:#555}}
-.note{{background:#fff8e0;border-left:4px solid #e0b000;padding:.6em 1em}}</style></head><body>
-<h1>Optimal ride height and pitch control: Metz &amp; Maddock (1986), end to end</h1>
-<p>D. Metz and J. Maddock, “Optimal ride height and pitch control for championship race cars”, <i>Automatica</i> 22(5), 509–520, 1986 — recomputed by rideheight {ver}. Car: <b>{name}</b>. Matrices: <b>{src}</b>. Claims supported by the computation: <b>{passed} of {total}</b>. Run time {elapsed:.2} s.</p>
-"#,
-        ver = env!("CARGO_PKG_VERSION"),
-        name = esc(&study.car.name),
-        src = match study.source {
+/// One row of the car table.
+struct CarRow {
+    key: &'static str,
+    given: String,
+    si: String,
+    description: &'static str,
+}
+
+/// What the regulator leaves alone.
+struct LeftAlone {
+    statement: String,
+    modes: Vec<ModeLine>,
+    mirrored: Vec<ModeLine>,
+}
+
+/// One of the paper's four designs.
+struct DesignView {
+    title: String,
+    f1: Matrix,
+    f2_max: String,
+    chassis: String,
+    residual: String,
+    method: String,
+}
+
+#[derive(Template)]
+#[template(path = "report.html")]
+struct ReportPage<'a> {
+    version: &'static str,
+    car_name: &'a str,
+    source: &'static str,
+    passed: usize,
+    total: usize,
+    timing: String,
+    sources: Option<&'static str>,
+    car: Vec<CarRow>,
+    a: Matrix,
+    b: Matrix,
+    left_alone: Option<LeftAlone>,
+    designs: Vec<DesignView>,
+    figures: &'a [Figure],
+    claims: &'a [Claim],
+    files: &'a [FileLink],
+}
+
+/// The statement of a Riccati report without its lists of modes (the page lists them once,
+/// with names).
+fn statement_without_lists(r: &rideheight_equations::RiccatiReport) -> String {
+    let mut s = r.statement.clone();
+    for modes in [&r.boundary_modes, &r.mirrored_modes] {
+        if !modes.is_empty() {
+            s = s.replace(&format!(" ({})", rideheight_equations::mode::list(modes)), "");
+        }
+    }
+    s
+}
+
+fn page(study: &PaperStudy, figs: &Figures, files: &[FileLink], timing: Timing) -> String {
+    let sys = &study.sys;
+    let timing = match timing {
+        Timing::Computed(s) => format!(
+            "Computation time {s:.2} s (designs, simulations and claims; not drawing the figures and writing the files)."
+        ),
+        Timing::Run { computed, started } => format!(
+            "Run time {:.2} s from the start to the writing of this page ({computed:.2} s computing, the rest drawing the figures and writing the files).",
+            started.elapsed().as_secs_f64()
+        ),
+    };
+    let left_alone = study
+        .designs
+        .first()
+        .and_then(|d| d.reg.riccati.as_ref())
+        .map(|r| LeftAlone {
+            statement: statement_without_lists(r),
+            modes: html::continuous_modes(&r.unmoved_modes, &sys.states),
+            mirrored: html::continuous_modes(&r.mirrored_modes, &sys.states),
+        });
+    let designs = study
+        .designs
+        .iter()
+        .map(|d| DesignView {
+            title: rho_label(d.rho),
+            f1: html::matrix(&d.reg.f1, &sys.inputs, &sys.states),
+            f2_max: html::sci(d.reg.f2.amax(), 1),
+            chassis: chassis_poles(&d.reg).join("; "),
+            residual: html::sci(d.reg.riccati.as_ref().map_or(0.0, |r| r.relative_residual), 1),
+            method: d.reg.riccati.as_ref().map_or(String::new(), |r| r.method.clone()),
+        })
+        .collect();
+    html::render(&ReportPage {
+        version: env!("CARGO_PKG_VERSION"),
+        car_name: &study.car.name,
+        source: match study.source {
             MatrixSource::Derived => "derived from the parameters (eqs. 9–16)",
             MatrixSource::Printed => "as printed in the paper (rounded, without the (k_a/I)·d² term)",
         },
-        total = study.claims.len(),
-        elapsed = elapsed_s,
-    );
-    // Car.
-    s.push_str("<h2>The car</h2><pre>");
-    s.push_str(&esc(&study.car.show()));
-    s.push_str("</pre>");
-    // Equations.
-    s.push_str(
-        r#"<h2>The model and the regulator</h2><pre>x1' = x2                       x2' = (k_f/m_f)(w_f − x1) + F_f/m_f
-x3' = x4                       x4' = (k_a/m_2)(x3 − d·x7) − (F_f + F_r)/m_2
-x5' = x6                       x6' = (k_r/m_r)(w_r − x5) + F_r/m_r
-x7' = x8                       x8' = −(k_a/I)·d·(x3 − d·x7) + (F_r·l_r − F_f·l_f)/I        (9)–(16)
-y1 = x3 − d·x7 (CPDP),  y2 = x7 (pitch),  d = p_f − l_f                                         (17)
-road: w = x_d,  x_d' = A_d·x_d + r,  A_d = −road_pole·I, r white                               (21)–(22)
-cost: J = E{∫ yᵀQy + uᵀRu dt},  R = I,  Q = ρ·I
-u = −F1·x − F2·x_d,  F1 = R⁻¹BᵀP11,  F2 = R⁻¹BᵀP12
-(27) 0 = CᵀQC − P11·B·R⁻¹·Bᵀ·P11 + AᵀP11 + P11·A         (CARE: Schur method + Newton refinement)
-(28) 0 = P11·E + (A − B·F1)ᵀP12 + P12·A_d                (Sylvester: Bartels–Stewart)</pre>"#,
-    );
-    let states: Vec<String> = study.sys.states.iter().map(|x| x.name.clone()).collect();
-    let inputs: Vec<String> = study.sys.inputs.iter().map(|x| x.name.clone()).collect();
-    let _ = write!(
-        s,
-        "<p>State matrix A:</p>{}<p>Input matrix B:</p>{}",
-        mat_html(&study.sys.a, &states, &states),
-        mat_html(&study.sys.b, &states, &inputs)
-    );
-    if let Some(d) = study.designs.first() {
-        let tyres: Vec<String> = d.reg.unmoved_modes().iter().map(|m| esc(&m.to_string())).collect();
-        let _ = write!(
-            s,
-            r#"<p class="note"><b>What the regulator leaves alone.</b> {}<br>Modes left where they are: {}.</p>"#,
-            esc(d.reg.riccati.as_ref().map_or("", |r| r.statement.as_str())),
-            tyres.join("; ")
-        );
-    }
-    // Gains.
-    s.push_str("<h2>Gains and poles at the paper's four ρ</h2>");
-    for d in &study.designs {
-        let chassis = chassis_poles(&d.reg);
-        let _ = write!(
-            s,
-            "<h3>{}</h3><p>F1 (N per state unit):</p>{}<p>F2: max |F2| = {:.1e}. Closed-loop chassis poles: {}. CARE relative residual {:.1e}, {}.</p>",
-            rho_label(d.rho),
-            mat_html(&d.reg.f1, &inputs, &states),
-            d.reg.f2.amax(),
-            chassis.join("; "),
-            d.reg.riccati.as_ref().map_or(0.0, |r| r.relative_residual),
-            esc(d.reg.riccati.as_ref().map_or("", |r| r.method.as_str()))
-        );
-    }
-    // Figures.
-    s.push_str("<h2>Figures</h2>");
-    for (stem, title, svg) in &figs.items {
-        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-        let _ = write!(
-            s,
-            "<figure id=\"{stem}\">{body}<figcaption>{} — <a href=\"{stem}.svg\">SVG</a>, <a href=\"{stem}.png\">PNG</a></figcaption></figure>",
-            esc(title)
-        );
-    }
-    // Claims.
-    s.push_str(
-        "<h2>The paper's claims, checked</h2><table><tr><th>claim</th><th>evidence (computed)</th><th>result</th></tr>",
-    );
-    for c in &study.claims {
-        let _ = write!(
-            s,
-            "<tr><td class=\"l\">{}</td><td class=\"l\">{}</td><td class=\"{}\">{}</td></tr>",
-            esc(&c.statement),
-            esc(&c.evidence),
-            if c.passed { "pass" } else { "fail" },
-            if c.passed { "pass" } else { "FAIL" }
-        );
-    }
-    s.push_str("</table>");
-    let _ = write!(
-        s,
-        "<h2>Files</h2><p>gains.csv, gains.json, gains.md (the four ρ); sweep_gains.csv, sweep_poles.csv ({} ρ); initial_pitch.csv (10 s at {} s steps); road-*.csv; claims.json; car.toml (the car as run). Paper ρ: {:?}.</p></body></html>",
-        study.sweep.len(),
-        study.options.step,
-        PAPER_RHOS
-    );
-    s
+        passed: study.claims.iter().filter(|c| c.passed).count(),
+        total: study.claims.len(),
+        timing,
+        sources: study.car.sources(),
+        car: study
+            .car
+            .values()
+            .into_iter()
+            .map(|v| CarRow {
+                key: v.key,
+                given: format!("{} {}", rideheight_vehicle::car::trim_float(v.given), v.given_unit),
+                si: format!("{:.6} {}", v.si, v.si_unit),
+                description: v.description,
+            })
+            .collect(),
+        a: html::matrix(&sys.a, &sys.states, &sys.states),
+        b: html::matrix(&sys.b, &sys.states, &sys.inputs),
+        left_alone,
+        designs,
+        figures: &figs.items,
+        claims: &study.claims,
+        files,
+    })
 }

@@ -5,8 +5,10 @@
 use crate::StudyError;
 use crate::analysis::{Analysis, analyze, design_for_road, passive};
 use crate::figures::{ScatterChart, write_scatter};
+use crate::html::{self, Figure, FileLink};
 use crate::output::{OutputDir, csv};
 use crate::sweep::logspace;
+use askama::Template;
 use rayon::prelude::*;
 use rideheight_control::{Mat, Regulator, StateSpace, Weights};
 use rideheight_vehicle::HalfCarParams;
@@ -141,10 +143,6 @@ pub fn tradeoff_range(
     Ok((pts, pas))
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
 /// Why a Pareto plot has no point: the analysis' own reason for the first quantity of its
 /// axes that has no value, and what would change that on this car.
 fn empty_plot_cause(p: &HalfCarParams, pts: &[TradeoffPoint], pas: &Analysis, stem: &str) -> String {
@@ -245,14 +243,6 @@ pub fn write_tradeoff(
         &serde_json::to_string_pretty(&json).expect("serializable"),
     )
     .map_err(|e| io(&out.path("tradeoff.json"), e))?;
-    let mut html = String::from(
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight trade-offs</title><style>body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;padding:0 1em}figcaption{color:#555;font-size:.9em}</style></head><body>",
-    );
-    let _ = write!(
-        html,
-        "<h1>Trade-offs on the random road</h1><p>Car: {}. Road: {}. Each dot is one LQR design, analysed exactly (Lyapunov); the cross is the passive car.</p>",
-        p.name, pas.road
-    );
     let plots: [Plot; 2] = [
         (
             "pareto-cpdp-power",
@@ -269,7 +259,9 @@ pub fn write_tradeoff(
             |a| a.value("rms_pitch"),
         ),
     ];
-    let mut unbounded_note = String::new();
+    let mut figures = Vec::new();
+    let mut empty = Vec::new();
+    let bandwidths = pts.iter().any(|t| t.family.starts_with("bandwidth"));
     for (stem, xl, yl, fx, fy) in plots {
         let mut points = Vec::new();
         let n = pts.len().max(2) as f64;
@@ -279,11 +271,7 @@ pub fn write_tradeoff(
             }
         }
         if points.is_empty() {
-            let _ = write!(
-                unbounded_note,
-                "<p><b>{stem}</b>: no design has a stationary value for both axes on this car. {}</p>",
-                esc(&empty_plot_cause(p, pts, pas, stem))
-            );
+            empty.push((format!("{yl} against {xl}"), empty_plot_cause(p, pts, pas, stem)));
             continue;
         }
         let marked = match (fx(pas), fy(pas)) {
@@ -296,20 +284,49 @@ pub fn write_tradeoff(
             y_label: yl.into(),
             points,
             marked,
-            colour_note: "colour: design index (ρ sweep, then pitch-weight sweep)".into(),
+            colour_note: if bandwidths {
+                "colour: design index (ρ sweep, then pitch-weight sweep, then actuator-bandwidth sweep)".into()
+            } else {
+                "colour: design index (ρ sweep, then pitch-weight sweep)".into()
+            },
         };
         let svg = write_scatter(&out, stem, &chart)?;
-        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-        let _ = write!(
-            html,
-            "<figure>{body}<figcaption>{} — <a href=\"{stem}.svg\">SVG</a>, <a href=\"{stem}.png\">PNG</a></figcaption></figure>",
-            chart.title
-        );
+        figures.push(Figure::new(
+            stem,
+            &svg,
+            format!("{} ({})", chart.title, chart.colour_note),
+        ));
     }
-    html.push_str(&unbounded_note);
-    html.push_str("<p>Data: tradeoff.csv, tradeoff.json.</p></body></html>");
+    let files = [
+        FileLink::new(
+            "tradeoff.csv",
+            "every design: its sweep, weights, RMS values, actuator power and initial-pitch peak force",
+        ),
+        FileLink::new(
+            "tradeoff.json",
+            "the same with the car, the passive car and every analysis in full",
+        ),
+    ];
+    let html = html::render(&TradeoffPage {
+        car: &p.name,
+        road: &pas.road,
+        figures,
+        empty,
+        files: &files,
+    });
     out.write("tradeoff.html", &html)
         .map_err(|e| io(&out.path("tradeoff.html"), e))?;
     let d = out.commit().map_err(|e| io(dest, e))?;
     Ok(d.join("tradeoff.html"))
+}
+
+#[derive(Template)]
+#[template(path = "tradeoff.html")]
+struct TradeoffPage<'a> {
+    car: &'a str,
+    road: &'a str,
+    figures: Vec<Figure>,
+    /// `(plot title, why it has no point)`.
+    empty: Vec<(String, String)>,
+    files: &'a [FileLink],
 }

@@ -684,6 +684,34 @@ impl HalfCarParams {
         (v > 0.0).then_some(v)
     }
 
+    /// The parameters as rows of a table: every key of the paper's model, then `d`, then the
+    /// optional keys this car sets (what [`HalfCarParams::show`] prints, one row each).
+    pub fn values(&self) -> Vec<CarValue> {
+        let row = |k: &Key, si: f64| CarValue {
+            key: k.key,
+            given: to_unit_of(si, k.paper_unit, k.dim).expect("paper unit known"),
+            given_unit: k.paper_unit,
+            si,
+            si_unit: k.dim.si(),
+            description: k.description,
+        };
+        let mut v: Vec<CarValue> = KEYS.iter().map(|k| row(k, self.get(k.key))).collect();
+        v.push(CarValue {
+            key: "d",
+            given: self.d() / 0.0254,
+            given_unit: "in",
+            si: self.d(),
+            si_unit: "m",
+            description: "c.p. behind the c.g.",
+        });
+        v.extend(
+            OPTIONAL_KEYS
+                .iter()
+                .filter_map(|k| self.optional(k.key).map(|si| row(k, si))),
+        );
+        v
+    }
+
     /// A table of the parameters with units, for `car show`.
     pub fn show(&self) -> String {
         let mut s = format!("{}\n", self.name);
@@ -691,43 +719,36 @@ impl HalfCarParams {
             s.push_str(notes);
             s.push('\n');
         }
-        for k in KEYS {
-            let si = self.get(k.key);
-            let paper = to_unit_of(si, k.paper_unit, k.dim).expect("paper unit known");
+        for v in self.values() {
             s.push_str(&format!(
                 "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
-                k.key,
-                trim_float(paper),
-                k.paper_unit,
-                format!("{:.6}", si),
-                k.dim.si(),
-                k.description
+                v.key,
+                trim_float(v.given),
+                v.given_unit,
+                format!("{:.6}", v.si),
+                v.si_unit,
+                v.description
             ));
-        }
-        s.push_str(&format!(
-            "  {:10} = {:>14} {:9} = {:>14} {:7}  c.p. behind the c.g.\n",
-            "d",
-            trim_float(self.d() / 0.0254),
-            "in",
-            format!("{:.6}", self.d()),
-            "m"
-        ));
-        for k in OPTIONAL_KEYS {
-            if let Some(si) = self.optional(k.key) {
-                let v = to_unit_of(si, k.paper_unit, k.dim).expect("known");
-                s.push_str(&format!(
-                    "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
-                    k.key,
-                    trim_float(v),
-                    k.paper_unit,
-                    format!("{si:.6}"),
-                    k.dim.si(),
-                    k.description
-                ));
-            }
         }
         s
     }
+}
+
+/// One parameter of a car as [`HalfCarParams::values`] lists it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarValue {
+    /// The key as written in the car file (`d`: the derived c.p. offset).
+    pub key: &'static str,
+    /// The value in the paper's unit.
+    pub given: f64,
+    /// The paper's unit.
+    pub given_unit: &'static str,
+    /// The value in SI.
+    pub si: f64,
+    /// The SI unit.
+    pub si_unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
 }
 
 fn example(k: &Key) -> String {
