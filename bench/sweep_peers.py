@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
 """Times `rideheight sweep`'s work per rho -- the design plus the 10 s / 1 ms initial-pitch
-simulation -- against the same work in python-control, in the same run, and prints ratios.
+simulation -- against the same work in python-control, in the same run, and prints ratios:
+the library's time per rho (examples/sweep_timing.rs, one thread and all threads), and the
+whole process `rideheight sweep --points 100 --json > /dev/null` (start-up, 100 designs and
+simulations, the JSON written) against python-control's compute time for the same 100 rho.
 
 Usage (from the repository root, after creating bench/.venv as in bench/care_peers.py):
     bench/.venv/bin/python bench/sweep_peers.py
@@ -48,14 +51,30 @@ def peer(rho):
     return np.abs(y[2]).max(), np.abs(y[3]).max()
 
 
+def whole_process(points, reps):
+    """Wall time of `rideheight sweep --points N --json` to /dev/null: (best, median) of reps."""
+    subprocess.run(["cargo", "build", "-q", "--release", "-p", "rideheight"], check=True, cwd=ROOT)
+    target = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
+    exe = os.path.join(target, "release", "rideheight")
+    ts = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        subprocess.run([exe, "sweep", "--points", str(points), "--json", "--quiet"], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        ts.append(time.perf_counter() - t)
+    ts.sort()
+    return ts[0], ts[len(ts) // 2]
+
+
 def main():
-    n = 20
+    n = 100
     rhos = np.logspace(0, 9, n)
     peer(1e6)  # warm up
     t = time.perf_counter()
     for rho in rhos:
         peer(rho)
-    tp = (time.perf_counter() - t) / n
+    tp_all = time.perf_counter() - t
+    tp = tp_all / n
     ex = ["cargo", "run", "-q", "--release", "-p", "rideheight-study", "--example", "sweep_timing", "--", "200"]
     rust = json.loads(subprocess.run(ex, check=True, cwd=ROOT, capture_output=True, text=True).stdout)
     t1, tn = rust["per_rho_1_thread_s"], rust["per_rho_all_threads_s"]
@@ -64,6 +83,11 @@ def main():
     print(f"rideheight sweep (design + 10 s at 1 ms + metrics), {rust['points']} rho:")
     print(f"  per rho, 1 thread : {t1 * 1e3:8.3f} ms   ratio {tp / t1:7.1f}x")
     print(f"  per rho, {rust['threads']} threads: {tn * 1e3:8.3f} ms   ratio {tp / tn:7.1f}x")
+    best, med = whole_process(n, 11)
+    print(f"whole process `rideheight sweep --points {n} --json` (wall, 11 runs) against python-control's")
+    print(f"compute for the same {n} rho ({tp_all * 1e3:.1f} ms):")
+    print(f"  best   {best * 1e3:8.2f} ms   ratio {tp_all / best:7.1f}x")
+    print(f"  median {med * 1e3:8.2f} ms   ratio {tp_all / med:7.1f}x")
 
 
 if __name__ == "__main__":
