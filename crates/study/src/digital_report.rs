@@ -3,7 +3,6 @@
 
 use crate::StudyError;
 use crate::digital::{DelayStudy, LqgAnalysis, LqgDesign};
-use crate::figures::{LineChart, Series, write_line};
 use crate::output::{OutputDir, csv};
 use rideheight_control::sampled::SampledRun;
 use rideheight_vehicle::HalfCarParams;
@@ -20,19 +19,6 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
         Some(x) => format!("{x}"),
         None => "—".into(),
     }
-}
-
-/// One line per actuator of the loop frequency response against frequency; `pick` chooses
-/// gain or phase from `(Hz, dB, degrees)`.
-fn loop_series(a: &LqgAnalysis, pick: fn(&(f64, f64, f64)) -> f64) -> Vec<Series> {
-    a.loop_response
-        .iter()
-        .map(|(name, r)| Series {
-            label: name.clone(),
-            x: r.iter().map(|p| p.0).collect(),
-            y: r.iter().map(pick).collect(),
-        })
-        .collect()
 }
 
 /// The design at the chosen `(h, τ)`, summarised for the page and the JSON.
@@ -110,66 +96,11 @@ pub fn write_delay_study(
         &serde_json::to_string_pretty(&json).expect("serializable"),
     )
     .map_err(|e| io(&out.path("digital.json"), e))?;
-    let mut fracs: Vec<f64> = st.points.iter().map(|pt| pt.tau_fraction).collect();
-    fracs.dedup();
-    // At most three delay fractions in the figures (first, middle, last: six distinct
-    // colours); the CSV has them all.
-    let shown: Vec<f64> = if fracs.len() <= 3 {
-        fracs.clone()
-    } else {
-        vec![fracs[0], fracs[fracs.len() / 2], fracs[fracs.len() - 1]]
-    };
-    let mut cost_series = Vec::new();
-    let mut radius_series = Vec::new();
-    for &f in &shown {
-        let row: Vec<_> = st.points.iter().filter(|pt| pt.tau_fraction == f).collect();
-        for (name, pick) in [("naive", true), ("delay-aware", false)] {
-            let (x, y): (Vec<f64>, Vec<f64>) = row
-                .iter()
-                .filter_map(|pt| {
-                    let c = if pick { pt.naive_cost_ratio } else { pt.aware_cost_ratio };
-                    c.map(|c| (pt.h * 1e3, 100.0 * (c - 1.0)))
-                })
-                .unzip();
-            cost_series.push(Series {
-                label: format!("{name}, τ/h = {f}"),
-                x,
-                y,
-            });
-            radius_series.push(Series {
-                label: format!("{name}, τ/h = {f}"),
-                x: row.iter().map(|pt| pt.h * 1e3).collect(),
-                y: row
-                    .iter()
-                    .map(|pt| if pick { pt.naive_radius } else { pt.aware_radius })
-                    .collect(),
-            });
-        }
-    }
-    let cost_svg = write_line(
-        &out,
-        "digital-cost",
-        &LineChart {
-            log_x: true,
-            log_y: true,
-            title: "Extra cost over the continuous optimum (initial-pitch response)".into(),
-            x_label: "sample period h (ms)".into(),
-            y_label: "extra cost (%)".into(),
-            series: cost_series,
-        },
-    )?;
-    let radius_svg = write_line(
-        &out,
-        "digital-radius",
-        &LineChart {
-            log_x: true,
-            log_y: false,
-            title: "Spectral radius of the sampled closed loop (above 1: unstable)".into(),
-            x_label: "sample period h (ms)".into(),
-            y_label: "spectral radius".into(),
-            series: radius_series,
-        },
-    )?;
+    let crate::digital_figures::DelayFigures {
+        cost_svg,
+        radius_svg,
+        shown,
+    } = crate::digital_figures::write_delay_figures(&out, st)?;
     let mut html = format!(
         "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight digital</title>{STYLE}</head><body><h1>Digital control with computation delay</h1><p>Car: {}. Cost: the paper's, sampled exactly; its value is that of the initial-pitch response θ0 = {} rad over [0, ∞), against the continuous optimum {:.6e}. Design model: {} states plus the held forces.</p>",
         p.name, st.theta0, st.continuous_cost, st.states
@@ -265,115 +196,13 @@ pub fn write_lqg(
     out.write("lqg-ka.csv", &ka_text)
         .map_err(|e| io(&out.path("lqg-ka.csv"), e))?;
     // Figures.
-    let stride = (periods / 4000).max(1);
-    let t: Vec<f64> = (0..periods).step_by(stride).map(|k| k as f64 * d.h).collect();
-    let sim_svg = write_line(
-        &out,
-        "lqg-sim",
-        &LineChart {
-            log_x: false,
-            log_y: false,
-            title: "Sampled LQG against the continuous plant (seeded noise)".into(),
-            x_label: "time (s)".into(),
-            y_label: "CPDP (mm), pitch (mrad)".into(),
-            series: vec![
-                Series {
-                    label: "CPDP (mm)".into(),
-                    x: t.clone(),
-                    y: (0..periods).step_by(stride).map(|k| y[(0, k)] * 1e3).collect(),
-                },
-                Series {
-                    label: "pitch (mrad)".into(),
-                    x: t.clone(),
-                    y: (0..periods).step_by(stride).map(|k| y[(1, k)] * 1e3).collect(),
-                },
-            ],
-        },
-    )?;
-    let force_svg = write_line(
-        &out,
-        "lqg-forces",
-        &LineChart {
-            log_x: false,
-            log_y: false,
-            title: "Actuator force commands".into(),
-            x_label: "time (s)".into(),
-            y_label: "force (N)".into(),
-            series: vec![
-                Series {
-                    label: "front".into(),
-                    x: t.clone(),
-                    y: (0..periods).step_by(stride).map(|k| run.u[(0, k)]).collect(),
-                },
-                Series {
-                    label: "rear".into(),
-                    x: t,
-                    y: (0..periods).step_by(stride).map(|k| run.u[(1, k)]).collect(),
-                },
-            ],
-        },
-    )?;
-    let ka_svg = write_line(
-        &out,
-        "lqg-ka",
-        &LineChart {
-            log_x: false,
-            log_y: false,
-            title: "Stability against a wrong aero stiffness k_a".into(),
-            x_label: "k_a of the car relative to the design (%)".into(),
-            y_label: "spectral radius (above 1: unstable)".into(),
-            series: vec![
-                Series {
-                    label: "closed loop".into(),
-                    x: a.ka.sweep.iter().map(|s| s.0).collect(),
-                    y: a.ka.sweep.iter().map(|s| s.1).collect(),
-                },
-                Series {
-                    label: "stability limit".into(),
-                    x: vec![-a.ka.percent, a.ka.percent],
-                    y: vec![1.0, 1.0],
-                },
-            ],
-        },
-    )?;
-    let loops_svg = write_line(
-        &out,
-        "lqg-loops",
-        &LineChart {
-            log_x: true,
-            log_y: false,
-            title: "Loop gain at each actuator, the other loop closed".into(),
-            x_label: "frequency (Hz)".into(),
-            y_label: "|L| (dB)".into(),
-            series: loop_series(a, |p| p.1)
-                .into_iter()
-                .chain(std::iter::once(Series {
-                    label: "0 dB".into(),
-                    x: vec![
-                        a.loop_response
-                            .first()
-                            .map_or(0.01, |r| r.1.first().map_or(0.01, |p| p.0)),
-                        a.loop_response
-                            .first()
-                            .map_or(500.0, |r| r.1.last().map_or(500.0, |p| p.0)),
-                    ],
-                    y: vec![0.0, 0.0],
-                }))
-                .collect(),
-        },
-    )?;
-    let phase_svg = write_line(
-        &out,
-        "lqg-loops-phase",
-        &LineChart {
-            log_x: true,
-            log_y: false,
-            title: "Loop phase at each actuator".into(),
-            x_label: "frequency (Hz)".into(),
-            y_label: "∠L (degrees)".into(),
-            series: loop_series(a, |p| p.2),
-        },
-    )?;
+    let crate::digital_figures::LqgFigures {
+        sim_svg,
+        force_svg,
+        ka_svg,
+        loops_svg,
+        phase_svg,
+    } = crate::digital_figures::write_lqg_figures(&out, d, a, run)?;
     let loop_csv = {
         let mut t = String::from("actuator,frequency_hz,gain_db,phase_deg\n");
         for (name, r) in &a.loop_response {

@@ -2,7 +2,6 @@
 //! `claims.json` and one self-contained `report.html`.
 
 use crate::StudyError;
-use crate::figures::{LineChart, ScatterChart, Series, write_line, write_scatter};
 use crate::output::{OutputDir, csv};
 use crate::paper::{PAPER_RHOS, PaperStudy};
 use rideheight_control::Mat;
@@ -55,22 +54,8 @@ fn mat_html(m: &Mat, rows: &[String], cols: &[String]) -> String {
 }
 
 struct Figures {
-    /// (file stem, title, svg)
+    /// (file stem, caption, svg), from [`crate::paper_figures::write_paper_figures`]
     items: Vec<(String, String, String)>,
-}
-
-impl Figures {
-    fn line(&mut self, out: &OutputDir, stem: &str, chart: LineChart) -> Result<(), StudyError> {
-        let svg = write_line(out, stem, &chart)?;
-        self.items.push((stem.into(), chart.title.clone(), svg));
-        Ok(())
-    }
-    fn scatter(&mut self, out: &OutputDir, stem: &str, chart: ScatterChart) -> Result<(), StudyError> {
-        let svg = write_scatter(out, stem, &chart)?;
-        self.items
-            .push((stem.into(), format!("{} ({})", chart.title, chart.colour_note), svg));
-        Ok(())
-    }
 }
 
 /// Writes everything into `dest` atomically and returns the path of `report.html`.
@@ -80,145 +65,14 @@ pub fn write_study(study: &PaperStudy, dest: &Path, elapsed_s: f64) -> Result<Pa
     let mut figs = Figures { items: Vec::new() };
     let d0 = &study.designs;
     let t = &d0[0].initial.t;
-    // Figures 8–11.
-    let per_rho = |f: &dyn Fn(&crate::paper::DesignRun, usize) -> f64| -> Vec<Series> {
-        d0.iter()
-            .map(|d| Series {
-                label: rho_label(d.rho),
-                x: d.initial.t.clone(),
-                y: (0..d.initial.t.len()).map(|k| f(d, k)).collect(),
-            })
-            .collect()
-    };
-    figs.line(
-        &out,
-        "fig08-pitch",
-        LineChart {
-            log_x: false,
-            log_y: false,
-            title: "Fig. 8: pitch after an initial pitch of 0.1 rad".into(),
-            x_label: "time (s)".into(),
-            y_label: "pitch x7 (rad)".into(),
-            series: per_rho(&|d, k| d.initial.y[(1, k)]),
-        },
-    )?;
-    figs.line(
-        &out,
-        "fig09-cpdp",
-        LineChart {
-            log_x: false,
-            log_y: false,
-            title: "Fig. 9: centre-of-pressure displacement (CPDP)".into(),
-            x_label: "time (s)".into(),
-            y_label: "CPDP y1 = x3 − d·x7 (m)".into(),
-            series: per_rho(&|d, k| d.initial.y[(0, k)]),
-        },
-    )?;
-    figs.line(
-        &out,
-        "fig10-front-force",
-        LineChart {
-            log_x: false,
-            log_y: false,
-            title: "Fig. 10: front suspension force F_f".into(),
-            x_label: "time (s)".into(),
-            y_label: "F_f (N)".into(),
-            series: per_rho(&|d, k| d.initial.u[(0, k)]),
-        },
-    )?;
-    figs.line(
-        &out,
-        "fig11-rear-force",
-        LineChart {
-            log_x: false,
-            log_y: false,
-            title: "Fig. 11: rear suspension force F_r".into(),
-            x_label: "time (s)".into(),
-            y_label: "F_r (N)".into(),
-            series: per_rho(&|d, k| d.initial.u[(1, k)]),
-        },
-    )?;
-    // Figure 12: chassis poles over the sweep.
-    let lo = study.sweep.first().map_or(0.0, |p| p.rho.log10());
-    let hi = study.sweep.last().map_or(1.0, |p| p.rho.log10());
-    let pts: Vec<(f64, f64, f64)> = study
-        .sweep
-        .iter()
-        .flat_map(|p| {
-            p.poles
-                .iter()
-                .filter(|e| e[1].abs() < 100.0)
-                .map(move |e| (e[0], e[1], (p.rho.log10() - lo) / (hi - lo).max(1e-12)))
-        })
-        .collect();
-    let marked: Vec<(String, Vec<(f64, f64)>)> = d0
-        .iter()
-        .map(|d| {
-            (
-                rho_label(d.rho),
-                d.reg
-                    .closed_loop_poles
-                    .iter()
-                    .filter(|e| e.1.abs() < 100.0)
-                    .map(|e| (e.0, e.1))
-                    .collect(),
-            )
-        })
-        .collect();
-    figs.scatter(
-        &out,
-        "fig12-poles",
-        ScatterChart {
-            title: "Fig. 12: closed-loop chassis poles against ρ".into(),
-            x_label: "Re λ (1/s)".into(),
-            y_label: "Im λ (rad/s)".into(),
-            points: pts,
-            marked,
-            colour_note: format!("dots: {} log-spaced ρ from 1e0 (dark) to 1e9 (yellow); crosses: the four ρ of the paper; the four tyre poles at ±164.6i rad/s are off the chart, unmoved", study.sweep.len()),
-        },
-    )?;
-    // Road figures at ρ = 1e6.
+    // Figures 8–12 and the road figures, with their captions.
+    for f in crate::paper_figures::write_paper_figures(&out, study)? {
+        figs.items.push((f.stem, f.caption, f.svg));
+    }
+    // Road responses at ρ = 1e6.
     if let Some(d) = d0.iter().find(|d| (d.rho / 1e6 - 1.0).abs() < 1e-9) {
         for (sc, r) in &d.road_examples {
-            let stem = format!("road-{}", sc.label());
-            let mm = |row: &dyn Fn(usize) -> f64| (0..r.t.len()).map(row).map(|v| v * 1e3).collect::<Vec<f64>>();
-            let series = vec![
-                Series {
-                    label: "road under front axle w_f".into(),
-                    x: r.t.clone(),
-                    y: mm(&|k| r.w[(0, k)]),
-                },
-                Series {
-                    label: "front unsprung x1".into(),
-                    x: r.t.clone(),
-                    y: mm(&|k| r.x[(0, k)]),
-                },
-                Series {
-                    label: "rear unsprung x5".into(),
-                    x: r.t.clone(),
-                    y: mm(&|k| r.x[(4, k)]),
-                },
-                Series {
-                    label: "CPDP y1 (chassis)".into(),
-                    x: r.t.clone(),
-                    y: mm(&|k| r.y[(0, k)]),
-                },
-            ];
-            figs.line(
-                &out,
-                &stem,
-                LineChart {
-                    log_x: false,
-                    log_y: false,
-                    title: format!(
-                        "Road input {} at ρ = 1e6: the wheels move, the chassis does not",
-                        sc.label()
-                    ),
-                    x_label: "time (s)".into(),
-                    y_label: "displacement (mm)".into(),
-                    series,
-                },
-            )?;
+            let stem = crate::paper_figures::road_stem(sc);
             let mut header = vec![
                 "t_s".to_string(),
                 "w_f_m".into(),

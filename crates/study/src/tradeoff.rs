@@ -199,6 +199,158 @@ fn tyre_load(a: &Analysis) -> Option<f64> {
     Some((a.value("rms_dynamic_tyre_load_front")?.powi(2) + a.value("rms_dynamic_tyre_load_rear")?.powi(2)).sqrt())
 }
 
+/// The swept parameter of a design: ρ, the pitch/CPDP weight ratio, or the actuator
+/// bandwidth (Hz), by family.
+fn swept(t: &TradeoffPoint) -> (usize, f64) {
+    match t.family.as_str() {
+        "rho" => (0, t.q[0]),
+        "pitch-weight" => (1, t.q[1] / t.q[0]),
+        f => (
+            2,
+            f.strip_prefix("bandwidth-")
+                .and_then(|s| s.strip_suffix("Hz"))
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(f64::NAN),
+        ),
+    }
+}
+
+/// A Pareto plot of `fy` against `fx` over the designs `pts`, with the passive car `pas`
+/// marked; `None` if no design has both values. Each sweep has its own marker and colour
+/// map, coloured by its swept parameter with a colour bar; the ρ sweep's points are labelled
+/// with ρ at each decade.
+pub fn pareto_chart(
+    pts: &[TradeoffPoint],
+    pas: &Analysis,
+    xl: &str,
+    yl: &str,
+    fx: fn(&Analysis) -> Option<f64>,
+    fy: fn(&Analysis) -> Option<f64>,
+) -> Option<ScatterChart> {
+    use crate::figures::{ColourBar, Marker, PointGroup, Ramp, decade_ticks};
+    let mut fams: [Vec<(f64, f64, f64)>; 3] = Default::default();
+    for t in pts {
+        if let (Some(x), Some(y)) = (fx(&t.analysis), fy(&t.analysis)) {
+            let (f, v) = swept(t);
+            fams[f].push((x, y, v));
+        }
+    }
+    if fams.iter().all(|f| f.is_empty()) {
+        return None;
+    }
+    let base = pts.iter().find(|t| t.family != "rho").map(|t| t.q[0]);
+    let at = base.map_or(String::new(), |b| format!(" at ρ = 1e{}", b.log10().round()));
+    let ranges = [
+        (
+            Ramp::Blues,
+            Marker::Circle,
+            "ρ sweep (Q = ρ·I, R = I)".to_string(),
+            "ρ".to_string(),
+        ),
+        (
+            Ramp::Oranges,
+            Marker::Triangle,
+            format!("pitch-weight sweep{at}"),
+            format!("pitch weight / CPDP weight{at}"),
+        ),
+        (
+            Ramp::Greens,
+            Marker::Square,
+            format!("actuator-bandwidth sweep{at}"),
+            format!("actuator bandwidth (Hz){at}"),
+        ),
+    ];
+    let mut groups = Vec::new();
+    let mut bars = Vec::new();
+    let n_all: usize = fams.iter().map(|f| f.len()).sum();
+    for (f, (ramp, marker, label, bar)) in ranges.into_iter().enumerate() {
+        let fam = &fams[f];
+        if fam.is_empty() {
+            continue;
+        }
+        let (lo, hi) = fam
+            .iter()
+            .filter(|p| p.2 > 0.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.2), b.max(p.2)));
+        let (l0, l1) = (lo.log10(), hi.log10());
+        let pos = |v: f64| (v.log10() - l0) / (l1 - l0).max(1e-12);
+        let points: Vec<(f64, f64, f64)> = fam.iter().map(|&(x, y, v)| (x, y, pos(v))).collect();
+        // The ρ sweep: the point nearest each decade of ρ, labelled with it.
+        let labels = if f == 0 {
+            (l0.ceil() as i32..=l1.floor() as i32)
+                .filter_map(|e| {
+                    let i = fam
+                        .iter()
+                        .enumerate()
+                        .min_by(|a, b| {
+                            (a.1.2.log10() - e as f64)
+                                .abs()
+                                .total_cmp(&(b.1.2.log10() - e as f64).abs())
+                        })?
+                        .0;
+                    ((fam[i].2.log10() - e as f64).abs() < 0.5 * (l1 - l0) / fam.len().max(1) as f64 + 1e-9)
+                        .then(|| (i, format!("1e{e}")))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let ticks = if f == 2 {
+            [1.0f64, 10.0, 100.0, 1000.0]
+                .iter()
+                .filter(|v| **v >= lo * (1.0 - 1e-9) && **v <= hi * (1.0 + 1e-9))
+                .map(|v| (pos(*v), format!("{v}")))
+                .collect()
+        } else {
+            decade_ticks(lo, hi, if l1 - l0 > 8.0 { 2 } else { 1 })
+        };
+        groups.push(PointGroup {
+            label: format!("{label}: {} designs", fam.len()),
+            points,
+            ramp,
+            marker,
+            labels,
+        });
+        bars.push(ColourBar {
+            label: bar,
+            ramp,
+            ticks,
+        });
+    }
+    let marked = match (fx(pas), fy(pas)) {
+        (Some(x), Some(y)) => vec![("passive car".to_string(), vec![(x, y)])],
+        _ => Vec::new(),
+    };
+    // Every design at one point: say so (the chart alone would show one dot).
+    let spread = |get: fn(&(f64, f64, f64)) -> f64| {
+        let (a, b) = fams
+            .iter()
+            .flatten()
+            .map(get)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        b - a <= 1e-12 * a.abs().max(b.abs())
+    };
+    let note = (spread(|p| p.0) && spread(|p| p.1)).then(|| {
+        let p0 = fams.iter().flatten().next().expect("a point");
+        format!(
+            "All {n_all} designs lie at one point ({:.3e}, {:.3e}): the swept weights change nothing either axis shows.",
+            p0.0, p0.1
+        )
+    });
+    Some(ScatterChart {
+        title: format!("{yl} against {xl}"),
+        x_label: xl.into(),
+        y_label: yl.into(),
+        groups,
+        marked,
+        colour_bars: bars,
+        insets: Vec::new(),
+        note,
+        colour_note: "each sweep has its own marker and colour map, coloured by its swept parameter (colour bars); the ρ sweep's points are labelled with ρ at each decade".into(),
+        size: (1150, 560),
+    })
+}
+
 /// A Pareto plot: file stem, x label, y label, x and y quantities.
 type Plot = (
     &'static str,
@@ -271,32 +423,13 @@ pub fn write_tradeoff(
     ];
     let mut unbounded_note = String::new();
     for (stem, xl, yl, fx, fy) in plots {
-        let mut points = Vec::new();
-        let n = pts.len().max(2) as f64;
-        for (i, t) in pts.iter().enumerate() {
-            if let (Some(x), Some(y)) = (fx(&t.analysis), fy(&t.analysis)) {
-                points.push((x, y, i as f64 / (n - 1.0)));
-            }
-        }
-        if points.is_empty() {
+        let Some(chart) = pareto_chart(pts, pas, xl, yl, fx, fy) else {
             let _ = write!(
                 unbounded_note,
                 "<p><b>{stem}</b>: no design has a stationary value for both axes on this car. {}</p>",
                 esc(&empty_plot_cause(p, pts, pas, stem))
             );
             continue;
-        }
-        let marked = match (fx(pas), fy(pas)) {
-            (Some(x), Some(y)) => vec![("passive car".to_string(), vec![(x, y)])],
-            _ => Vec::new(),
-        };
-        let chart = ScatterChart {
-            title: format!("{yl} against {xl}"),
-            x_label: xl.into(),
-            y_label: yl.into(),
-            points,
-            marked,
-            colour_note: "colour: design index (ρ sweep, then pitch-weight sweep)".into(),
         };
         let svg = write_scatter(&out, stem, &chart)?;
         let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
