@@ -569,7 +569,7 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
         line.clear();
         rideheight_study::output::csv_line(&row, &mut line);
         sink.write_all(line.as_bytes()).map_err(io_fail)?;
-        if s.k % 4096 == 0 {
+        if s.k.is_multiple_of(4096) {
             bar.set(s.k as u64);
         }
         Ok(())
@@ -595,10 +595,10 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             eprintln!("wrote {} ({samples} samples of {})", path.display(), sc.label());
         }
         None => {
-            if let Err(e) = lock.flush() {
-                if e.kind() != std::io::ErrorKind::BrokenPipe {
-                    return Err(io_fail(e));
-                }
+            if let Err(e) = lock.flush()
+                && e.kind() != std::io::ErrorKind::BrokenPipe
+            {
+                return Err(io_fail(e));
             }
             bar.finish();
         }
@@ -979,11 +979,18 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     if let Some(mc) = mc {
         println!("Monte Carlo ({} seeded runs of {}):", a.monte_carlo, a.mc_duration);
         for (n, mean, se) in mc {
-            let exact = an
-                .value(&n)
-                .map(|v| format!("{v:.6e}"))
-                .unwrap_or_else(|| "unbounded".into());
-            println!("  {:32} {:>14.6e} ± {:.1e}   (Lyapunov {exact})", n, mean, se);
+            let exact = an.value(&n).map_or_else(
+                || "unbounded: the sample value grows with the run".into(),
+                |v| {
+                    if v == 0.0 {
+                        format!("{v:.6e}: exactly zero, the sample value is the simulation's rounding")
+                    } else {
+                        let z = if se > 0.0 { (mean - v) / se } else { 0.0 };
+                        format!("{v:.6e}, {z:+.1} standard errors")
+                    }
+                },
+            );
+            println!("  {:36} {:>14.6e} ± {:.1e}   (Lyapunov {exact})", n, mean, se);
         }
     }
     Ok(())

@@ -76,14 +76,14 @@ fn matrix(obj: &Map<String, Value>, name: &'static str, required: bool) -> Resul
                 .ok_or_else(|| Failure::input(format!("{name}[{i}][{j}] must be a number, found {}", kind(x))))?;
             out.push(f);
         }
-        if let Some(first) = data.first() {
-            if first.len() != out.len() {
-                return Err(Failure::input(format!(
-                    "{name}[{i}] has {} entries but {name}[0] has {}; every row must have the same length",
-                    out.len(),
-                    first.len()
-                )));
-            }
+        if let Some(first) = data.first()
+            && first.len() != out.len()
+        {
+            return Err(Failure::input(format!(
+                "{name}[{i}] has {} entries but {name}[0] has {}; every row must have the same length",
+                out.len(),
+                first.len()
+            )));
         }
         data.push(out);
     }

@@ -320,6 +320,29 @@ pub fn apply_columns(m: &Mat, x: &Mat) -> Mat {
 /// the mean square of each row of `c` over the last `steps` samples, storing no trajectory:
 /// what a Monte Carlo RMS estimate needs, at the cost of the step alone.
 pub fn mean_squares(d: &Discretized, x0: &[f64], burn_in: usize, steps: usize, c: &Mat, seed: u64) -> Vec<f64> {
+    let mut sums = vec![0.0; c.nrows()];
+    sample_outputs(d, x0, burn_in, steps, c, seed, |y| {
+        for (s, v) in sums.iter_mut().zip(y) {
+            *s += v * v;
+        }
+    });
+    sums.iter().map(|s| s / steps.max(1) as f64).collect()
+}
+
+/// Streams `burn_in + steps` noisy steps `x_{k+1} = Φ·x_k + L·ξ_k` (ξ_k standard normal,
+/// seeded) of an autonomous sampled system from `x0` and hands `y_k = C·x_k` to `f` at each of
+/// the last `steps` samples, storing no trajectory: any statistic of the outputs (mean
+/// squares, mean products, level crossings) in one pass at the cost of the step alone.
+/// Orders 10, 12 and 16 (the half-car with its road filters) run on fixed-size arrays.
+pub fn sample_outputs(
+    d: &Discretized,
+    x0: &[f64],
+    burn_in: usize,
+    steps: usize,
+    c: &Mat,
+    seed: u64,
+    mut f: impl FnMut(&[f64]),
+) {
     let n = d.phi.nrows();
     assert_eq!(x0.len(), n);
     assert_eq!(c.ncols(), n);
@@ -334,12 +357,12 @@ pub fn mean_squares(d: &Discretized, x0: &[f64], burn_in: usize, steps: usize, c
         .map(|(i, j)| c[(i, j)])
         .collect();
     match n {
-        10 => return mean_squares_fixed::<10>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
-        12 => return mean_squares_fixed::<12>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
-        16 => return mean_squares_fixed::<16>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
+        10 => return sample_fixed::<10>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng, f),
+        12 => return sample_fixed::<12>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng, f),
+        16 => return sample_fixed::<16>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng, f),
         _ => {}
     }
-    let mut sums = vec![0.0; c.nrows()];
+    let mut y = vec![0.0; c.nrows()];
     let mut xi = vec![0.0; nr];
     let mut cur = x0.to_vec();
     let mut next = vec![0.0; n];
@@ -357,18 +380,18 @@ pub fn mean_squares(d: &Discretized, x0: &[f64], burn_in: usize, steps: usize, c
             }
         }
         if k >= burn_in {
-            for (s, row) in sums.iter_mut().zip(rows.chunks_exact(n)) {
-                let y: f64 = row.iter().zip(&next).map(|(a, b)| a * b).sum();
-                *s += y * y;
+            for (yi, row) in y.iter_mut().zip(rows.chunks_exact(n)) {
+                *yi = row.iter().zip(&next).map(|(a, b)| a * b).sum();
             }
+            f(&y);
         }
         std::mem::swap(&mut cur, &mut next);
     }
-    sums.iter().map(|s| s / steps.max(1) as f64).collect()
 }
 
-/// [`mean_squares`] with the order known at compile time.
-fn mean_squares_fixed<const N: usize>(
+/// [`sample_outputs`] with the order known at compile time.
+#[allow(clippy::too_many_arguments)]
+fn sample_fixed<const N: usize>(
     phi: &[f64],
     l: &[f64],
     nr: usize,
@@ -377,11 +400,12 @@ fn mean_squares_fixed<const N: usize>(
     steps: usize,
     rows: &[f64],
     rng: &mut ChaCha8Rng,
-) -> Vec<f64> {
+    mut f: impl FnMut(&[f64]),
+) {
     let p = columns::<N>(phi);
     let lc: Vec<[f64; N]> = (0..nr).map(|j| std::array::from_fn(|i| l[j * N + i])).collect();
     let rc: Vec<[f64; N]> = rows.chunks_exact(N).map(|r| std::array::from_fn(|i| r[i])).collect();
-    let mut sums = vec![0.0; rc.len()];
+    let mut y = vec![0.0; rc.len()];
     let mut xi = vec![0.0; nr];
     let mut cur = [0.0f64; N];
     cur.copy_from_slice(x0);
@@ -400,17 +424,17 @@ fn mean_squares_fixed<const N: usize>(
             }
         }
         if k >= burn_in {
-            for (s, r) in sums.iter_mut().zip(&rc) {
-                let mut y = 0.0;
+            for (yi, r) in y.iter_mut().zip(&rc) {
+                let mut v = 0.0;
                 for i in 0..N {
-                    y += r[i] * next[i];
+                    v += r[i] * next[i];
                 }
-                *s += y * y;
+                *yi = v;
             }
+            f(&y);
         }
         cur = next;
     }
-    sums.iter().map(|s| s / steps.max(1) as f64).collect()
 }
 
 /// A standard normal sample (ziggurat, see [`fill_gaussian`]).

@@ -445,10 +445,10 @@ pub fn analyze(
         }
     }
     let mut warnings = Vec::new();
-    if w.is_some() {
-        if let Some(wn) = negligible_force_warning(&qs) {
-            warnings.push(wn);
-        }
+    if w.is_some()
+        && let Some(wn) = negligible_force_warning(&qs)
+    {
+        warnings.push(wn);
     }
     Ok(Analysis {
         design: label.into(),
@@ -513,13 +513,20 @@ pub fn monte_carlo(
     Ok(rows)
 }
 
-/// As [`monte_carlo`], and also the RMS actuator forces (applied) and commands, and — with
-/// weights `w` — the sample cost `J = q1·ȳ1² + q2·ȳ2² + r1·ū1² + r2·ū2²` of each run (mean
-/// squares over the run, `u` the command) as `expected_cost`, its mean and standard error
-/// over the runs. The simulation is the closed loop with the road sampled exactly (the
-/// transition matrix `e^{A_z·h}` and the noise by its exact covariance over a step, Van Loan:
-/// [`rideheight_control::Discretized`]), so the sample values converge to the stationary ones
-/// with no discretization error.
+/// As [`monte_carlo`], for every quantity [`analyze`] computes: the RMS of each output row
+/// with a finite variance (a tyre damper on a white-noise road velocity has none, and is
+/// left out), the mean actuator power per axle `E|F·ṡ|` and `E{F·ṡ}` (mean over the samples
+/// of the product), with a static `ride_height` the floor-contact probability (the fraction
+/// of samples with the c.p. displacement above it) and rate (up-crossings of that level per
+/// second), and — with weights `w` — the sample cost `J = q1·ȳ1² + q2·ȳ2² + r1·ū1² + r2·ū2²`
+/// (mean squares over the run, `u` the command) as `expected_cost`; for each, its mean and
+/// standard error over the runs. The simulation is the closed loop with the road sampled
+/// exactly (the transition matrix `e^{A_z·h}` and the noise by its exact covariance over a
+/// step, Van Loan: [`rideheight_control::Discretized`]), so the sample values converge to
+/// the stationary ones with no discretization error (the crossing rate alone counts only
+/// the crossings the samples see, a bias of order `h` times the level's mean crossing time).
+/// A quantity the exact analysis finds unbounded has no limit; its sample value grows with
+/// the run's length.
 pub fn monte_carlo_weighted(
     p: &HalfCarParams,
     sys: &StateSpace,
@@ -536,66 +543,100 @@ pub fn monte_carlo_weighted(
     let nz = az.nrows();
     let q = &g * &wn * g.transpose();
     let d = rideheight_control::Discretized::new(&az, &Mat::zeros(nz, 0), h, Some(&((&q + q.transpose()) * 0.5)))?;
-    let rs = rows(p, sys, reg, &rd, &ff);
-    let pick = |n: &str| {
-        rs.iter()
-            .find(|r| r.name == n)
-            .map(|r| r.c.clone())
-            .expect("row exists")
-    };
+    // The rows with a finite variance: the first three in [`monte_carlo`]'s order.
+    let rs: Vec<Row> = rows(p, sys, reg, &rd, &ff)
+        .into_iter()
+        .filter(|r| r.white.iter().all(|v| *v == 0.0))
+        .collect();
+    let index = |n: &str| rs.iter().position(|r| r.name == n);
+    let mut c = Mat::zeros(rs.len(), nz);
+    for (i, r) in rs.iter().enumerate() {
+        c.row_mut(i).copy_from(&r.c.row(0));
+    }
     let cmd = |axle: &str| {
         if p.actuator_bandwidth.is_some() {
-            pick(&format!("actuator_command_{axle}"))
+            index(&format!("actuator_command_{axle}"))
         } else {
-            pick(&format!("actuator_force_{axle}"))
+            index(&format!("actuator_force_{axle}"))
         }
     };
-    let picked = [
-        pick("cpdp"),
-        pick("pitch"),
-        pick("suspension_travel_front"),
-        pick("actuator_force_front"),
-        pick("actuator_force_rear"),
-        cmd("front"),
-        cmd("rear"),
-    ];
-    let mut c = Mat::zeros(picked.len(), nz);
-    for (i, r) in picked.iter().enumerate() {
-        c.row_mut(i).copy_from(&r.row(0));
-    }
+    let power: Vec<(usize, usize)> = ["front", "rear"]
+        .iter()
+        .filter_map(|a| {
+            Some((
+                index(&format!("actuator_force_{a}"))?,
+                index(&format!("suspension_rate_{a}"))?,
+            ))
+        })
+        .collect();
+    let floor = p.ride_height.zip(index("cpdp"));
     let steps = crate::scenario::step_count(duration, h)?;
     let burn = (10.0 / h).round() as usize;
+    // Per run: the mean squares of every row, then the mean |F·ṡ| and F·ṡ of each axle, then
+    // the samples above the floor level and its up-crossings.
     let per: Vec<Vec<f64>> = (0..runs)
         .into_par_iter()
-        .map(|k| rideheight_control::sim::mean_squares(&d, &vec![0.0; nz], burn, steps, &c, seed + k as u64))
+        .map(|k| {
+            let mut sq = vec![0.0; rs.len()];
+            let mut pw = vec![0.0; 2 * power.len()];
+            let (mut above, mut up, mut was_above) = (0usize, 0usize, None::<bool>);
+            rideheight_control::sim::sample_outputs(&d, &vec![0.0; nz], burn, steps, &c, seed + k as u64, |y| {
+                for (s, v) in sq.iter_mut().zip(y) {
+                    *s += v * v;
+                }
+                for (j, &(fi, vi)) in power.iter().enumerate() {
+                    let pj = y[fi] * y[vi];
+                    pw[2 * j] += pj.abs();
+                    pw[2 * j + 1] += pj;
+                }
+                if let Some((level, ci)) = floor {
+                    let now = y[ci] > level;
+                    above += usize::from(now);
+                    up += usize::from(now && was_above == Some(false));
+                    was_above = Some(now);
+                }
+            });
+            let m = steps.max(1) as f64;
+            let mut v: Vec<f64> = sq.iter().chain(&pw).map(|s| s / m).collect();
+            v.push(above as f64 / m);
+            v.push(up as f64 / (m * h));
+            v
+        })
         .collect();
     let stats = |v: Vec<f64>| {
         let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
         let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len().max(2) - 1) as f64;
         (mean, (var / v.len().max(1) as f64).sqrt())
     };
-    let mut names = vec![
-        "rms_cpdp",
-        "rms_pitch",
-        "rms_suspension_travel_front",
-        "rms_actuator_force_front",
-        "rms_actuator_force_rear",
-    ];
-    if p.actuator_bandwidth.is_some() {
-        names.extend(["rms_actuator_command_front", "rms_actuator_command_rear"]);
-    }
-    let mut out: Vec<(String, f64, f64)> = names
+    let column = |i: usize, f: &dyn Fn(f64) -> f64| stats(per.iter().map(|r| f(r[i])).collect());
+    let mut out: Vec<(String, f64, f64)> = rs
         .iter()
         .enumerate()
-        .map(|(i, n)| {
-            let (m, se) = stats(per.iter().map(|r| r[i].sqrt()).collect());
-            (n.to_string(), m, se)
+        .map(|(i, r)| {
+            let (m, se) = column(i, &f64::sqrt);
+            (format!("rms_{}", r.name), m, se)
         })
         .collect();
-    if let Some(w) = w {
+    for (j, &(fi, _)) in power.iter().enumerate() {
+        let axle = rs[fi].name.trim_start_matches("actuator_force_");
+        for (k, what) in ["abs", "net"].iter().enumerate() {
+            let (m, se) = column(rs.len() + 2 * j + k, &|x| x);
+            out.push((format!("mean_{what}_power_{axle}"), m, se));
+        }
+    }
+    if floor.is_some() {
+        let base = rs.len() + 2 * power.len();
+        for (k, name) in ["floor_contact_probability", "floor_contact_rate"].iter().enumerate() {
+            let (m, se) = column(base + k, &|x| x);
+            out.push((name.to_string(), m, se));
+        }
+    }
+    if let (Some(w), Some(ic), Some(ip), Some(cf), Some(cr)) =
+        (w, index("cpdp"), index("pitch"), cmd("front"), cmd("rear"))
+    {
         let (m, se) = stats(
             per.iter()
-                .map(|r| w.q[0] * r[0] + w.q[1] * r[1] + w.r[0] * r[5] + w.r[1] * r[6])
+                .map(|r| w.q[0] * r[ic] + w.q[1] * r[ip] + w.r[0] * r[cf] + w.r[1] * r[cr])
                 .collect(),
         );
         out.push(("expected_cost".into(), m, se));

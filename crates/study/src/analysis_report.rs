@@ -106,7 +106,7 @@ pub fn write_analysis(
         road_rms: format!("{:.4}", an.road_rms),
         tracks: &an.tracks,
         warnings: &an.warnings,
-        mc_header: mc.map(|m| format!("Monte Carlo ({} seeded runs of {} s)", m.runs, html::human(m.seconds))),
+        mc_header: mc.map(|m| format!("Monte Carlo ({} seeded runs of {} s): mean ± standard error (its distance from the exact value in standard errors)", m.runs, html::human(m.seconds))),
         quantities: an
             .quantities
             .iter()
@@ -119,7 +119,13 @@ pub fn write_analysis(
                     mc_rows
                         .and_then(|rows| rows.iter().find(|r| r.0 == q.name))
                         .map_or("—".to_string(), |r| {
-                            format!("{} ± {}", html::sci(r.1, 6), html::sci(r.2, 1))
+                            let off = match q.value {
+                                Some(0.0) => " (exactly 0: the sample is the simulation's rounding)".into(),
+                                Some(v) if r.2 > 0.0 => format!(" ({:+.1} s.e.)", (r.1 - v) / r.2),
+                                Some(_) => String::new(),
+                                None => " (grows with the run)".into(),
+                            };
+                            format!("{} ± {}{off}", html::sci(r.1, 6), html::sci(r.2, 1))
                         })
                 }),
             })

@@ -322,7 +322,7 @@ fn thin(p: &[(f64, f64)], max: usize) -> Vec<(f64, f64)> {
     let n = p.len();
     let stride = n.div_ceil(max.max(1)).max(1);
     let mut v: Vec<(f64, f64)> = p.iter().step_by(stride).copied().collect();
-    if n > 0 && (n - 1) % stride != 0 {
+    if n > 0 && !(n - 1).is_multiple_of(stride) {
         v.push(p[n - 1]);
     }
     v

@@ -143,12 +143,12 @@ pub fn stream_nonlinear<E: From<ControlError>>(
         let s = &srow * &xk;
         for i in 0..2 {
             let mut f = cmd[i];
-            if let Some(lim) = p.force_limit[i] {
-                if f.abs() > lim {
-                    f = lim.copysign(f);
-                    if k < steps {
-                        rep.time_saturated[i] += h;
-                    }
+            if let Some(lim) = p.force_limit[i]
+                && f.abs() > lim
+            {
+                f = lim.copysign(f);
+                if k < steps {
+                    rep.time_saturated[i] += h;
                 }
             }
             uk[i] = f;

@@ -283,13 +283,12 @@ fn survey(dir: &Path, skip: Option<&str>) -> io::Result<Survey> {
             continue;
         }
         let ty = e.file_type()?;
-        if ty.is_file() {
-            if let Some(entry) = listed.get(&name) {
-                if hash_file(&e.path()).is_ok_and(|(n, h)| n == entry.bytes && h == entry.fnv1a64) {
-                    own.insert(name, entry.clone());
-                    continue;
-                }
-            }
+        if ty.is_file()
+            && let Some(entry) = listed.get(&name)
+            && hash_file(&e.path()).is_ok_and(|(n, h)| n == entry.bytes && h == entry.fnv1a64)
+        {
+            own.insert(name, entry.clone());
+            continue;
         }
         foreign.push(if ty.is_dir() { format!("{name}/") } else { name });
     }
@@ -441,16 +440,16 @@ pub fn check_dir(dest: &Path, force: bool) -> io::Result<()> {
 fn install(staged: &Path, dest: &Path, force: bool, skip: Option<&str>) -> io::Result<PathBuf> {
     let files = staged_files(staged)?;
     let meta = fs::symlink_metadata(dest);
-    if let Err(e) = &meta {
-        if e.kind() == io::ErrorKind::NotFound {
-            // Fresh: the staging directory becomes the destination.
-            Manifest::new(files.clone()).write(staged)?;
-            match fs::rename(staged, dest) {
-                Ok(()) => return Ok(dest.to_path_buf()),
-                // Someone created it meanwhile: go through the checks below.
-                Err(_) if fs::symlink_metadata(dest).is_ok() => {}
-                Err(e) => return Err(e),
-            }
+    if let Err(e) = &meta
+        && e.kind() == io::ErrorKind::NotFound
+    {
+        // Fresh: the staging directory becomes the destination.
+        Manifest::new(files.clone()).write(staged)?;
+        match fs::rename(staged, dest) {
+            Ok(()) => return Ok(dest.to_path_buf()),
+            // Someone created it meanwhile: go through the checks below.
+            Err(_) if fs::symlink_metadata(dest).is_ok() => {}
+            Err(e) => return Err(e),
         }
     }
     let m = fs::metadata(dest)?;

@@ -2,7 +2,7 @@
 //! paper's undamped tyres, and the passive car.
 
 use rideheight_control::{Weights, design_lqr_feedforward};
-use rideheight_study::analysis::{analyze, monte_carlo, passive};
+use rideheight_study::analysis::{analyze, monte_carlo, monte_carlo_weighted, passive};
 use rideheight_vehicle::road::RoadModel;
 use rideheight_vehicle::{HalfCarParams, model, road_filter};
 
@@ -39,6 +39,39 @@ fn lyapunov_agrees_with_monte_carlo() {
     // Floor contact: the Gaussian tail at the static ride height, a number in (0, 1).
     let pc = a.value("floor_contact_probability").unwrap();
     assert!(pc > 0.0 && pc < 1.0);
+    // Every quantity the exact analysis gives (RMS values, powers, floor contact, the cost),
+    // each against its own Monte Carlo estimate.
+    let all = monte_carlo_weighted(
+        &p,
+        &s,
+        &reg,
+        &RoadModel::paper(p.road_pole, 0.01),
+        Some(&w),
+        8,
+        100.0,
+        1e-3,
+        11,
+    )
+    .unwrap();
+    let names: Vec<&str> = all.iter().map(|r| r.0.as_str()).collect();
+    for q in a.quantities.iter().filter(|q| q.value.is_some()) {
+        assert!(
+            names.contains(&q.name.as_str()),
+            "{} has no Monte Carlo estimate",
+            q.name
+        );
+    }
+    for (name, mean, se) in all {
+        let exact = a.value(&name).unwrap();
+        assert!(
+            se > 0.0 && se < 0.2 * exact.abs(),
+            "{name}: standard error {se:e} of {exact:e}"
+        );
+        assert!(
+            (mean - exact).abs() <= 4.0 * se,
+            "{name}: Monte Carlo {mean:e} ± {se:e} vs Lyapunov {exact:e}"
+        );
+    }
 }
 
 #[test]

@@ -610,7 +610,11 @@ impl HalfCarParams {
         s.push_str("# rideheight car file: the Metz & Maddock half-car (Automatica 22(5), 1986).\n");
         s.push_str("# A value is a number in SI units or a string with a unit, e.g. \"3500 lbf/in\",\n");
         s.push_str("# \"612.9 N/mm\", \"49.9 lbm\", \"22.6 kg\", \"2.7e6 lbm*in^2\", \"790 kg*m^2\", \"58 in\".\n");
-        s.push_str("# Every key is required; unknown keys are errors.\n\n");
+        let last = KEYS.last().map_or("", |k| k.key);
+        s.push_str(&format!(
+            "# The keys down to `{last}` are required; those under \"Optional keys\" may be\n"
+        ));
+        s.push_str("# left out (each says its default); unknown keys are errors.\n\n");
         if let Some(notes) = self.sources() {
             for line in notes.lines() {
                 s.push_str(&format!("# {line}\n"));
@@ -624,7 +628,7 @@ impl HalfCarParams {
             let v = to_unit_of(self.get(k.key), k.paper_unit, k.dim).expect("paper unit known");
             s.push_str(&format!("{} = \"{} {}\"\n\n", k.key, trim_float(v), k.paper_unit));
         }
-        s.push_str("# Optional keys (absent: the paper's model).\n");
+        s.push_str("# Optional keys: each may be left out (its default is given; absent, the paper's model).\n");
         for k in OPTIONAL_KEYS {
             let units = units_for(k.dim).join(", ");
             s.push_str(&format!("# {} [{}]\n", k.description, units));

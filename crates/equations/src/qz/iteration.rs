@@ -198,7 +198,7 @@ pub(super) fn qz(h: &mut Mat, t: &mut Mat, q: &mut Mat, z: &mut Mat) -> Result<(
         // ---- QZ step on ifirst..=ilast (ifirst < ilast, |t_jj| ≥ btol there). ----
         iiter += 1;
         let (mut s1, mut wr, wi);
-        if iiter % 10 == 0 {
+        if iiter.is_multiple_of(10) {
             // Exceptional shift (single shift only).
             if (maxit as f64 * SAFMIN) * h[(ilast, ilast - 1)].abs() < t[(ilast - 1, ilast - 1)].abs() {
                 eshift = h[(ilast, ilast - 1)] / t[(ilast - 1, ilast - 1)];

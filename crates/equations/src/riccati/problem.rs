@@ -240,14 +240,14 @@ pub(crate) fn prepare(
     if let Some(nc) = n_cross {
         validate::finite("N", nc)?;
     }
-    if let Some(t) = rank_tolerance {
-        if !(t >= 0.0 && t.is_finite()) {
-            return Err(EquationError::BadOption {
-                option: "rank_tolerance",
-                value: t,
-                allowed: "a finite number ≥ 0",
-            });
-        }
+    if let Some(t) = rank_tolerance
+        && !(t >= 0.0 && t.is_finite())
+    {
+        return Err(EquationError::BadOption {
+            option: "rank_tolerance",
+            value: t,
+            allowed: "a finite number ≥ 0",
+        });
     }
     // Symmetry is judged on the caller's data; everything after on scaled copies.
     let q = validate::symmetric("Q", q)?;

@@ -188,7 +188,7 @@ fn laqr0(h: &mut Mat, z: &mut Mat, top_level: bool) -> Result<(), usize> {
         if ld == 0 || (100 * ld <= nw * NIBBLE && kbot + 1 - ktop > nmin.min(nwmax)) {
             let mut ns = nsmax.min(nsr).min(2.max(kbot - ktop));
             ns -= ns % 2;
-            if ndfl % KEXSH == 0 {
+            if ndfl.is_multiple_of(KEXSH) {
                 // Exceptional shifts.
                 ks = kbot + 1 - ns;
                 let mut i = kbot;
