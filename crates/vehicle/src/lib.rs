@@ -4,11 +4,13 @@
 //! [`car`] holds the half-car parameters (the built-in 1983 March 83C, car files in TOML),
 //! [`halfcar`] builds the Metz & Maddock model (9)–(17), its printed variant and the road
 //! shaping filter with the augmented system (21)–(22); [`road`] the road models; [`sensors`]
-//! the sensors a race car carries as measurement rows.
+//! the sensors a race car carries as measurement rows; [`fullcar`] the full car on four
+//! corners (heave, pitch, roll, warp, braking and cornering).
 
 #![deny(missing_docs)]
 
 pub mod car;
+pub mod fullcar;
 pub mod halfcar;
 pub mod road;
 pub mod sensors;
