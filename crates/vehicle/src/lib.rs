@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 
 pub mod car;
+pub mod four_tracks;
 pub mod fullcar;
 pub mod halfcar;
 pub mod road;

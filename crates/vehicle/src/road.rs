@@ -119,7 +119,8 @@ pub struct RoadModel {
 }
 
 /// A road's linear dynamics: states `x_r' = A·x_r + G·r` (`r` white of intensity `W`) and the
-/// road heights under the axles `[w_f; w_r] = R·x_r`.
+/// road heights under the wheels `w = R·x_r` (`[w_f; w_r]` for the half-car, the four
+/// tracks of [`crate::four_tracks`] for the full car).
 pub struct RoadDynamics {
     /// `A` (n_r × n_r).
     pub a: Mat,
@@ -127,7 +128,7 @@ pub struct RoadDynamics {
     pub g: Mat,
     /// `W` (q × q).
     pub w: Mat,
-    /// `R` (2 × n_r).
+    /// `R` (one row per wheel track × n_r).
     pub r: Mat,
 }
 
