@@ -32,6 +32,7 @@ mod args;
 mod car;
 mod design;
 mod digital;
+mod fullcar;
 mod progress;
 mod solve;
 
@@ -73,6 +74,9 @@ enum Command {
     Lqg(digital::LqgCommand),
     /// Export a sampled LQG design for the embedded controller: Rust constants, JSON, C header.
     Export(digital::ExportArgs),
+    /// The full car (heave, pitch, roll on four corners) on four wheel tracks: design, modes,
+    /// stationary RMS values.
+    Fullcar(fullcar::FullCarArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -128,6 +132,7 @@ impl From<rideheight_study::StudyError> for Failure {
     fn from(e: rideheight_study::StudyError) -> Self {
         match e {
             rideheight_study::StudyError::Control(c) => c.into(),
+            rideheight_study::StudyError::Vehicle(v) => v.into(),
             rideheight_study::StudyError::Io { ref path, ref source } => {
                 args::write_failure("out", std::path::Path::new(path), source)
             }
@@ -185,6 +190,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => design::simulate(a),
         Command::Sweep(a) => design::sweep(a),
         Command::Analyze(a) => design::analyze(a),
+        Command::Fullcar(a) => fullcar::fullcar(a),
         Command::Tradeoff(a) => design::tradeoff(a),
         Command::Digital(a) => digital::digital(a),
         Command::Lqg(a) => digital::lqg(a),

@@ -573,3 +573,36 @@ fn lqg_reports_the_ka_search_honestly() {
         "{text}"
     );
 }
+
+#[test]
+fn fullcar_designs_and_analyses_the_full_car() {
+    let out = bin().args(["fullcar", "--road", "A", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["F1"].as_array().unwrap().len(), 4);
+    let qs = v["analysis"]["quantities"].as_array().unwrap();
+    let roll = qs.iter().find(|q| q["name"] == "rms_roll").unwrap();
+    assert!(roll["value"].as_f64().unwrap() > 0.0);
+    let kinds: Vec<&str> = v["analysis"]["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["kind"].as_str().unwrap())
+        .collect();
+    assert!(kinds.iter().any(|k| k.starts_with("roll")), "{kinds:?}");
+    // Bad input: one line, exit 2, naming the value.
+    for (args, needle) in [
+        (&["fullcar", "--q", "yaw=1"][..], "yaw"),
+        (&["fullcar", "--bryson", "2 mm,0.1 deg"][..], "four"),
+        (&["fullcar", "--car", "mycar.toml"][..], "built in"),
+        (&["fullcar", "--road", "Z"][..], "Z"),
+    ] {
+        let out = bin().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && err.trim().lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+}

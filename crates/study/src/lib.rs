@@ -16,6 +16,7 @@ pub mod digital_figures;
 pub mod digital_report;
 pub mod export;
 pub mod figures;
+pub mod fullcar;
 pub(crate) mod html;
 pub mod nonlinear;
 pub mod output;
@@ -56,6 +57,9 @@ pub enum StudyError {
         /// What they cannot see, and why it matters.
         detail: String,
     },
+    /// A car or road the vehicle layer refuses.
+    #[error(transparent)]
+    Vehicle(#[from] rideheight_vehicle::VehicleError),
     /// Drawing a figure failed.
     #[error("drawing {figure}: {reason}")]
     Figure {

@@ -1,0 +1,223 @@
+//! `rideheight fullcar`: the full car's design and stationary analysis on four wheel tracks.
+//! Parse → typed options → [`rideheight_study::fullcar`] → print.
+
+use crate::Failure;
+use rideheight_study::fullcar::{FullCarAnalysis, FullCarDesign, analyze, design, weights_by_name};
+use rideheight_vehicle::four_tracks::FourTracks;
+use rideheight_vehicle::fullcar::FullCarParams;
+use rideheight_vehicle::road::{DEFAULT_PADE_ORDER, IsoClass, RoadModel};
+use serde_json::json;
+
+/// Arguments of `rideheight fullcar`.
+#[derive(clap::Args)]
+#[command(after_long_help = concat!(
+    "The full car: heave, pitch and roll on four corners, per-corner actuators (the half-car's per-axle values split between the two corners), designed by (27)–(28) on four ISO 8608 wheel tracks with a left–right coherence, the rear on the front's tracks wheelbase/speed later, and analysed exactly (one Lyapunov equation). Prints the gains, the closed-loop modes with what moves in them, and every RMS value (or --json).\n\n",
+    "The weights: by default Bryson's rule on acceptable RMS values (--bryson \"CPDP,pitch,roll,force per corner\", default \"2 mm,0.1 deg,0.1 deg,1.5 kN\"): Q = diag(1/CPDP², 1/pitch², 1/roll²), R = I/force². Or --q on named outputs (CPDP, pitch, roll, heave, warp, ride_height_fl|fr|rl|rr, ride_height_front|rear; others 0) with --r per corner (2 per corner is the half-car's R = 1 per axle: each corner carries half the axle's force)."
+))]
+pub struct FullCarArgs {
+    /// The car: builtin:march-83c-full (the paper's car on four corners) or
+    /// builtin:march-83c-active-full (the second built-in car on four corners).
+    #[arg(long, default_value = "builtin:march-83c-active-full")]
+    car: String,
+    /// ISO 8608 road class A … H at the car's speed.
+    #[arg(long, default_value = "C")]
+    road: String,
+    /// Bryson's rule: acceptable RMS CPDP, pitch, roll and force per corner, with units.
+    #[arg(long, default_value = "2 mm,0.1 deg,0.1 deg,1.5 kN", conflicts_with = "q")]
+    bryson: String,
+    /// Output weights by name instead, e.g. "CPDP=1e6,pitch=1e6,roll=1e6" (others 0).
+    #[arg(long)]
+    q: Option<String>,
+    /// Input weight per corner force with --q (> 0).
+    #[arg(long, default_value_t = 2.0, allow_hyphen_values = true, requires = "q")]
+    r: f64,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    json: bool,
+}
+
+/// The typed options of the command.
+struct Options {
+    car: FullCarParams,
+    road: FourTracks,
+    q: Vec<(String, f64)>,
+    r: f64,
+    json: bool,
+}
+
+fn options(a: FullCarArgs) -> Result<Options, Failure> {
+    let name = a.car.strip_prefix("builtin:").ok_or_else(|| {
+        Failure::input(format!(
+            "--car {:?}: the full car is built in only for now: builtin:march-83c-full or builtin:march-83c-active-full",
+            a.car
+        ))
+    })?;
+    let car = FullCarParams::builtin(name)?;
+    let class = IsoClass::parse(a.road.trim_start_matches("iso:"))?;
+    let base = RoadModel::iso(class, car.speed, 0.01);
+    let tau = car.wheelbase() / car.speed;
+    let road = FourTracks::new(base, car.track[0], car.speed, Some((tau, DEFAULT_PADE_ORDER)))?;
+    let (q, r) = match &a.q {
+        Some(text) => {
+            let mut q = Vec::new();
+            for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+                let (k, v) = part
+                    .split_once('=')
+                    .ok_or_else(|| Failure::input(format!("--q {part:?}: write NAME=WEIGHT, e.g. pitch=1e6")))?;
+                let v: f64 = v
+                    .trim()
+                    .parse()
+                    .ok()
+                    .filter(|v: &f64| *v >= 0.0 && v.is_finite())
+                    .ok_or_else(|| {
+                        Failure::input(format!(
+                            "--q {part:?}: the weight must be a finite number, zero or more"
+                        ))
+                    })?;
+                q.push((k.trim().to_string(), v));
+            }
+            if q.iter().all(|(_, v)| *v == 0.0) {
+                return Err(Failure::input(format!(
+                    "--q {text:?}: at least one output weight must be positive"
+                )));
+            }
+            if !(a.r > 0.0 && a.r.is_finite()) {
+                return Err(Failure::input(format!(
+                    "--r {}: the input weight must be a finite number greater than zero",
+                    a.r
+                )));
+            }
+            (q, a.r)
+        }
+        None => bryson(&a.bryson)?,
+    };
+    Ok(Options {
+        car,
+        road,
+        q,
+        r,
+        json: a.json,
+    })
+}
+
+/// Bryson's rule from "CPDP,pitch,roll,force": the output weights `1/y²` by name and the
+/// input weight `1/F²`.
+fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
+    use rideheight_vehicle::units::{Dimension, parse_quantity};
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let dims = [
+        ("CPDP", Dimension::Length),
+        ("pitch", Dimension::Angle),
+        ("roll", Dimension::Angle),
+        ("force", Dimension::Force),
+    ];
+    if parts.len() != dims.len() {
+        return Err(Failure::input(format!(
+            "--bryson {text:?}: give four acceptable RMS values, CPDP, pitch, roll and force per corner, e.g. \"2 mm,0.1 deg,0.1 deg,1.5 kN\""
+        )));
+    }
+    let mut v = Vec::new();
+    for (part, (name, dim)) in parts.iter().zip(dims) {
+        let x = parse_quantity(part, dim).map_err(|e| Failure::input(format!("--bryson {name} {part:?}: {e}")))?;
+        if !(x > 0.0 && x.is_finite()) {
+            return Err(Failure::input(format!(
+                "--bryson {name} {part:?}: an acceptable RMS value must be greater than zero"
+            )));
+        }
+        v.push((name.to_string(), 1.0 / (x * x)));
+    }
+    let r = v.pop().expect("four values").1;
+    Ok((v, r))
+}
+
+/// Runs `rideheight fullcar`.
+pub fn fullcar(a: FullCarArgs) -> Result<(), Failure> {
+    let o = options(a)?;
+    let sys = rideheight_vehicle::fullcar::model(&o.car)?;
+    let q: Vec<(&str, f64)> = o.q.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+    let w = weights_by_name(&sys, &q, o.r)?;
+    let d = design(&o.car, &o.road, &w)?;
+    let an = analyze(&o.car, &d, &o.road)?;
+    if o.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&to_json(&o.car, &d, &an)).expect("serializable")
+        );
+    } else {
+        print_table(&o.car, &d, &an);
+    }
+    Ok(())
+}
+
+fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serde_json::Value {
+    let sys = &d.sys;
+    let gains: Vec<serde_json::Value> = sys
+        .inputs
+        .iter()
+        .enumerate()
+        .map(|(i, u)| {
+            json!({
+                "input": u.name,
+                "unit": format!("{} per state unit", u.unit),
+                "gains": sys.states.iter().enumerate().map(|(j, s)| json!({"state": s.name, "unit": s.unit, "gain": d.regulator.f1[(i, j)]})).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    json!({
+        "car": car,
+        "outputs": sys.outputs.iter().zip(&d.weights.q).map(|(s, q)| json!({"name": s.name, "unit": s.unit, "weight": q})).collect::<Vec<_>>(),
+        "input_weight_per_corner": d.weights.r.first(),
+        "F1": gains,
+        "riccati": d.regulator.riccati,
+        "analysis": an,
+    })
+}
+
+fn print_table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) {
+    let sys = &d.sys;
+    println!("{}", car.name);
+    let weighted: Vec<String> = sys
+        .outputs
+        .iter()
+        .zip(&d.weights.q)
+        .filter(|(_, q)| **q > 0.0)
+        .map(|(s, q)| format!("{} {q:.4e}", s.name))
+        .collect();
+    println!(
+        "LQR on {} states, Q on {}, R = {:.4e} per corner; road: {}",
+        sys.n(),
+        weighted.join(", "),
+        d.weights.r.first().copied().unwrap_or(0.0),
+        an.road
+    );
+    println!("F1 (N per state unit), u = −F1·x − F2·x_d:");
+    for (i, u) in sys.inputs.iter().enumerate() {
+        let row: Vec<String> = sys
+            .states
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| d.regulator.f1[(i, *j)] != 0.0)
+            .map(|(j, s)| format!("{} {:.4e}", s.name, d.regulator.f1[(i, j)]))
+            .collect();
+        println!("  {}: {}", u.name, row.join(", "));
+    }
+    println!("closed-loop modes:");
+    for m in &an.modes {
+        println!(
+            "  {:>10.4} {:>+10.4}i  {:7.2} Hz  damping {:6.3}  {}",
+            m.eigenvalue[0], m.eigenvalue[1], m.frequency_hz, m.damping_ratio, m.kind
+        );
+    }
+    println!("stationary RMS values on the random road (exact):");
+    for q in &an.quantities {
+        match q.value {
+            Some(v) => println!("  {:28} {:>14.6e} {}", q.name, v, q.unit),
+            None => println!(
+                "  {:28} {:>14} ({})",
+                q.name,
+                "unbounded",
+                q.unbounded_because.as_deref().unwrap_or("")
+            ),
+        }
+    }
+}

@@ -1,0 +1,302 @@
+//! The full car's design and stationary analysis on four wheel tracks.
+//!
+//! Design: (27) on the full car ([`rideheight_vehicle::fullcar`]) with diagonal weights on its
+//! named outputs, (28) with the disturbance model of the four tracks
+//! ([`rideheight_vehicle::four_tracks`]) and of the measured accelerations (first-order,
+//! pole `accel_pole`): `F2` acts on the road states and on `[a_x, a_y]`
+//! ([`rideheight_control::design_lqr_feedforward_model`]). Analysis: the closed loop with the
+//! road's states, `z' = [[A − B·F1, E_w·R + E_rate,w·R·A_r − B·F2_r], [0, A_r]]·z +
+//! [E_rate,w·R·G_r; G_r]·r`, its stationary covariance by one Lyapunov equation where it is
+//! asymptotically stable and output by output (the excited and seen part) where it is not
+//! ([`rideheight_control::stochastic::output_covariance`]); the accelerations are zero on the
+//! random road. Every value is named by the signal it belongs to.
+
+use crate::StudyError;
+use rideheight_control::stochastic::{Stationary, output_covariance};
+use rideheight_control::{Mat, Regulator, StateSpace, Weights, design_lqr_feedforward_model};
+use rideheight_equations::Mode;
+use rideheight_vehicle::four_tracks::FourTracks;
+use rideheight_vehicle::fullcar::{self, CORNERS, FullCarParams};
+use serde::Serialize;
+
+/// A full-car design on a road.
+#[derive(Clone, Debug)]
+pub struct FullCarDesign {
+    /// The car's model (named signals).
+    pub sys: StateSpace,
+    /// The weights on the outputs and inputs, in their order.
+    pub weights: Weights,
+    /// `F1`, `F2` (on the road states, then `a_x`, `a_y`) and the Riccati report.
+    pub regulator: Regulator,
+    /// The disturbance model: `A_d` (road states, then the two accelerations).
+    pub a_d: Mat,
+    /// Number of road states (the first columns of `F2`).
+    pub road_states: usize,
+}
+
+/// Output weights by name: `(output name, weight)`; every other output weight 0. Input
+/// weights `r` per corner.
+pub fn weights_by_name(sys: &StateSpace, q: &[(&str, f64)], r: f64) -> Result<Weights, StudyError> {
+    let mut w = vec![0.0; sys.outputs.len()];
+    for (name, v) in q {
+        let i = sys.outputs.iter().position(|s| s.name == *name).ok_or_else(|| {
+            rideheight_vehicle::VehicleError::BadValue {
+                key: "output weight".into(),
+                value: format!("{name:?}"),
+                allowed: format!(
+                    "an output of the car: {}",
+                    sys.outputs
+                        .iter()
+                        .map(|s| s.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            }
+        })?;
+        w[i] = *v;
+    }
+    Ok(Weights {
+        q: w,
+        r: vec![r; sys.m()],
+    })
+}
+
+/// Designs the full car for the road `road` with weights `w` (one per output of
+/// [`fullcar::model`], one per corner force).
+pub fn design(car: &FullCarParams, road: &FourTracks, w: &Weights) -> Result<FullCarDesign, StudyError> {
+    let sys = fullcar::model(car)?;
+    let rd = road.dynamics();
+    let nr = rd.a.nrows();
+    let mut a_d = Mat::zeros(nr + 2, nr + 2);
+    a_d.view_mut((0, 0), (nr, nr)).copy_from(&rd.a);
+    a_d[(nr, nr)] = -car.accel_pole;
+    a_d[(nr + 1, nr + 1)] = -car.accel_pole;
+    let mut w_out = Mat::zeros(6, nr + 2);
+    w_out.view_mut((0, 0), (4, nr)).copy_from(&rd.r);
+    w_out[(4, nr)] = 1.0;
+    w_out[(5, nr + 1)] = 1.0;
+    let regulator = design_lqr_feedforward_model(&sys, &a_d, &w_out, w)?;
+    Ok(FullCarDesign {
+        sys,
+        weights: w.clone(),
+        regulator,
+        a_d,
+        road_states: nr,
+    })
+}
+
+/// One analysed quantity: an RMS value or why it has none.
+#[derive(Clone, Debug, Serialize)]
+pub struct FullCarQuantity {
+    /// `rms_<signal>`.
+    pub name: String,
+    /// Unit.
+    pub unit: String,
+    /// The stationary RMS value, if bounded.
+    pub value: Option<f64>,
+    /// Why it is unbounded, naming the modes.
+    pub unbounded_because: Option<String>,
+}
+
+/// A closed-loop mode and what moves in it.
+#[derive(Clone, Debug, Serialize)]
+pub struct NamedMode {
+    /// `λ` as `[re, im]` (1/s, rad/s).
+    pub eigenvalue: [f64; 2],
+    /// Frequency (Hz) and damping ratio.
+    pub frequency_hz: f64,
+    /// Damping ratio.
+    pub damping_ratio: f64,
+    /// The motion it is mostly (`heave`, `pitch`, `roll`, `wheel hop fl`, …, `actuator`,
+    /// `road`), and every part with at least 20 % of the largest participation.
+    pub kind: String,
+    /// The parts and their participation (largest 1).
+    pub parts: Vec<(String, f64)>,
+}
+
+/// The stationary statistics of a full-car design on its road, and its closed-loop modes.
+#[derive(Clone, Debug, Serialize)]
+pub struct FullCarAnalysis {
+    /// The road, in words.
+    pub road: String,
+    /// Every output's, force's, stroke's and tyre load's RMS value.
+    pub quantities: Vec<FullCarQuantity>,
+    /// The closed loop's modes (one of each conjugate pair).
+    pub modes: Vec<NamedMode>,
+}
+
+impl FullCarAnalysis {
+    /// A quantity's value by name.
+    pub fn value(&self, name: &str) -> Option<f64> {
+        self.quantities.iter().find(|q| q.name == name).and_then(|q| q.value)
+    }
+}
+
+/// The part of the car a state belongs to: its chassis motion, a wheel, an actuator or the
+/// road.
+fn part_of(name: &str) -> String {
+    if let Some(c) = name.strip_prefix("zu_").or_else(|| name.strip_prefix("vu_")) {
+        return format!("wheel hop {c}");
+    }
+    for dof in ["heave", "pitch", "roll"] {
+        if name == dof || name == format!("{dof}_rate") {
+            return dof.into();
+        }
+    }
+    if name.starts_with("x") {
+        return "actuator".into();
+    }
+    "road".into()
+}
+
+/// The closed loop's modes with what moves in them, by participation factors
+/// `p_k = |w_k·v_k|` of the right and left eigenvectors `v`, `w` of each eigenvalue
+/// (Pérez-Arriaga, Verghese & Schweppe, "Selective modal analysis", IEEE Trans. PAS 101
+/// (1982)): dimensionless and the same whatever the units of the states, summed over the
+/// states of each part (a wheel, heave, pitch, roll, the actuators). The eigenvectors come
+/// from two steps of inverse iteration at a shift `10⁻⁹·|λ|` off each eigenvalue.
+fn named_modes(a: &Mat, states: &[String]) -> Vec<NamedMode> {
+    use rideheight_equations::nalgebra::{Complex, DMatrix, DVector};
+    let n = a.nrows();
+    let eigs = rideheight_equations::eigenvalues(a).unwrap_or_default();
+    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
+    let mut out = Vec::new();
+    for &(re, im) in eigs.iter().filter(|e| e.1 >= 0.0) {
+        let lam = Complex::new(re, im);
+        let shift = lam + Complex::new(1.0, 1.0) * (1e-9 * lam.norm().max(1e-6));
+        let m = &ac - DMatrix::<Complex<f64>>::identity(n, n) * shift;
+        let lu = m.clone().lu();
+        let lut = m.adjoint().lu();
+        let start = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64));
+        type Vc = DVector<Complex<f64>>;
+        let iterate = |f: &dyn Fn(&Vc) -> Option<Vc>| {
+            let mut v = start.clone();
+            for _ in 0..2 {
+                v = f(&v)?;
+                let nv = v.norm();
+                v /= Complex::new(nv, 0.0);
+            }
+            Some(v)
+        };
+        let (Some(v), Some(w)) = (iterate(&|x| lu.solve(x)), iterate(&|x| lut.solve(x))) else {
+            continue;
+        };
+        // w holds the left eigenvector's conjugate (a solve with the adjoint).
+        let pf: Vec<f64> = (0..n).map(|k| (w[k].conj() * v[k]).norm()).collect();
+        let mut parts: Vec<(String, f64)> = Vec::new();
+        for (k, p) in pf.iter().enumerate() {
+            let part = part_of(&states[k]);
+            match parts.iter_mut().find(|x| x.0 == part) {
+                Some(x) => x.1 += p,
+                None => parts.push((part, *p)),
+            }
+        }
+        let top = parts.iter().fold(0.0f64, |acc, b| acc.max(b.1));
+        for p in &mut parts {
+            p.1 /= top.max(f64::MIN_POSITIVE);
+        }
+        parts.retain(|p| p.1 >= 0.2);
+        parts.sort_by(|x, y| y.1.total_cmp(&x.1));
+        let mode = Mode::from_eigenvalue(re, im);
+        out.push(NamedMode {
+            eigenvalue: [re + 0.0, im],
+            frequency_hz: mode.frequency_hz,
+            damping_ratio: mode.damping_ratio + 0.0,
+            kind: parts.iter().map(|p| p.0.clone()).collect::<Vec<_>>().join(" + "),
+            parts,
+        });
+    }
+    out
+}
+
+/// Analyses `d` on its road `road` (the one it was designed for).
+pub fn analyze(car: &FullCarParams, d: &FullCarDesign, road: &FourTracks) -> Result<FullCarAnalysis, StudyError> {
+    let sys = &d.sys;
+    let rd = road.dynamics();
+    let (n, nr, q) = (sys.n(), rd.a.nrows(), rd.g.ncols());
+    let f2r = d.regulator.f2.columns(0, d.road_states).into_owned();
+    let (ew, erw) = (sys.e.columns(0, 4).into_owned(), sys.e_rate.columns(0, 4).into_owned());
+    let mut az = Mat::zeros(n + nr, n + nr);
+    az.view_mut((0, 0), (n, n))
+        .copy_from(&(&sys.a - &sys.b * &d.regulator.f1));
+    az.view_mut((0, n), (n, nr))
+        .copy_from(&(&ew * &rd.r + &erw * &rd.r * &rd.a - &sys.b * &f2r));
+    az.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
+    let mut g = Mat::zeros(n + nr, q);
+    g.view_mut((0, 0), (n, q)).copy_from(&(&erw * &rd.r * &rd.g));
+    g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
+    let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
+    names.extend((0..nr).map(|i| format!("road{}", i + 1)));
+    // Rows over z: the outputs, the commanded forces, the strokes, the tyre loads (spring
+    // part k_t·(w − z_u): the damper part sees the road velocity, white on this road).
+    let mut rows: Vec<(String, String, Mat)> = Vec::new();
+    let ext = |r: &Mat| {
+        let mut m = Mat::zeros(1, n + nr);
+        m.view_mut((0, 0), (1, r.ncols())).copy_from(r);
+        m
+    };
+    for (i, s) in sys.outputs.iter().enumerate() {
+        rows.push((s.name.clone(), s.unit.clone(), ext(&sys.c.rows(i, 1).into_owned())));
+    }
+    for (i, s) in sys.inputs.iter().enumerate() {
+        let mut m = Mat::zeros(1, n + nr);
+        m.view_mut((0, 0), (1, n)).copy_from(&(-d.regulator.f1.rows(i, 1)));
+        m.view_mut((0, n), (1, nr)).copy_from(&(-f2r.rows(i, 1)));
+        rows.push((s.name.clone(), s.unit.clone(), m));
+    }
+    let (strokes, _) = fullcar::stroke_rows(car);
+    for (i, c) in CORNERS.iter().enumerate() {
+        rows.push((format!("stroke_{c}"), "m".into(), ext(&strokes.rows(i, 1).into_owned())));
+    }
+    for (i, c) in CORNERS.iter().enumerate() {
+        let mut m = Mat::zeros(1, n + nr);
+        m[(0, 2 * i)] = -car.k_t[i];
+        m.view_mut((0, n), (1, nr)).copy_from(&(rd.r.rows(i, 1) * car.k_t[i]));
+        rows.push((format!("tyre_load_spring_{c}"), "N".into(), m));
+    }
+    let tol = 1e2 * (az.nrows() as f64) * f64::EPSILON * az.norm();
+    let qn = &g * &rd.w * g.transpose();
+    let full = rideheight_equations::lyapunov_if_stable(&az, &((&qn + qn.transpose()) * 0.5), tol)
+        .map_err(rideheight_control::ControlError::from)?
+        .map(|s| s.x);
+    let mut quantities = Vec::new();
+    for (name, unit, c) in rows {
+        let st = match &full {
+            Some(p) => Stationary::Bounded(&c * p * c.transpose()),
+            None => output_covariance(&az, &g, &rd.w, &c)?,
+        };
+        let (value, because) = match st {
+            Stationary::Bounded(v) => (Some(v[(0, 0)].max(0.0).sqrt()), None),
+            Stationary::Unbounded(m) | Stationary::Unstable(m) => {
+                let list: Vec<String> = m
+                    .iter()
+                    .filter(|x| x.im >= 0.0)
+                    .map(|x| {
+                        let st: Vec<&str> = x.states.iter().map(|(i, _)| names[*i].as_str()).collect();
+                        format!("{:.2} Hz in {}", x.frequency_hz, st.join(", "))
+                    })
+                    .collect();
+                (
+                    None,
+                    Some(format!(
+                        "it sees modes that are not asymptotically stable: {}",
+                        list.join("; ")
+                    )),
+                )
+            }
+        };
+        quantities.push(FullCarQuantity {
+            name: format!("rms_{name}"),
+            unit,
+            value,
+            unbounded_because: because,
+        });
+    }
+    let acl = &sys.a - &sys.b * &d.regulator.f1;
+    let state_names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
+    Ok(FullCarAnalysis {
+        road: road.describe(),
+        quantities,
+        modes: named_modes(&acl, &state_names),
+    })
+}

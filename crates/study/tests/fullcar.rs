@@ -1,0 +1,85 @@
+//! The full car's design and analysis: named modes, bounded statistics, the weights acting
+//! where they are put.
+
+use rideheight_study::fullcar::{analyze, design, weights_by_name};
+use rideheight_vehicle::four_tracks::FourTracks;
+use rideheight_vehicle::fullcar::{self, FullCarParams};
+use rideheight_vehicle::road::{IsoClass, RoadModel};
+
+fn setup() -> (FullCarParams, FourTracks) {
+    let car = FullCarParams::builtin("march-83c-active-full").unwrap();
+    let road = FourTracks::new(
+        RoadModel::iso(IsoClass::A, car.speed, 0.01),
+        car.track[0],
+        car.speed,
+        Some((car.wheelbase() / car.speed, 6)),
+    )
+    .unwrap();
+    (car, road)
+}
+
+#[test]
+fn the_active_full_car_design_names_its_modes_and_has_bounded_statistics() {
+    let (car, road) = setup();
+    let sys = fullcar::model(&car).unwrap();
+    // Bryson: 2 mm, 0.1 deg, 0.1 deg, 1.5 kN per corner.
+    let deg = std::f64::consts::PI / 180.0;
+    let q = [
+        ("CPDP", 1.0 / 0.002f64.powi(2)),
+        ("pitch", 1.0 / (0.1 * deg).powi(2)),
+        ("roll", 1.0 / (0.1 * deg).powi(2)),
+    ];
+    let w = weights_by_name(&sys, &q, 1.0 / 1500f64.powi(2)).unwrap();
+    let d = design(&car, &road, &w).unwrap();
+    let report = d.regulator.riccati.as_ref().unwrap();
+    assert!(report.closed_loop_asymptotically_stable);
+    let an = analyze(&car, &d, &road).unwrap();
+    for q in &an.quantities {
+        let v = q
+            .value
+            .unwrap_or_else(|| panic!("{} unbounded: {:?}", q.name, q.unbounded_because));
+        assert!(v.is_finite() && v >= 0.0, "{}: {v}", q.name);
+    }
+    // Left and right the same on a symmetric car on statistically symmetric tracks.
+    for (l, r) in [
+        ("rms_ride_height_fl", "rms_ride_height_fr"),
+        ("rms_F_rl_cmd", "rms_F_rr_cmd"),
+    ] {
+        let (a, b) = (an.value(l).unwrap(), an.value(r).unwrap());
+        assert!((a - b).abs() <= 1e-9 * a, "{l} {a} vs {r} {b}");
+    }
+    // The modes: a roll mode, a pitch and a heave mode, four wheel hops, four actuators.
+    let kinds: Vec<&str> = an.modes.iter().map(|m| m.kind.as_str()).collect();
+    assert!(kinds.iter().any(|k| k.starts_with("roll")), "{kinds:?}");
+    assert!(kinds.iter().any(|k| k.starts_with("pitch")), "{kinds:?}");
+    assert!(kinds.iter().any(|k| k.starts_with("heave")), "{kinds:?}");
+    assert_eq!(
+        kinds.iter().filter(|k| k.starts_with("wheel hop")).count(),
+        4,
+        "{kinds:?}"
+    );
+    assert_eq!(
+        kinds.iter().filter(|k| k.starts_with("actuator")).count(),
+        4,
+        "{kinds:?}"
+    );
+    // Weighting roll harder reduces roll and leaves the symmetric motion nearly alone.
+    let mut q2 = q;
+    q2[2].1 *= 100.0;
+    let w2 = weights_by_name(&sys, &q2, 1.0 / 1500f64.powi(2)).unwrap();
+    let an2 = analyze(&car, &design(&car, &road, &w2).unwrap(), &road).unwrap();
+    assert!(an2.value("rms_roll").unwrap() < 0.5 * an.value("rms_roll").unwrap());
+    let (p1, p2) = (an.value("rms_pitch").unwrap(), an2.value("rms_pitch").unwrap());
+    assert!(
+        (p1 - p2).abs() <= 1e-6 * p1,
+        "pitch {p1} vs {p2}: roll and pitch decouple on a symmetric car"
+    );
+}
+
+#[test]
+fn an_unknown_output_weight_is_refused_by_name() {
+    let (car, _) = setup();
+    let sys = fullcar::model(&car).unwrap();
+    let e = weights_by_name(&sys, &[("yaw", 1.0)], 1.0).unwrap_err().to_string();
+    assert!(e.contains("yaw") && e.contains("ride_height_fl"), "{e}");
+}
