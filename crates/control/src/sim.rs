@@ -316,6 +316,98 @@ pub fn apply_columns(m: &Mat, x: &Mat) -> Mat {
     out
 }
 
+/// Streams the autonomous sampled system `x_{k+1} = Φ·x_k` (no input, no noise) from `x0`
+/// for `steps` steps and hands `sink(k, M·x_k)` the outputs at every sample `k = 0 ..= steps`,
+/// storing nothing and allocating nothing per step.
+///
+/// The numbers are those of [`simulate`] followed by [`apply_columns`]`(m, …)`, bit for bit:
+/// the same step (`Φ·x` summed over the columns of `Φ` in order) and each output the same
+/// dot product summed in the same order. Orders the half-car uses (8 states, 4 outputs) run
+/// through a fixed-size kernel.
+pub fn stream_outputs(d: &Discretized, x0: &[f64], steps: usize, m: &Mat, mut sink: impl FnMut(usize, &[f64])) {
+    let n = d.phi.nrows();
+    assert_eq!(x0.len(), n, "initial state has the wrong length");
+    assert_eq!(m.ncols(), n, "stream_outputs: shapes");
+    assert!(
+        d.gamma.ncols() == 0 && d.noise_factor.is_none(),
+        "stream_outputs: the system must be autonomous"
+    );
+    let p = m.nrows();
+    let phi = d.phi.as_slice();
+    match (n, p) {
+        (8, 4) => return stream_fixed::<8, 4>(phi, m, x0, steps, &mut sink),
+        (8, 2) => return stream_fixed::<8, 2>(phi, m, x0, steps, &mut sink),
+        (10, 4) => return stream_fixed::<10, 4>(phi, m, x0, steps, &mut sink),
+        _ => {}
+    }
+    // Rows of M contiguous, each output one dot product, as in `apply_columns`.
+    let rows: Vec<f64> = (0..p)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| m[(i, j)])
+        .collect();
+    let mut cur = x0.to_vec();
+    let mut next = vec![0.0; n];
+    let mut out = vec![0.0; p];
+    for k in 0..=steps {
+        if n == 0 {
+            out.fill(0.0);
+        } else {
+            for (o, row) in out.iter_mut().zip(rows.chunks_exact(n)) {
+                *o = row.iter().zip(&cur).map(|(a, b)| a * b).sum();
+            }
+        }
+        sink(k, &out);
+        if k == steps {
+            break;
+        }
+        next.fill(0.0);
+        for (j, &xj) in cur.iter().enumerate() {
+            for (nv, pv) in next.iter_mut().zip(&phi[j * n..(j + 1) * n]) {
+                *nv += pv * xj;
+            }
+        }
+        std::mem::swap(&mut cur, &mut next);
+    }
+}
+
+/// [`stream_outputs`] with the order `N` and the number of outputs `P` known at compile time.
+/// Each output is accumulated over the columns of `M` in order from −0 (the start of `f64`'s
+/// `Sum`, so `−0 + a = a` exactly): the same sums as the row dot products, computed for all
+/// outputs at once.
+fn stream_fixed<const N: usize, const P: usize>(
+    phi: &[f64],
+    m: &Mat,
+    x0: &[f64],
+    steps: usize,
+    sink: &mut impl FnMut(usize, &[f64]),
+) {
+    let p = columns::<N>(phi);
+    let mc: [[f64; P]; N] = std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]));
+    let mut cur = [0.0f64; N];
+    cur.copy_from_slice(x0);
+    for k in 0..=steps {
+        let mut out = [-0.0f64; P];
+        for j in 0..N {
+            let xj = cur[j];
+            for i in 0..P {
+                out[i] += mc[j][i] * xj;
+            }
+        }
+        sink(k, &out);
+        if k == steps {
+            break;
+        }
+        let mut next = [0.0f64; N];
+        for j in 0..N {
+            let xj = cur[j];
+            for i in 0..N {
+                next[i] += p[j][i] * xj;
+            }
+        }
+        cur = next;
+    }
+}
+
 /// Streams `burn_in + steps` noisy steps of an autonomous sampled system from `x0` and returns
 /// the mean square of each row of `c` over the last `steps` samples, storing no trajectory:
 /// what a Monte Carlo RMS estimate needs, at the cost of the step alone.
@@ -461,6 +553,36 @@ mod tests {
                     assert_eq!(cur.as_slice(), tr.x.column(k + 1).as_slice(), "n = {n}, step {k}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn streamed_outputs_equal_the_stored_trajectory_bit_for_bit() {
+        for (n, p) in [(3usize, 2usize), (8, 4), (8, 2), (10, 4), (8, 3)] {
+            let a = Mat::from_fn(n, n, |i, j| {
+                if i == j {
+                    -1.0 - i as f64
+                } else {
+                    0.3 * ((i + 2 * j) % 5) as f64 - 0.5
+                }
+            });
+            let m = Mat::from_fn(p, n, |i, j| {
+                if (i + j) % 3 == 0 {
+                    0.0
+                } else {
+                    (i as f64 + 1.0) * 0.7 - j as f64 * 0.3
+                }
+            });
+            let d = Discretized::new(&a, &Mat::zeros(n, 0), 0.01, None).unwrap();
+            let x0: Vec<f64> = (0..n).map(|i| (i as f64 - 2.5) * 0.1).collect();
+            let tr = simulate(&d, &x0, 300, |_, _, _| {}, 0);
+            let y = apply_columns(&m, &tr.x);
+            let mut seen = 0;
+            stream_outputs(&d, &x0, 300, &m, |k, out| {
+                assert_eq!(out, y.column(k).as_slice(), "n = {n}, p = {p}, sample {k}");
+                seen += 1;
+            });
+            assert_eq!(seen, 301);
         }
     }
 

@@ -5,7 +5,9 @@
 //! road the filter state is the road itself (`x_d = w`) and `w` is held over each step; for the
 //! random road the augmented system `[x; x_d]` is driven by white noise through `A_d`.
 
-use rideheight_control::{ControlError, Discretized, Mat, Regulator, StateSpace, Stepper, apply_columns, simulate};
+use rideheight_control::{
+    ControlError, Discretized, Mat, Regulator, StateSpace, Stepper, apply_columns, simulate, stream_outputs,
+};
 use serde::Serialize;
 
 /// What the car is subjected to.
@@ -616,6 +618,168 @@ impl Metrics {
     }
 }
 
+/// [`Metrics`] computed in one pass over the samples of an initial-pitch response, as they are
+/// simulated, storing nothing: the same numbers as [`Metrics::of`] on the stored response.
+///
+/// The settling times are measured against bands that depend on peaks known only at the end
+/// (2 % of the peak CPDP and forces). They need no history: the sample that sets the final
+/// peak lies above the final band itself, so everything before it is irrelevant. Each band is
+/// therefore taken against the running peak, and the last sample above it is forgotten when
+/// the peak grows; from the final peak on, the running band is the final one.
+#[derive(Clone, Debug)]
+pub struct MetricsStream {
+    samples: usize,
+    step: f64,
+    h: f64,
+    kmax: usize,
+    k: usize,
+    pitch_band: f64,
+    peak_f: f64,
+    peak_r: f64,
+    peak_cpdp: f64,
+    last_f: usize,
+    last_r: usize,
+    last_cpdp: usize,
+    last_pitch: usize,
+    ff: [f64; 2],
+    early: (f64, f64),
+    early_open: bool,
+    ise_pitch: f64,
+    ise_cpdp: f64,
+}
+
+impl MetricsStream {
+    /// An accumulator for `samples` samples (steps + 1) taken every `step` seconds from
+    /// t = 0, of the response to the initial pitch `theta0`.
+    pub fn new(theta0: f64, step: f64, samples: usize) -> Self {
+        // As `Metrics::of` reads the step off the time column: t[1] − t[0].
+        let h = if samples > 1 { step - 0.0 } else { 0.0 };
+        Self {
+            samples,
+            step,
+            h,
+            kmax: samples.min((0.2 / h.max(1e-12)) as usize + 1),
+            k: 0,
+            pitch_band: 0.02 * theta0.abs(),
+            peak_f: 0.0,
+            peak_r: 0.0,
+            peak_cpdp: 0.0,
+            last_f: 0,
+            last_r: 0,
+            last_cpdp: 0,
+            last_pitch: 0,
+            ff: [0.0; 2],
+            early: (0.0, 0.0),
+            early_open: true,
+            ise_pitch: -0.0,
+            ise_cpdp: -0.0,
+        }
+    }
+
+    /// The next sample: outputs `y` = (CPDP, pitch) and forces `u` = (F_f, F_r).
+    #[inline]
+    pub fn push(&mut self, y: [f64; 2], u: [f64; 2]) {
+        let k = self.k;
+        let [cpdp, pitch] = y;
+        let [ff, fr] = u;
+        // First extremum of F_f after t = 0 within 0.2 s: sample k − 1 between k − 2 and k.
+        if k == 0 {
+            self.early = (ff, 0.0);
+        } else if k >= 2 && self.early_open {
+            let j = k - 1;
+            if j < self.kmax.saturating_sub(1) {
+                let [a, b] = self.ff;
+                let c = ff;
+                if (b - a) * (c - b) <= 0.0 && (b - a).abs() + (c - b).abs() > 0.0 {
+                    self.early = (b, j as f64 * self.step);
+                    self.early_open = false;
+                }
+            } else {
+                self.early_open = false;
+            }
+        }
+        self.ff = [self.ff[1], ff];
+        // A peak, its band and the last sample above the band.
+        #[inline(always)]
+        fn track(v: f64, peak: &mut f64, last: &mut usize, k: usize) {
+            let a = v.abs();
+            let grown = f64::max(*peak, a);
+            if grown != *peak {
+                *peak = grown;
+                *last = 0;
+            }
+            if a > 0.02 * *peak {
+                *last = k + 1;
+            }
+        }
+        track(ff, &mut self.peak_f, &mut self.last_f, k);
+        track(fr, &mut self.peak_r, &mut self.last_r, k);
+        track(cpdp, &mut self.peak_cpdp, &mut self.last_cpdp, k);
+        if pitch.abs() > self.pitch_band {
+            self.last_pitch = k + 1;
+        }
+        self.ise_pitch += pitch * pitch;
+        self.ise_cpdp += cpdp * cpdp;
+        self.k = k + 1;
+    }
+
+    /// The metrics of the samples pushed (all `samples` of them).
+    pub fn finish(&self) -> Metrics {
+        debug_assert_eq!(self.k, self.samples, "MetricsStream: not every sample was pushed");
+        let settle = |last: usize| {
+            if last >= self.samples {
+                f64::INFINITY
+            } else {
+                last as f64 * self.step
+            }
+        };
+        Metrics {
+            peak_front_force: self.peak_f,
+            peak_rear_force: self.peak_r,
+            early_front_force: self.early,
+            pitch_settling: settle(self.last_pitch),
+            cpdp_settling: settle(self.last_cpdp),
+            force_settling: settle(self.last_f).max(settle(self.last_r)),
+            pitch_ise: self.ise_pitch * self.h,
+            cpdp_ise: self.ise_cpdp * self.h,
+            peak_cpdp: self.peak_cpdp,
+        }
+    }
+}
+
+/// The metrics of the initial-pitch response of `reg` (as [`run`] then [`Metrics::of`], the
+/// same numbers), computed while simulating: no trajectory is stored, nothing is allocated
+/// per step.
+pub fn initial_pitch_metrics(
+    sys: &StateSpace,
+    reg: &Regulator,
+    theta0: f64,
+    duration: f64,
+    h: f64,
+) -> Result<Metrics, ControlError> {
+    let steps = step_count(duration, h)?;
+    let n = sys.n();
+    let (p, m) = (sys.c.nrows(), sys.m());
+    if n < 7 || p < 2 || m < 2 {
+        return Err(ControlError::Invalid {
+            what: "initial-pitch metrics".into(),
+            value: format!("{n} states, {p} outputs, {m} inputs"),
+            allowed: "the half-car: pitch as state 7, outputs CPDP and pitch, two forces".into(),
+        });
+    }
+    let acl = &sys.a - &sys.b * &reg.f1;
+    let d = Discretized::new(&acl, &Mat::zeros(n, 0), h, None)?;
+    let mut x0 = vec![0.0; n];
+    x0[6] = theta0;
+    // Outputs then forces, one stacked matrix: [C; −F1].
+    let mut out = Mat::zeros(p + m, n);
+    out.view_mut((0, 0), (p, n)).copy_from(&sys.c);
+    out.view_mut((p, 0), (m, n)).copy_from(&(-&reg.f1));
+    let mut acc = MetricsStream::new(theta0, h, steps + 1);
+    stream_outputs(&d, &x0, steps, &out, |_, v| acc.push([v[0], v[1]], [v[p], v[p + 1]]));
+    Ok(acc.finish())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -657,6 +821,107 @@ mod tests {
             .unwrap();
             assert_eq!(n, r.t.len());
             assert_eq!(k_seen, n);
+        }
+    }
+
+    fn assert_metrics_equal(s: &Metrics, r: &Metrics, what: &str) {
+        // Bit for bit, the integrals too: the same products summed in the same order.
+        assert_eq!(s.peak_front_force, r.peak_front_force, "{what}: peak F_f");
+        assert_eq!(s.peak_rear_force, r.peak_rear_force, "{what}: peak F_r");
+        assert_eq!(s.peak_cpdp, r.peak_cpdp, "{what}: peak CPDP");
+        assert_eq!(s.early_front_force, r.early_front_force, "{what}: early F_f");
+        assert_eq!(s.pitch_settling, r.pitch_settling, "{what}: pitch settling");
+        assert_eq!(s.cpdp_settling, r.cpdp_settling, "{what}: CPDP settling");
+        assert_eq!(s.force_settling, r.force_settling, "{what}: force settling");
+        assert_eq!(s.pitch_ise, r.pitch_ise, "{what}: pitch ISE");
+        assert_eq!(s.cpdp_ise, r.cpdp_ise, "{what}: CPDP ISE");
+    }
+
+    #[test]
+    fn streamed_metrics_equal_metrics_of_the_stored_response() {
+        let p = HalfCarParams::march_83c();
+        let sys = model(&p);
+        let ad = road_filter(&p);
+        for rho in [1.0, 31.6, 1e3, 1e5, 1e6, 3.2e7, 1e9] {
+            let reg = design_lqr_feedforward(&sys, &ad, &Weights::rho(rho, 2, 2)).unwrap();
+            for (theta0, duration, h) in [
+                (0.1, 10.0, 1e-3),
+                (-0.05, 2.0, 5e-4),
+                (0.1, 0.3, 1e-2),
+                (0.1, 1e-3, 1e-3),
+            ] {
+                let r = run(&sys, &ad, &reg, &Scenario::InitialPitch { theta0 }, duration, h).unwrap();
+                let stored = Metrics::of(&r, theta0);
+                let streamed = initial_pitch_metrics(&sys, &reg, theta0, duration, h).unwrap();
+                let what = format!("rho = {rho}, theta0 = {theta0}, {duration} s at {h} s");
+                assert_metrics_equal(&streamed, &stored, &what);
+                // The settling times are real ones, not the trivial 0, at the paper's run; one early
+                // extremum lies inside the 0.2 s window (ρ = 3.2e7).
+                if duration == 10.0 {
+                    assert!(stored.cpdp_settling > 0.0 && stored.cpdp_settling < 10.0, "{what}");
+                    assert!(stored.force_settling > 0.0 && stored.force_settling < 10.0, "{what}");
+                    // At small ρ the pitch has not settled in 10 s (∞); from 1e5 on it has.
+                    assert_eq!(stored.pitch_settling.is_finite(), rho >= 1e5, "{what}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn metrics_stream_handles_late_peaks_and_unsettled_ends() {
+        // Synthetic samples whose peaks come late (the band rises after the samples that were
+        // above the early band) or never settle, against `Metrics::of` on the same samples.
+        let h = 1e-2;
+        let signals: [fn(f64) -> [f64; 4]; 4] = [
+            |t| {
+                [
+                    (t * 3.0).sin() * t,
+                    0.1 * (-t).exp(),
+                    50.0 * (t * 7.0).cos() * (1.0 + t),
+                    -(t * t),
+                ]
+            },
+            |t| {
+                [
+                    (-t).exp(),
+                    0.1 * (-2.0 * t).exp() * (t * 9.0).cos(),
+                    100.0 * (-t).exp() * (t * 20.0).sin(),
+                    3.0,
+                ]
+            },
+            |t| [0.0, 0.0, 0.0, 0.0 * t],
+            |t| {
+                [
+                    if t > 0.5 { 1.0 } else { 1e-3 },
+                    (t * 40.0).sin(),
+                    if t < 0.05 { t } else { 0.05 - t },
+                    (t * 2.0).cos(),
+                ]
+            },
+        ];
+        for (i, f) in signals.iter().enumerate() {
+            for samples in [1usize, 2, 3, 25, 400] {
+                let t: Vec<f64> = (0..samples).map(|k| k as f64 * h).collect();
+                let v: Vec<[f64; 4]> = t.iter().map(|&t| f(t)).collect();
+                let y = Mat::from_fn(2, samples, |i, k| v[k][i]);
+                let u = Mat::from_fn(2, samples, |i, k| v[k][2 + i]);
+                let r = Response {
+                    t: t.clone(),
+                    y,
+                    u,
+                    w: Mat::zeros(2, samples),
+                    x: Mat::zeros(8, samples),
+                };
+                let mut acc = MetricsStream::new(0.1, h, samples);
+                for s in &v {
+                    acc.push([s[0], s[1]], [s[2], s[3]]);
+                }
+                assert_metrics_equal(
+                    &acc.finish(),
+                    &Metrics::of(&r, 0.1),
+                    &format!("signal {i}, {samples} samples"),
+                );
+            }
         }
     }
 

@@ -1,8 +1,9 @@
 //! Sweeps over the weight ratio ρ: for each ρ the design, its closed-loop poles and the 10 s
-//! initial-pitch response with its metrics. Designs run in parallel (rayon).
+//! initial-pitch response with its metrics, computed while simulating (no trajectory is
+//! stored). Designs run in parallel (rayon).
 
 use crate::StudyError;
-use crate::scenario::{Metrics, Scenario, run};
+use crate::scenario::{Metrics, initial_pitch_metrics};
 use rayon::prelude::*;
 use rideheight_control::{Mat, Regulator, StateSpace, Weights, design_lqr_feedforward};
 use serde::Serialize;
@@ -52,10 +53,8 @@ pub fn sweep(
         .map(|&rho| {
             let reg = design_lqr_feedforward(sys, a_d, &Weights::rho(rho, sys.c.nrows(), sys.m()))?;
             let metrics = match simulate {
-                Some((theta0, duration, h)) => {
-                    let r = run(sys, a_d, &reg, &Scenario::InitialPitch { theta0 }, duration, h)?;
-                    Some(Metrics::of(&r, theta0))
-                }
+                // Streamed: the metrics of `run` + `Metrics::of`, without the trajectory.
+                Some((theta0, duration, h)) => Some(initial_pitch_metrics(sys, &reg, theta0, duration, h)?),
                 None => None,
             };
             progress();
