@@ -20,7 +20,7 @@ pub mod stochastic;
 
 pub use lqr::{Regulator, Weights, design_lqr_feedforward, design_lqr_feedforward_model};
 pub use rideheight_equations::{self as equations, Mat};
-pub use sim::{Discretized, Stepper, Trajectory, apply_columns, simulate, stream_outputs};
+pub use sim::{Discretized, Stepper, Trajectory, apply_columns, output_states, simulate, stream_outputs};
 pub use statespace::{Signal, StateSpace};
 
 /// Errors of the control layer.

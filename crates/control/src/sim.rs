@@ -320,10 +320,14 @@ pub fn apply_columns(m: &Mat, x: &Mat) -> Mat {
 /// for `steps` steps and hands `sink(k, M·x_k)` the outputs at every sample `k = 0 ..= steps`,
 /// storing nothing and allocating nothing per step.
 ///
-/// The numbers are those of [`simulate`] followed by [`apply_columns`]`(m, …)`, bit for bit:
-/// the same step (`Φ·x` summed over the columns of `Φ` in order) and each output the same
-/// dot product summed in the same order. Orders the half-car uses (8 states, 4 outputs) run
-/// through a fixed-size kernel.
+/// The numbers are those of [`simulate`] followed by [`apply_columns`]`(m, …)`: the same step
+/// (`Φ·x` summed over the columns of `Φ` in order) and each output the same dot product summed
+/// in the same order. Only the states the outputs depend on are stepped ([`output_states`]:
+/// on the half-car, the four chassis states, since neither the forces nor the outputs read the
+/// wheels and the wheels do not act back on the chassis through the closed loop): the terms
+/// left out are exact zeros, so the sums are the same bit for bit (but for the sign of a sum
+/// that is exactly zero, and a left-out state overflowing, which would turn the stored run's
+/// `0·∞` into NaN). Orders the half-car uses run through fixed-size kernels.
 pub fn stream_outputs(d: &Discretized, x0: &[f64], steps: usize, m: &Mat, mut sink: impl FnMut(usize, &[f64])) {
     let n = d.phi.nrows();
     assert_eq!(x0.len(), n, "initial state has the wrong length");
@@ -332,20 +336,33 @@ pub fn stream_outputs(d: &Discretized, x0: &[f64], steps: usize, m: &Mat, mut si
         d.gamma.ncols() == 0 && d.noise_factor.is_none(),
         "stream_outputs: the system must be autonomous"
     );
+    let keep = output_states(&d.phi, m);
+    let ns = keep.len();
     let p = m.nrows();
-    let phi = d.phi.as_slice();
-    match (n, p) {
-        (8, 4) => return stream_fixed::<8, 4>(phi, m, x0, steps, &mut sink),
-        (8, 2) => return stream_fixed::<8, 2>(phi, m, x0, steps, &mut sink),
-        (10, 4) => return stream_fixed::<10, 4>(phi, m, x0, steps, &mut sink),
+    // The kept part, in the original order: Φ (column-major), M's columns and x0.
+    let phi: Vec<f64> = keep
+        .iter()
+        .flat_map(|&j| keep.iter().map(move |&i| (i, j)))
+        .map(|(i, j)| d.phi[(i, j)])
+        .collect();
+    let ms = Mat::from_fn(p, ns, |i, j| m[(i, keep[j])]);
+    let xs: Vec<f64> = keep.iter().map(|&i| x0[i]).collect();
+    match (ns, p) {
+        (4, 4) => return stream_fixed::<4, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (6, 4) => return stream_fixed::<6, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (8, 4) => return stream_fixed::<8, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (10, 4) => return stream_fixed::<10, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (4, 2) => return stream_fixed::<4, 2>(&phi, &ms, &xs, steps, &mut sink),
+        (8, 2) => return stream_fixed::<8, 2>(&phi, &ms, &xs, steps, &mut sink),
         _ => {}
     }
+    let n = ns;
     // Rows of M contiguous, each output one dot product, as in `apply_columns`.
     let rows: Vec<f64> = (0..p)
         .flat_map(|i| (0..n).map(move |j| (i, j)))
-        .map(|(i, j)| m[(i, j)])
+        .map(|(i, j)| ms[(i, j)])
         .collect();
-    let mut cur = x0.to_vec();
+    let mut cur = xs;
     let mut next = vec![0.0; n];
     let mut out = vec![0.0; p];
     for k in 0..=steps {
@@ -368,6 +385,31 @@ pub fn stream_outputs(d: &Discretized, x0: &[f64], steps: usize, m: &Mat, mut si
         }
         std::mem::swap(&mut cur, &mut next);
     }
+}
+
+/// The states `M·x_k` depends on, ascending: those `M` reads, and every state that `Φ` feeds
+/// into one of them (an entry that is not exactly zero), transitively. The others never reach
+/// the outputs.
+pub fn output_states(phi: &Mat, m: &Mat) -> Vec<usize> {
+    let n = phi.nrows();
+    let mut need: Vec<bool> = (0..n).map(|j| (0..m.nrows()).any(|i| m[(i, j)] != 0.0)).collect();
+    loop {
+        let mut grown = false;
+        for i in 0..n {
+            if need[i] {
+                for j in 0..n {
+                    if !need[j] && phi[(i, j)] != 0.0 {
+                        need[j] = true;
+                        grown = true;
+                    }
+                }
+            }
+        }
+        if !grown {
+            break;
+        }
+    }
+    (0..n).filter(|&j| need[j]).collect()
 }
 
 /// [`stream_outputs`] with the order `N` and the number of outputs `P` known at compile time.
@@ -558,22 +600,46 @@ mod tests {
 
     #[test]
     fn streamed_outputs_equal_the_stored_trajectory_bit_for_bit() {
-        for (n, p) in [(3usize, 2usize), (8, 4), (8, 2), (10, 4), (8, 3)] {
+        // Dense, and with states the outputs do not see (every third one feeds nothing back
+        // and is read by nothing), so that the kept part is stepped alone.
+        for (n, p, hidden) in [
+            (3usize, 2usize, false),
+            (8, 4, false),
+            (8, 2, false),
+            (10, 4, false),
+            (8, 3, false),
+            (12, 4, true),
+            (6, 4, true),
+            (9, 2, true),
+        ] {
+            let seen_by_none = |j: usize| hidden && j % 3 == 1;
             let a = Mat::from_fn(n, n, |i, j| {
                 if i == j {
                     -1.0 - i as f64
+                } else if seen_by_none(j) {
+                    0.0
                 } else {
                     0.3 * ((i + 2 * j) % 5) as f64 - 0.5
                 }
             });
             let m = Mat::from_fn(p, n, |i, j| {
-                if (i + j) % 3 == 0 {
+                if (i + j) % 3 == 0 || seen_by_none(j) {
                     0.0
                 } else {
                     (i as f64 + 1.0) * 0.7 - j as f64 * 0.3
                 }
             });
             let d = Discretized::new(&a, &Mat::zeros(n, 0), 0.01, None).unwrap();
+            let kept = output_states(&d.phi, &m).len();
+            assert_eq!(
+                kept,
+                if hidden {
+                    n - n.div_ceil(3) + usize::from(n % 3 == 1)
+                } else {
+                    n
+                },
+                "n = {n}"
+            );
             let x0: Vec<f64> = (0..n).map(|i| (i as f64 - 2.5) * 0.1).collect();
             let tr = simulate(&d, &x0, 300, |_, _, _| {}, 0);
             let y = apply_columns(&m, &tr.x);

@@ -637,6 +637,9 @@ pub struct MetricsStream {
     peak_f: f64,
     peak_r: f64,
     peak_cpdp: f64,
+    band_f: f64,
+    band_r: f64,
+    band_cpdp: f64,
     last_f: usize,
     last_r: usize,
     last_cpdp: usize,
@@ -664,6 +667,9 @@ impl MetricsStream {
             peak_f: 0.0,
             peak_r: 0.0,
             peak_cpdp: 0.0,
+            band_f: 0.0,
+            band_r: 0.0,
+            band_cpdp: 0.0,
             last_f: 0,
             last_r: 0,
             last_cpdp: 0,
@@ -677,7 +683,7 @@ impl MetricsStream {
     }
 
     /// The next sample: outputs `y` = (CPDP, pitch) and forces `u` = (F_f, F_r).
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, y: [f64; 2], u: [f64; 2]) {
         let k = self.k;
         let [cpdp, pitch] = y;
@@ -699,22 +705,23 @@ impl MetricsStream {
             }
         }
         self.ff = [self.ff[1], ff];
-        // A peak, its band and the last sample above the band.
+        // A peak, its band and the last sample above the band. (`a > peak` is `f64::max`'s
+        // fold: `a = |v|` is never −0, and a NaN sample changes neither.)
         #[inline(always)]
-        fn track(v: f64, peak: &mut f64, last: &mut usize, k: usize) {
+        fn track(v: f64, peak: &mut f64, band: &mut f64, last: &mut usize, k: usize) {
             let a = v.abs();
-            let grown = f64::max(*peak, a);
-            if grown != *peak {
-                *peak = grown;
+            if a > *peak {
+                *peak = a;
+                *band = 0.02 * a;
                 *last = 0;
             }
-            if a > 0.02 * *peak {
+            if a > *band {
                 *last = k + 1;
             }
         }
-        track(ff, &mut self.peak_f, &mut self.last_f, k);
-        track(fr, &mut self.peak_r, &mut self.last_r, k);
-        track(cpdp, &mut self.peak_cpdp, &mut self.last_cpdp, k);
+        track(ff, &mut self.peak_f, &mut self.band_f, &mut self.last_f, k);
+        track(fr, &mut self.peak_r, &mut self.band_r, &mut self.last_r, k);
+        track(cpdp, &mut self.peak_cpdp, &mut self.band_cpdp, &mut self.last_cpdp, k);
         if pitch.abs() > self.pitch_band {
             self.last_pitch = k + 1;
         }
@@ -776,7 +783,14 @@ pub fn initial_pitch_metrics(
     out.view_mut((0, 0), (p, n)).copy_from(&sys.c);
     out.view_mut((p, 0), (m, n)).copy_from(&(-&reg.f1));
     let mut acc = MetricsStream::new(theta0, h, steps + 1);
-    stream_outputs(&d, &x0, steps, &out, |_, v| acc.push([v[0], v[1]], [v[p], v[p + 1]]));
+    stream_outputs(
+        &d,
+        &x0,
+        steps,
+        &out,
+        #[inline(always)]
+        |_, v| acc.push([v[0], v[1]], [v[p], v[p + 1]]),
+    );
     Ok(acc.finish())
 }
 
@@ -852,6 +866,14 @@ mod tests {
             ] {
                 let r = run(&sys, &ad, &reg, &Scenario::InitialPitch { theta0 }, duration, h).unwrap();
                 let stored = Metrics::of(&r, theta0);
+                // The fast path: only the chassis states are stepped (the wheels feed nothing
+                // back and are read by nothing), with the same numbers.
+                let acl = &sys.a - &sys.b * &reg.f1;
+                let d = Discretized::new(&acl, &Mat::zeros(8, 0), h, None).unwrap();
+                let mut out = Mat::zeros(4, 8);
+                out.view_mut((0, 0), (2, 8)).copy_from(&sys.c);
+                out.view_mut((2, 0), (2, 8)).copy_from(&(-&reg.f1));
+                assert_eq!(rideheight_control::output_states(&d.phi, &out), [2, 3, 6, 7]);
                 let streamed = initial_pitch_metrics(&sys, &reg, theta0, duration, h).unwrap();
                 let what = format!("rho = {rho}, theta0 = {theta0}, {duration} s at {h} s");
                 assert_metrics_equal(&streamed, &stored, &what);
