@@ -794,6 +794,40 @@ pub fn initial_pitch_metrics(
     Ok(acc.finish())
 }
 
+/// The largest actuator force `max_k ‖u_k‖_∞` of the initial-pitch response of `reg` (as
+/// `run(…).u.amax()`, the same number), computed while simulating, storing nothing.
+pub fn initial_pitch_peak_force(
+    sys: &StateSpace,
+    reg: &Regulator,
+    theta0: f64,
+    duration: f64,
+    h: f64,
+) -> Result<f64, ControlError> {
+    let steps = step_count(duration, h)?;
+    let n = sys.n();
+    let acl = &sys.a - &sys.b * &reg.f1;
+    let d = Discretized::new(&acl, &Mat::zeros(n, 0), h, None)?;
+    let mut x0 = vec![0.0; n];
+    x0[6] = theta0;
+    let mut peak = 0.0f64;
+    stream_outputs(
+        &d,
+        &x0,
+        steps,
+        &(-&reg.f1),
+        #[inline(always)]
+        |_, u| {
+            for &v in u {
+                // `amax`'s fold: |v| is never −0, a NaN changes nothing.
+                if v.abs() > peak {
+                    peak = v.abs();
+                }
+            }
+        },
+    );
+    Ok(peak)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -886,6 +920,20 @@ mod tests {
                     assert_eq!(stored.pitch_settling.is_finite(), rho >= 1e5, "{what}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn streamed_peak_force_equals_the_stored_response() {
+        let p = HalfCarParams::march_83c();
+        let sys = model(&p);
+        let ad = road_filter(&p);
+        for rho in [1.0, 1e3, 1e6, 1e9] {
+            let mut reg = design_lqr_feedforward(&sys, &ad, &Weights::rho(rho, 2, 2)).unwrap();
+            reg.f2 = Mat::zeros(2, 2);
+            let r = run(&sys, &ad, &reg, &Scenario::InitialPitch { theta0: 0.1 }, 10.0, 1e-3).unwrap();
+            let streamed = initial_pitch_peak_force(&sys, &reg, 0.1, 10.0, 1e-3).unwrap();
+            assert_eq!(streamed, r.u.amax(), "rho = {rho}");
         }
     }
 

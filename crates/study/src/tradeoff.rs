@@ -32,19 +32,10 @@ pub struct TradeoffPoint {
 }
 
 /// Peak force of the initial-pitch response (both axles). The road is at rest in it
-/// (`x_r = 0`), so only `F1` acts; the scenario runs with the paper's filter `a_d`.
-fn peak_force(sys: &StateSpace, a_d: &Mat, reg: &Regulator) -> Result<f64, StudyError> {
-    let mut fb = reg.clone();
-    fb.f2 = Mat::zeros(reg.f2.nrows(), a_d.nrows());
-    let r = crate::scenario::run(
-        sys,
-        a_d,
-        &fb,
-        &crate::scenario::Scenario::InitialPitch { theta0: 0.1 },
-        10.0,
-        1e-3,
-    )?;
-    Ok(r.u.amax())
+/// (`x_r = 0`), so only `F1` acts and the road filter `a_d` plays no part.
+fn peak_force(sys: &StateSpace, _a_d: &Mat, reg: &Regulator) -> Result<f64, StudyError> {
+    // Streamed: `run(…).u.amax()` without the trajectory (F2 does not act: no road).
+    Ok(crate::scenario::initial_pitch_peak_force(sys, reg, 0.1, 10.0, 1e-3)?)
 }
 
 /// Designs and analyses `points` values of ρ in [1e0, 1e9], `points` pitch/CPDP weight
