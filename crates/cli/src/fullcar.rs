@@ -221,3 +221,105 @@ fn print_table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) {
         }
     }
 }
+
+/// Arguments of `rideheight lap`.
+#[derive(clap::Args)]
+#[command(after_long_help = concat!(
+    "The full car over a lap: the lap's measured accelerations (braking, traction, cornering) drive the car on a smooth road, and three runs are compared: the passive car, the active car with feedback alone, and with the optimal feedforward of the measured accelerations as well. The design is `rideheight fullcar`'s (same --car, --bryson, --q, --r; the road's design on ISO --road).\n\n",
+    "A lap file (--lap) is CSV with the header `time (s), a_x (g), a_y (g)` (any time and acceleration units, in brackets), times increasing; without it the built-in synthetic lap runs (straight, braking at 2.5 g, a corner at 3 g, exit at 0.8 g; 12 s). Writes lap.html, lap.csv, lap.json and the figures (SVG, PNG) into --out.\n\n",
+    "Limits: at most 1e6 steps over the lap.\n\n",
+    out_dir_help!()
+))]
+pub struct LapArgs {
+    #[command(flatten)]
+    design: FullCarArgs,
+    /// Lap file (CSV: time, a_x, a_y with units in the header); default: the built-in lap.
+    #[arg(long)]
+    lap: Option<std::path::PathBuf>,
+    /// Simulation step, e.g. "1 ms" (bare number: s).
+    #[arg(long, default_value = "1 ms", allow_hyphen_values = true)]
+    step: String,
+    /// Output directory.
+    #[arg(long, default_value = "results/lap")]
+    out: std::path::PathBuf,
+    /// Write beside files rideheight did not write (never replacing or removing them).
+    #[arg(long)]
+    force: bool,
+}
+
+/// Runs `rideheight lap`.
+pub fn lap(a: LapArgs) -> Result<(), Failure> {
+    use rideheight_study::lap::{Lap, LapControl, run_lap, write_lap};
+    let h = crate::args::time("step", &a.step)?;
+    let lap = match &a.lap {
+        Some(path) => {
+            let text =
+                std::fs::read_to_string(path).map_err(|e| Failure::input(format!("--lap {}: {e}", path.display())))?;
+            Lap::from_csv(&path.display().to_string(), &text)?
+        }
+        None => Lap::synthetic(),
+    };
+    let steps = lap.duration() / h;
+    if !(1.0..=rideheight_study::lap::MAX_LAP_STEPS as f64).contains(&steps.round()) {
+        return Err(Failure::input(format!(
+            "--step \"{}\" gives {steps:.3e} steps over the {:.2} s lap; at most {:e}",
+            a.step,
+            lap.duration(),
+            rideheight_study::lap::MAX_LAP_STEPS as f64
+        )));
+    }
+    let dest = crate::args::out_dir(&a.out, a.force)?;
+    let json = a.design.json;
+    let o = options(a.design)?;
+    let sys = rideheight_vehicle::fullcar::model(&o.car)?;
+    let q: Vec<(&str, f64)> = o.q.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+    let w = weights_by_name(&sys, &q, o.r)?;
+    let d = design(&o.car, &o.road, &w)?;
+    let runs = [
+        LapControl::Passive,
+        LapControl::Feedback,
+        LapControl::FeedbackAndFeedforward,
+    ]
+    .iter()
+    .map(|&c| run_lap(&d, &lap, c, h))
+    .collect::<Result<Vec<_>, _>>()?;
+    let weighted: Vec<String> = sys
+        .outputs
+        .iter()
+        .zip(&w.q)
+        .filter(|(_, q)| **q > 0.0)
+        .map(|(s, q)| format!("{} {q:.3e}", s.name))
+        .collect();
+    let label = format!(
+        "LQR with Q on {}, R = {:.3e} per corner, designed on {}",
+        weighted.join(", "),
+        w.r[0],
+        o.road.describe()
+    );
+    let dir = crate::args::write_dir(&dest, |p| write_lap(&o.car.name, &label, &d, &lap, &runs, h, p))?;
+    let idx = |n: &str| sys.outputs.iter().position(|s| s.name == n).expect("output");
+    if json {
+        let v: Vec<serde_json::Value> = runs
+            .iter()
+            .map(|r| json!({"run": r.control.label(), "peak_pitch_rad": r.peak(idx("pitch")), "peak_roll_rad": r.peak(idx("roll")), "peak_ride_height_fl_m": r.peak(idx("ride_height_fl")), "peak_force_N": r.u.amax()}))
+            .collect();
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json!({"lap": lap.name, "runs": v})).expect("serializable")
+        );
+    } else {
+        println!("{} over {} ({:.1} s):", o.car.name, lap.name, lap.duration());
+        for r in &runs {
+            println!(
+                "  {:40} peak pitch {:6.3} deg, roll {:6.3} deg, front-left ride height {:6.2} mm, force {:6.2} kN",
+                r.control.label(),
+                r.peak(idx("pitch")).to_degrees(),
+                r.peak(idx("roll")).to_degrees(),
+                r.peak(idx("ride_height_fl")) * 1e3,
+                r.u.amax() / 1e3
+            );
+        }
+    }
+    eprintln!("wrote {}", dir.join("lap.html").display());
+    Ok(())
+}

@@ -77,6 +77,9 @@ enum Command {
     /// The full car (heave, pitch, roll on four corners) on four wheel tracks: design, modes,
     /// stationary RMS values.
     Fullcar(fullcar::FullCarArgs),
+    /// The full car over a lap (braking, cornering): passive, feedback, feedback with the
+    /// feedforward of the measured accelerations; lap.html, lap.csv, figures.
+    Lap(fullcar::LapArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -191,6 +194,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => design::sweep(a),
         Command::Analyze(a) => design::analyze(a),
         Command::Fullcar(a) => fullcar::fullcar(a),
+        Command::Lap(a) => fullcar::lap(a),
         Command::Tradeoff(a) => design::tradeoff(a),
         Command::Digital(a) => digital::digital(a),
         Command::Lqg(a) => digital::lqg(a),

@@ -606,3 +606,44 @@ fn fullcar_designs_and_analyses_the_full_car() {
         );
     }
 }
+
+#[test]
+fn lap_writes_the_three_runs_and_refuses_a_bad_lap_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["lap", "--quiet", "--out"])
+        .arg(dir.path().join("l"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("passive") && text.contains("feedforward"), "{text}");
+    for f in [
+        "lap.html",
+        "lap.csv",
+        "lap.json",
+        "lap-ride-heights.svg",
+        "lap-pitch-roll.png",
+    ] {
+        assert!(dir.path().join("l").join(f).exists(), "{f}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("l/lap.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("time (s),a_x (m/s^2),a_y (m/s^2),CPDP (m) [passive]"),
+        "{header}"
+    );
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "t,ax,ay\n0,0,0\n").unwrap();
+    let out = bin()
+        .args(["lap", "--lap"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(dir.path().join("m"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("bad.csv") && err.trim().lines().count() == 1, "{err}");
+    assert!(!dir.path().join("m").exists(), "a refused run writes nothing");
+}

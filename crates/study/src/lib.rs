@@ -18,6 +18,7 @@ pub mod export;
 pub mod figures;
 pub mod fullcar;
 pub(crate) mod html;
+pub mod lap;
 pub mod nonlinear;
 pub mod output;
 pub mod paper;
