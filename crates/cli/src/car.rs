@@ -29,6 +29,10 @@ pub enum CarCommand {
         /// builtin:march-83c-active (on springs, dampers, tyre damping, 15 Hz actuators).
         #[arg(long, default_value = "builtin:march-83c")]
         car: String,
+        /// Write the full car (four corners, roll) of that car instead, for `rideheight
+        /// fullcar --car FILE` and `rideheight lap --car FILE`.
+        #[arg(long)]
+        full: bool,
     },
 }
 
@@ -66,8 +70,18 @@ pub fn run(c: CarCommand) -> Result<(), Failure> {
             print!("{}", load(car.as_deref())?.show());
             Ok(())
         }
-        CarCommand::Init { file, force, car } => {
-            let car = builtin(&car)?;
+        CarCommand::Init { file, force, car, full } => {
+            let text = if full {
+                let name = car.strip_prefix("builtin:").unwrap_or(&car);
+                let name = if name.ends_with("-full") {
+                    name.to_string()
+                } else {
+                    format!("{name}-full")
+                };
+                rideheight_vehicle::fullcar::FullCarParams::builtin(&name)?.to_toml_commented()
+            } else {
+                builtin(&car)?.to_toml_commented()
+            };
             // A car file is there to be edited: even one rideheight wrote is kept unless --force.
             if std::fs::symlink_metadata(&file).is_ok_and(|m| m.is_file()) && !force {
                 return Err(Failure::input(format!(
@@ -75,7 +89,6 @@ pub fn run(c: CarCommand) -> Result<(), Failure> {
                     file.display()
                 )));
             }
-            let text = car.to_toml_commented();
             rideheight_study::output::FileOutput::write_all_to(&file, force, &text).map_err(|e| {
                 match rideheight_study::output::refusal(&e) {
                     Some(r) => Failure::input(format!("car init {r}")),

@@ -15,7 +15,8 @@ use serde_json::json;
     "The weights: by default Bryson's rule on acceptable RMS values (--bryson \"CPDP,pitch,roll,force per corner\", default \"2 mm,0.1 deg,0.1 deg,1.5 kN\"): Q = diag(1/CPDP², 1/pitch², 1/roll²), R = I/force². Or --q on named outputs (CPDP, pitch, roll, heave, warp, ride_height_fl|fr|rl|rr, ride_height_front|rear; others 0) with --r per corner (2 per corner is the half-car's R = 1 per axle: each corner carries half the axle's force)."
 ))]
 pub struct FullCarArgs {
-    /// The car: builtin:march-83c-full (the paper's car on four corners) or
+    /// The car: a full-car file (TOML; `rideheight car init --full FILE` writes one),
+    /// builtin:march-83c-full (the paper's car on four corners) or
     /// builtin:march-83c-active-full (the second built-in car on four corners).
     #[arg(long, default_value = "builtin:march-83c-active-full")]
     car: String,
@@ -46,13 +47,14 @@ struct Options {
 }
 
 fn options(a: FullCarArgs) -> Result<Options, Failure> {
-    let name = a.car.strip_prefix("builtin:").ok_or_else(|| {
-        Failure::input(format!(
-            "--car {:?}: the full car is built in only for now: builtin:march-83c-full or builtin:march-83c-active-full",
-            a.car
-        ))
-    })?;
-    let car = FullCarParams::builtin(name)?;
+    let car = match a.car.strip_prefix("builtin:") {
+        Some(name) => FullCarParams::builtin(name)?,
+        None => {
+            let text = std::fs::read_to_string(&a.car)
+                .map_err(|e| Failure::input(format!("--car {}: cannot read the car file: {e}", a.car)))?;
+            FullCarParams::from_toml(&text).map_err(|e| Failure::input(format!("--car {}: {e}", a.car)))?
+        }
+    };
     let class = IsoClass::parse(a.road.trim_start_matches("iso:"))?;
     let base = RoadModel::iso(class, car.speed, 0.01);
     let tau = car.wheelbase() / car.speed;

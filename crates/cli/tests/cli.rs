@@ -594,7 +594,7 @@ fn fullcar_designs_and_analyses_the_full_car() {
     for (args, needle) in [
         (&["fullcar", "--q", "yaw=1"][..], "yaw"),
         (&["fullcar", "--bryson", "2 mm,0.1 deg"][..], "four"),
-        (&["fullcar", "--car", "mycar.toml"][..], "built in"),
+        (&["fullcar", "--car", "no-such-car.toml"][..], "no-such-car.toml"),
         (&["fullcar", "--road", "Z"][..], "Z"),
     ] {
         let out = bin().args(args).output().unwrap();
@@ -646,4 +646,51 @@ fn lap_writes_the_three_runs_and_refuses_a_bad_lap_file() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("bad.csv") && err.trim().lines().count() == 1, "{err}");
     assert!(!dir.path().join("m").exists(), "a refused run writes nothing");
+}
+
+#[test]
+fn car_init_full_writes_a_full_car_file_that_fullcar_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("full.toml");
+    let out = bin()
+        .args(["car", "init", "--full", "--car", "builtin:march-83c-active"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("track_front") && text.contains("ASSUMPTION"), "{text}");
+    let run = |f: &std::path::Path| {
+        bin()
+            .args(["fullcar", "--road", "A", "--json", "--car"])
+            .arg(f)
+            .output()
+            .unwrap()
+    };
+    let a = run(&file);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = bin().args(["fullcar", "--road", "A", "--json"]).output().unwrap();
+    let (va, vb): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&a.stdout).unwrap(),
+        serde_json::from_slice(&b.stdout).unwrap(),
+    );
+    let roll = |v: &serde_json::Value| {
+        v["analysis"]["quantities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|q| q["name"] == "rms_roll")
+            .unwrap()["value"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        (roll(&va) - roll(&vb)).abs() <= 1e-9 * roll(&vb),
+        "the file is the built-in car"
+    );
+    std::fs::write(&file, text.replace("track_front = \"68 in\"", "track_front = \"0 in\"")).unwrap();
+    let e = run(&file);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(2), "{err}");
+    assert!(err.contains("track_front") && err.trim().lines().count() == 1, "{err}");
 }

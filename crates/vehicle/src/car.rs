@@ -761,7 +761,7 @@ fn example(k: &Key) -> String {
 }
 
 /// The SI value of one key's TOML value: a number (SI) or a string with a unit.
-fn value_si(k: &Key, v: &toml::Value) -> Result<f64, VehicleError> {
+pub(crate) fn value_si(k: &Key, v: &toml::Value) -> Result<f64, VehicleError> {
     match v {
         toml::Value::Integer(i) => Ok(*i as f64),
         toml::Value::Float(f) if f.is_finite() => Ok(*f),

@@ -12,6 +12,7 @@
 pub mod car;
 pub mod four_tracks;
 pub mod fullcar;
+pub mod fullcar_file;
 pub mod halfcar;
 pub mod road;
 pub mod sensors;

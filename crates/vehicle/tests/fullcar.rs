@@ -435,3 +435,34 @@ fn a_car_without_track_is_refused_by_name() {
             .contains("march-83c-full")
     );
 }
+
+#[test]
+fn full_car_files_round_trip_and_name_their_errors() {
+    for name in ["march-83c-full", "march-83c-active-full"] {
+        let car = FullCarParams::builtin(name).unwrap();
+        let text = car.to_toml_commented();
+        let back = FullCarParams::from_toml(&text).unwrap_or_else(|e| panic!("{name}: {e}\n{text}"));
+        let (a, b) = (fullcar::model(&car).unwrap(), fullcar::model(&back).unwrap());
+        assert_close(&format!("{name}: A after the file"), &a.a, &b.a, 1e-12);
+        assert_close(&format!("{name}: B after the file"), &a.b, &b.b, 1e-12);
+        assert_eq!(car.actuator_bandwidth.is_some(), back.actuator_bandwidth.is_some());
+    }
+    let base = FullCarParams::builtin("march-83c-full").unwrap().to_toml_commented();
+    // One corner overridden.
+    let car = FullCarParams::from_toml(&format!("{base}\nk_t_rr = \"4000 lbf/in\"\n")).unwrap();
+    assert!((car.k_t[3] - 4000.0 * 4.4482216152605 / 0.0254).abs() < 1e-6 && car.k_t[2] != car.k_t[3]);
+    let again = FullCarParams::from_toml(&car.to_toml_commented()).unwrap();
+    assert_eq!(again.k_t[3].to_bits(), car.k_t[3].to_bits());
+    for (edit, needle) in [
+        (
+            base.replace("track_rear = \"64 in\"", "track_rear = \"0 in\""),
+            "track_rear",
+        ),
+        (format!("{base}\nyaw_damper = 3\n"), "yaw_damper"),
+        (base.replace("i_roll = ", "# i_roll = "), "i_roll"),
+        (base.replace("h_cg = \"0.3 m\"", "h_cg = \"0.3 kg\""), "h_cg"),
+    ] {
+        let e = FullCarParams::from_toml(&edit).unwrap_err().to_string();
+        assert!(e.contains(needle), "{needle}: {e}");
+    }
+}
