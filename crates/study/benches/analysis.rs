@@ -123,6 +123,45 @@ fn embedded(c: &mut Criterion) {
     c.bench_function("embedded_step_halfcar_f32", |b| {
         b.iter(|| c12f.step(std::hint::black_box(&y9f)))
     });
+    // The full car: 18 states (four corners, actuator lag) and the 4 held forces, 4 actuators,
+    // 10 sensors (four lasers, pitch and roll gyros, four strokes).
+    let d22 = full_car_lqg();
+    let g22: Gains<22, 4, 10> = rideheight_study::export::to_gains(&d22, [-5e3; 4], [5e3; 4]);
+    let mut c22 = Controller::<f64, 22, 4, 10>::new(&g22);
+    let mut c22f = Controller::<f32, 22, 4, 10>::new(&g22);
+    let y10: [f64; 10] = std::array::from_fn(|i| 1e-3 * i as f64);
+    let y10f: [f32; 10] = std::array::from_fn(|i| 1e-3 * i as f32);
+    c.bench_function("embedded_step_fullcar_f64", |b| {
+        b.iter(|| c22.step(std::hint::black_box(&y10)))
+    });
+    c.bench_function("embedded_step_fullcar_f32", |b| {
+        b.iter(|| c22f.step(std::hint::black_box(&y10f)))
+    });
+}
+
+/// The active full car's sampled LQG at 1 kHz with 0.5 ms delay (Bryson: 2 mm, 0.1°, 0.1°,
+/// 1.5 kN per corner).
+fn full_car_lqg() -> rideheight_control::digital::SampledLqg {
+    use rideheight_study::fullcar::{lqg, weights_by_name};
+    use rideheight_vehicle::four_tracks::FourTracks;
+    use rideheight_vehicle::fullcar::{FullCarParams, model};
+    use rideheight_vehicle::road::{IsoClass, RoadModel};
+    let car = FullCarParams::builtin("march-83c-active-full").unwrap();
+    let road = FourTracks::new(
+        RoadModel::iso(IsoClass::A, car.speed, 0.01),
+        car.track[0],
+        car.speed,
+        None,
+    )
+    .unwrap();
+    let deg = std::f64::consts::PI / 180.0;
+    let q = [
+        ("CPDP", 2.5e5),
+        ("pitch", 1.0 / (0.1 * deg).powi(2)),
+        ("roll", 1.0 / (0.1 * deg).powi(2)),
+    ];
+    let w = weights_by_name(&model(&car).unwrap(), &q, 1.0 / 1500f64.powi(2)).unwrap();
+    lqg(&car, &road, &w, 1e-3, 0.5e-3).unwrap().design
 }
 
 criterion_group!(benches, bench, embedded);

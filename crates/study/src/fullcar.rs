@@ -300,3 +300,94 @@ pub fn analyze(car: &FullCarParams, d: &FullCarDesign, road: &FourTracks) -> Res
         modes: named_modes(&acl, &state_names),
     })
 }
+
+/// The sensors of the full car's LQG: a ride-height laser at each corner (the chassis above
+/// the mean track plane there, as the half-car's lasers), pitch- and roll-rate gyros, and the
+/// actuator stroke at each corner; noise levels of [`rideheight_vehicle::car::SensorNoise`]'s
+/// defaults (the roll gyro as the pitch gyro).
+pub const LQG_SENSORS: [&str; 10] = [
+    "laser_fl",
+    "laser_fr",
+    "laser_rl",
+    "laser_rr",
+    "gyro_pitch",
+    "gyro_roll",
+    "stroke_fl",
+    "stroke_fr",
+    "stroke_rl",
+    "stroke_rr",
+];
+
+/// A sampled full-car LQG: the delay-aware regulator and steady-state Kalman filter of
+/// [`rideheight_control::digital::delay_aware_lqg`] on `z = [x; u_{k−1}]`.
+#[derive(Clone, Debug)]
+pub struct FullCarLqg {
+    /// The controller's matrices (Φ_z, Γ_z, C_z, K, L).
+    pub design: rideheight_control::digital::SampledLqg,
+    /// Spectral radius of the sampled regulator loop `Φ_z − Γ_z·K`.
+    pub regulator_radius: f64,
+    /// Spectral radius of the estimator's error dynamics `(I − L·C_z)·Φ_z`.
+    pub estimator_radius: f64,
+    /// Sample period and computation delay (s).
+    pub h: f64,
+    /// Computation delay (s).
+    pub tau: f64,
+}
+
+/// Designs the full car's sampled LQG at period `h` with delay `tau` for output weights
+/// `w` (state weight `Cᵀ·Q·C`): sensors [`LQG_SENSORS`]; process noise the road heights
+/// under the four wheels as white noise of the road's low-frequency level `W/a²` (what a
+/// first-order road gives below its pole) plus a white force of 100 N²·s at each corner.
+pub fn lqg(car: &FullCarParams, road: &FourTracks, w: &Weights, h: f64, tau: f64) -> Result<FullCarLqg, StudyError> {
+    use rideheight_control::digital::delay_aware_lqg;
+    let sys = fullcar::model(car)?;
+    let (n, m) = (sys.n(), sys.m());
+    let noise = rideheight_vehicle::car::SensorNoise::default();
+    let (strokes, _) = fullcar::stroke_rows(car);
+    let mut c = Mat::zeros(10, n);
+    let mut sigma = Vec::new();
+    for i in 0..4 {
+        let out = sys
+            .outputs
+            .iter()
+            .position(|s| s.name == format!("ride_height_{}", CORNERS[i]))
+            .expect("a corner output");
+        c.row_mut(i).copy_from(&sys.c.row(out));
+        sigma.push(noise.laser);
+        for j in 0..fullcar::STATES {
+            c[(6 + i, j)] = strokes[(i, j)];
+        }
+    }
+    for (row, state) in [(4, "pitch_rate"), (5, "roll_rate")] {
+        let k = sys
+            .states
+            .iter()
+            .position(|s| s.name == state)
+            .expect("a chassis state");
+        c[(row, k)] = 1.0;
+        sigma.push(noise.gyro);
+    }
+    sigma.extend([noise.stroke; 4]);
+    let v = Mat::from_diagonal(&rideheight_equations::nalgebra::DVector::from_iterator(
+        10,
+        sigma.iter().map(|s| s * s),
+    ));
+    let q_road = road.road.intensity / road.road.pole.powi(2);
+    let ew = sys.e.columns(0, 4).into_owned();
+    let gwg = &ew * &ew.transpose() * q_road + &sys.b * sys.b.transpose() * 100.0;
+    let qy = Mat::from_diagonal(&rideheight_equations::nalgebra::DVector::from_vec(w.q.clone()));
+    let q = sys.c.transpose() * &qy * &sys.c;
+    let r = Mat::from_diagonal(&rideheight_equations::nalgebra::DVector::from_vec(w.r.clone()));
+    let (design, _, _) = delay_aware_lqg(&sys.a, &sys.b, &c, &Mat::zeros(10, m), (&q, &r), &gwg, &v, h, tau)?;
+    let radius = |a: &Mat| rideheight_equations::spectral_radius(a).map_err(rideheight_control::ControlError::from);
+    let regulator_radius = radius(&(&design.phi - &design.gamma * &design.k))?;
+    let nz = design.phi.nrows();
+    let estimator_radius = radius(&((Mat::identity(nz, nz) - &design.l * &design.c) * &design.phi))?;
+    Ok(FullCarLqg {
+        design,
+        regulator_radius,
+        estimator_radius,
+        h,
+        tau,
+    })
+}

@@ -83,3 +83,38 @@ fn an_unknown_output_weight_is_refused_by_name() {
     let e = weights_by_name(&sys, &[("yaw", 1.0)], 1.0).unwrap_err().to_string();
     assert!(e.contains("yaw") && e.contains("ride_height_fl"), "{e}");
 }
+
+#[test]
+fn the_full_car_lqg_is_stable_and_the_embedded_step_reproduces_it_bit_for_bit() {
+    use rideheight_controller::{Controller, Gains};
+    let (car, road) = setup();
+    let sys = fullcar::model(&car).unwrap();
+    let deg = std::f64::consts::PI / 180.0;
+    let q = [
+        ("CPDP", 1.0 / 0.002f64.powi(2)),
+        ("pitch", 1.0 / (0.1 * deg).powi(2)),
+        ("roll", 1.0 / (0.1 * deg).powi(2)),
+    ];
+    let w = weights_by_name(&sys, &q, 1.0 / 1500f64.powi(2)).unwrap();
+    let l = rideheight_study::fullcar::lqg(&car, &road, &w, 1e-3, 0.5e-3).unwrap();
+    assert!(
+        l.regulator_radius < 1.0 && l.estimator_radius < 1.0,
+        "{} {}",
+        l.regulator_radius,
+        l.estimator_radius
+    );
+    let d = &l.design;
+    assert_eq!((d.phi.nrows(), d.gamma.ncols(), d.c.nrows()), (22, 4, 10));
+    let (lo, hi) = ([-5e3; 4], [5e3; 4]);
+    let g: Gains<22, 4, 10> = rideheight_study::export::to_gains(d, lo, hi);
+    let mut ctl = Controller::<f64, 22, 4, 10>::new(&g);
+    let mut xhat = vec![0.0; 22];
+    for k in 0..2000 {
+        let y: [f64; 10] = std::array::from_fn(|i| 1e-3 * (((k * 7 + i * 3) % 11) as f64 - 5.0));
+        let u = ctl.step(&y);
+        let r = rideheight_control::digital::reference_step(d, &lo, &hi, &mut xhat, &y);
+        for i in 0..4 {
+            assert_eq!(u[i].to_bits(), r[i].to_bits(), "sample {k}, force {i}");
+        }
+    }
+}
