@@ -35,6 +35,12 @@ pub struct FullCarArgs {
     /// Print JSON instead of the table.
     #[arg(long)]
     json: bool,
+    /// Also write fullcar.html, fullcar.csv and fullcar.json into this directory.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// With --out: write beside files rideheight did not write (never replacing them).
+    #[arg(long)]
+    force: bool,
 }
 
 /// The typed options of the command.
@@ -134,17 +140,39 @@ fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
 
 /// Runs `rideheight fullcar`.
 pub fn fullcar(a: FullCarArgs) -> Result<(), Failure> {
+    let dest = match &a.out {
+        Some(d) => Some(crate::args::out_dir(d, a.force)?),
+        None => None,
+    };
     let o = options(a)?;
     let sys = rideheight_vehicle::fullcar::model(&o.car)?;
     let q: Vec<(&str, f64)> = o.q.iter().map(|(k, v)| (k.as_str(), *v)).collect();
     let w = weights_by_name(&sys, &q, o.r)?;
     let d = design(&o.car, &o.road, &w)?;
     let an = analyze(&o.car, &d, &o.road)?;
-    if o.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&to_json(&o.car, &d, &an)).expect("serializable")
+    let json = to_json(&o.car, &d, &an);
+    if let Some(dest) = &dest {
+        let weighted: Vec<String> = d
+            .sys
+            .outputs
+            .iter()
+            .zip(&d.weights.q)
+            .filter(|(_, q)| **q > 0.0)
+            .map(|(s, q)| format!("{} {q:.3e}", s.name))
+            .collect();
+        let label = format!(
+            "LQR on {} states with Q on {}, R = {:.3e} per corner",
+            d.sys.n(),
+            weighted.join(", "),
+            d.weights.r.first().copied().unwrap_or(0.0)
         );
+        let dir = crate::args::write_dir(dest, |p| {
+            rideheight_study::fullcar_report::write_fullcar(&o.car.name, &label, &d, &an, &json, p)
+        })?;
+        eprintln!("wrote {}", dir.join("fullcar.html").display());
+    }
+    if o.json {
+        println!("{}", serde_json::to_string_pretty(&json).expect("serializable"));
     } else {
         print_table(&o.car, &d, &an);
     }

@@ -17,6 +17,7 @@ pub mod digital_report;
 pub mod export;
 pub mod figures;
 pub mod fullcar;
+pub mod fullcar_report;
 pub(crate) mod html;
 pub mod lap;
 pub mod nonlinear;
