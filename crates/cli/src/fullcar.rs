@@ -35,6 +35,13 @@ pub struct FullCarArgs {
     /// Print JSON instead of the table.
     #[arg(long)]
     json: bool,
+}
+
+/// Arguments of `rideheight fullcar`: the design's, and where to write the results.
+#[derive(clap::Args)]
+pub struct FullCarCommand {
+    #[command(flatten)]
+    design: FullCarArgs,
     /// Also write fullcar.html, fullcar.csv and fullcar.json into this directory.
     #[arg(long)]
     out: Option<std::path::PathBuf>,
@@ -139,12 +146,12 @@ fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
 }
 
 /// Runs `rideheight fullcar`.
-pub fn fullcar(a: FullCarArgs) -> Result<(), Failure> {
-    let dest = match &a.out {
-        Some(d) => Some(crate::args::out_dir(d, a.force)?),
+pub fn fullcar(c: FullCarCommand) -> Result<(), Failure> {
+    let dest = match &c.out {
+        Some(d) => Some(crate::args::out_dir(d, c.force)?),
         None => None,
     };
-    let o = options(a)?;
+    let o = options(c.design)?;
     let sys = rideheight_vehicle::fullcar::model(&o.car)?;
     let q: Vec<(&str, f64)> = o.q.iter().map(|(k, v)| (k.as_str(), *v)).collect();
     let w = weights_by_name(&sys, &q, o.r)?;

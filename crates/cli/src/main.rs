@@ -76,7 +76,7 @@ enum Command {
     Export(digital::ExportArgs),
     /// The full car (heave, pitch, roll on four corners) on four wheel tracks: design, modes,
     /// stationary RMS values.
-    Fullcar(fullcar::FullCarArgs),
+    Fullcar(fullcar::FullCarCommand),
     /// The full car over a lap (braking, cornering): passive, feedback, feedback with the
     /// feedforward of the measured accelerations; lap.html, lap.csv, figures.
     Lap(fullcar::LapArgs),
