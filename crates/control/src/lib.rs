@@ -21,7 +21,7 @@ pub mod stochastic;
 pub use lqr::{Regulator, Weights, design_lqr_feedforward, design_lqr_feedforward_model};
 pub use rideheight_equations::{self as equations, Mat};
 pub use sim::{Discretized, Stepper, Trajectory, apply_columns, simulate};
-pub use statespace::{Signal, StateSpace};
+pub use statespace::{Signal, SignalKind, StateSpace, UnknownSignal};
 
 /// Errors of the control layer.
 #[derive(Debug, thiserror::Error)]
@@ -29,6 +29,9 @@ pub enum ControlError {
     /// A matrix equation failed.
     #[error(transparent)]
     Equation(#[from] rideheight_equations::EquationError),
+    /// A signal looked up by a name the model does not have.
+    #[error(transparent)]
+    UnknownSignal(#[from] UnknownSignal),
     /// A weight or option is invalid.
     #[error("{what} = {value} is not allowed: {allowed}")]
     Invalid {

@@ -26,6 +26,53 @@ impl Signal {
     }
 }
 
+/// Which list of a [`StateSpace`] a signal belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignalKind {
+    /// A state.
+    State,
+    /// An input.
+    Input,
+    /// A disturbance.
+    Disturbance,
+    /// An output.
+    Output,
+}
+
+impl std::fmt::Display for SignalKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SignalKind::State => "state",
+            SignalKind::Input => "input",
+            SignalKind::Disturbance => "disturbance",
+            SignalKind::Output => "output",
+        })
+    }
+}
+
+/// A signal looked up by a name the model does not have.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the model has no {kind} named \"{name}\"; its {kind}s are {}", known.join(", "))]
+pub struct UnknownSignal {
+    /// Which list was searched.
+    pub kind: SignalKind,
+    /// The name asked for.
+    pub name: String,
+    /// The names the model has, in order.
+    pub known: Vec<String>,
+}
+
+fn index_in(signals: &[Signal], kind: SignalKind, name: &str) -> Result<usize, UnknownSignal> {
+    signals
+        .iter()
+        .position(|s| s.name == name)
+        .ok_or_else(|| UnknownSignal {
+            kind,
+            name: name.into(),
+            known: signals.iter().map(|s| s.name.clone()).collect(),
+        })
+}
+
 /// `x' = A·x + B·u + E·w + E_rate·ẇ`, `y = C·x`.
 #[derive(Clone, Debug)]
 pub struct StateSpace {
@@ -60,6 +107,23 @@ impl StateSpace {
         self.b.ncols()
     }
 
+    /// The index of the state named `name` (e.g. `x7`).
+    pub fn state_index(&self, name: &str) -> Result<usize, UnknownSignal> {
+        index_in(&self.states, SignalKind::State, name)
+    }
+    /// The index of the input named `name` (e.g. `F_f`).
+    pub fn input_index(&self, name: &str) -> Result<usize, UnknownSignal> {
+        index_in(&self.inputs, SignalKind::Input, name)
+    }
+    /// The index of the disturbance named `name` (e.g. `w_f`).
+    pub fn disturbance_index(&self, name: &str) -> Result<usize, UnknownSignal> {
+        index_in(&self.disturbances, SignalKind::Disturbance, name)
+    }
+    /// The index of the output named `name` (e.g. `pitch`), i.e. its row of `C`.
+    pub fn output_index(&self, name: &str) -> Result<usize, UnknownSignal> {
+        index_in(&self.outputs, SignalKind::Output, name)
+    }
+
     /// Checks that the matrices and names agree in size (a programming error otherwise).
     pub fn assert_consistent(&self) {
         let n = self.n();
@@ -72,5 +136,50 @@ impl StateSpace {
         assert_eq!(self.inputs.len(), self.b.ncols());
         assert_eq!(self.disturbances.len(), self.e.ncols());
         assert_eq!(self.outputs.len(), self.c.nrows());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> StateSpace {
+        StateSpace {
+            a: Mat::zeros(2, 2),
+            b: Mat::zeros(2, 1),
+            e: Mat::zeros(2, 1),
+            e_rate: Mat::zeros(2, 1),
+            c: Mat::zeros(1, 2),
+            states: vec![Signal::new("x1", "m", "position"), Signal::new("x2", "m/s", "velocity")],
+            inputs: vec![Signal::new("F", "N", "force")],
+            disturbances: vec![Signal::new("w", "m", "road")],
+            outputs: vec![Signal::new("pos", "m", "position")],
+        }
+    }
+
+    #[test]
+    fn lookup_by_name() {
+        let s = small();
+        assert_eq!(s.state_index("x2"), Ok(1));
+        assert_eq!(s.input_index("F"), Ok(0));
+        assert_eq!(s.disturbance_index("w"), Ok(0));
+        assert_eq!(s.output_index("pos"), Ok(0));
+    }
+
+    #[test]
+    fn unknown_name_lists_the_known_ones() {
+        let e = small().state_index("x7").unwrap_err();
+        assert_eq!(e.kind, SignalKind::State);
+        assert_eq!(e.name, "x7");
+        assert_eq!(e.known, ["x1", "x2"]);
+        assert_eq!(
+            e.to_string(),
+            "the model has no state named \"x7\"; its states are x1, x2"
+        );
+        let e = small().output_index("pitch").unwrap_err();
+        assert!(
+            e.to_string().contains("no output named \"pitch\"; its outputs are pos"),
+            "{e}"
+        );
     }
 }

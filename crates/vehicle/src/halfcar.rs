@@ -30,16 +30,28 @@ pub enum MatrixSource {
     Printed,
 }
 
+/// The name of the pitch-angle state (`x7`), looked up with [`StateSpace::state_index`].
+pub const PITCH_STATE: &str = "x7";
+/// The name of the front unsprung displacement state (`x1`).
+pub const FRONT_UNSPRUNG_STATE: &str = "x1";
+/// The name of the rear unsprung displacement state (`x5`).
+pub const REAR_UNSPRUNG_STATE: &str = "x5";
+/// The name of the centre-of-pressure displacement output (`y1`), looked up with
+/// [`StateSpace::output_index`].
+pub const CPDP_OUTPUT: &str = "CPDP";
+/// The name of the pitch output (`y2`).
+pub const PITCH_OUTPUT: &str = "pitch";
+
 /// The named states of the half-car.
 pub fn states() -> Vec<Signal> {
     vec![
-        Signal::new("x1", "m", "front unsprung mass displacement"),
+        Signal::new(FRONT_UNSPRUNG_STATE, "m", "front unsprung mass displacement"),
         Signal::new("x2", "m/s", "front unsprung mass velocity"),
         Signal::new("x3", "m", "chassis c.g. vertical displacement"),
         Signal::new("x4", "m/s", "chassis c.g. vertical velocity"),
-        Signal::new("x5", "m", "rear unsprung mass displacement"),
+        Signal::new(REAR_UNSPRUNG_STATE, "m", "rear unsprung mass displacement"),
         Signal::new("x6", "m/s", "rear unsprung mass velocity"),
-        Signal::new("x7", "rad", "chassis pitch angle (nose up positive)"),
+        Signal::new(PITCH_STATE, "rad", "chassis pitch angle (nose up positive)"),
         Signal::new("x8", "rad/s", "chassis pitch rate"),
     ]
 }
@@ -55,8 +67,8 @@ fn signals() -> (Vec<Signal>, Vec<Signal>, Vec<Signal>) {
             Signal::new("w_r", "m", "road height under the rear axle"),
         ],
         vec![
-            Signal::new("CPDP", "m", "centre-of-pressure displacement y1 = x3 − d·x7"),
-            Signal::new("pitch", "rad", "pitch angle y2 = x7"),
+            Signal::new(CPDP_OUTPUT, "m", "centre-of-pressure displacement y1 = x3 − d·x7"),
+            Signal::new(PITCH_OUTPUT, "rad", "pitch angle y2 = x7"),
         ],
     )
 }

@@ -135,3 +135,22 @@ fn augmented_system_shape() {
     assert_eq!(aug.a[(1, 8)], p.k_f / p.m_f);
     aug.assert_consistent();
 }
+
+#[test]
+fn signals_are_looked_up_by_name() {
+    let p = HalfCarParams::march_83c();
+    for s in [model(&p), printed_model(), augmented(&model(&p), &road_filter(&p))] {
+        assert_eq!(s.state_index(halfcar::PITCH_STATE), Ok(6));
+        assert_eq!(s.state_index(halfcar::FRONT_UNSPRUNG_STATE), Ok(0));
+        assert_eq!(s.state_index(halfcar::REAR_UNSPRUNG_STATE), Ok(4));
+        assert_eq!(s.output_index(halfcar::CPDP_OUTPUT), Ok(0));
+        assert_eq!(s.output_index(halfcar::PITCH_OUTPUT), Ok(1));
+        assert_eq!(s.input_index("F_r"), Ok(1));
+        assert!(s.disturbance_index("w_f").is_ok() || s.disturbance_index("r1").is_ok());
+    }
+    let e = model(&p).output_index("roll").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "the model has no output named \"roll\"; its outputs are CPDP, pitch"
+    );
+}
