@@ -21,7 +21,7 @@ pub mod stochastic;
 pub use lqr::{Regulator, Weights, design_lqr_feedforward, design_lqr_feedforward_model};
 pub use rideheight_equations::{self as equations, Mat};
 pub use sim::{Discretized, Stepper, Trajectory, apply_columns, simulate};
-pub use statespace::{Signal, SignalKind, StateSpace, UnknownSignal};
+pub use statespace::{Signal, SignalKind, StateSpace, UnknownSignal, signal_index};
 
 /// Errors of the control layer.
 #[derive(Debug, thiserror::Error)]

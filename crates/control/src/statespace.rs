@@ -62,7 +62,9 @@ pub struct UnknownSignal {
     pub known: Vec<String>,
 }
 
-fn index_in(signals: &[Signal], kind: SignalKind, name: &str) -> Result<usize, UnknownSignal> {
+/// The index of the signal named `name` in `signals` (a list of `kind`), for signal lists
+/// kept apart from a [`StateSpace`].
+pub fn signal_index(signals: &[Signal], kind: SignalKind, name: &str) -> Result<usize, UnknownSignal> {
     signals
         .iter()
         .position(|s| s.name == name)
@@ -109,19 +111,19 @@ impl StateSpace {
 
     /// The index of the state named `name` (e.g. `x7`).
     pub fn state_index(&self, name: &str) -> Result<usize, UnknownSignal> {
-        index_in(&self.states, SignalKind::State, name)
+        signal_index(&self.states, SignalKind::State, name)
     }
     /// The index of the input named `name` (e.g. `F_f`).
     pub fn input_index(&self, name: &str) -> Result<usize, UnknownSignal> {
-        index_in(&self.inputs, SignalKind::Input, name)
+        signal_index(&self.inputs, SignalKind::Input, name)
     }
     /// The index of the disturbance named `name` (e.g. `w_f`).
     pub fn disturbance_index(&self, name: &str) -> Result<usize, UnknownSignal> {
-        index_in(&self.disturbances, SignalKind::Disturbance, name)
+        signal_index(&self.disturbances, SignalKind::Disturbance, name)
     }
     /// The index of the output named `name` (e.g. `pitch`), i.e. its row of `C`.
     pub fn output_index(&self, name: &str) -> Result<usize, UnknownSignal> {
-        index_in(&self.outputs, SignalKind::Output, name)
+        signal_index(&self.outputs, SignalKind::Output, name)
     }
 
     /// Checks that the matrices and names agree in size (a programming error otherwise).

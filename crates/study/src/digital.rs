@@ -23,8 +23,9 @@ use rideheight_control::digital::{SampledLqg, delay_aware_lqg};
 use rideheight_control::kalman::{Detectability, Kalman, detectability};
 use rideheight_control::margins::{DiscreteController, Margins, closed_loop, discrete_loop, margins};
 use rideheight_control::sampled::{Policy, SampledOptions, SampledRun, SensedPlant, run_sampled};
-use rideheight_control::{Mat, Signal, Weights};
+use rideheight_control::{Mat, Signal, SignalKind, UnknownSignal, Weights, signal_index};
 use rideheight_equations::{Mode, RiccatiOptions, care, dlyap, spectral_radius};
+use rideheight_vehicle::halfcar::PITCH_STATE;
 use rideheight_vehicle::road::RoadModel;
 use rideheight_vehicle::sensors::{Sensor, SensorRows, rows};
 use rideheight_vehicle::{HalfCarParams, model};
@@ -178,9 +179,19 @@ fn weights_matrices(plant: &DigitalPlant, w: &Weights) -> (Mat, Mat) {
     (q, r)
 }
 
-fn initial_pitch(plant: &DigitalPlant, theta0: f64) -> Vec<f64> {
-    // x7 (index 6) is the pitch angle in every car model.
-    plant.keep.iter().map(|&i| if i == 6 { theta0 } else { 0.0 }).collect()
+/// The index of the pitch-angle state in the truth model.
+fn pitch_index(plant: &DigitalPlant) -> Result<usize, UnknownSignal> {
+    signal_index(&plant.full_states, SignalKind::State, PITCH_STATE)
+}
+
+/// The design model's initial state: pitch `theta0`, the rest at rest.
+fn initial_pitch(plant: &DigitalPlant, theta0: f64) -> Result<Vec<f64>, UnknownSignal> {
+    let pitch = pitch_index(plant)?;
+    Ok(plant
+        .keep
+        .iter()
+        .map(|&i| if i == pitch { theta0 } else { 0.0 })
+        .collect())
 }
 
 /// One point of the delay study.
@@ -294,7 +305,7 @@ pub fn delay_study(
     let (q, r) = weights_matrices(&plant, w);
     let cont = care(&plant.a, &plant.b, &q, &r, None, &RiccatiOptions::default())
         .map_err(rideheight_control::ControlError::from)?;
-    let x0 = initial_pitch(&plant, theta0);
+    let x0 = initial_pitch(&plant, theta0)?;
     let x0m = Mat::from_column_slice(x0.len(), 1, &x0);
     let j_cont = (x0m.transpose() * &cont.x * &x0m)[(0, 0)];
     let grid: Vec<(f64, f64)> = fracs.iter().flat_map(|&f| hs.iter().map(move |&h| (h, f))).collect();
@@ -904,7 +915,8 @@ pub fn lqg_analysis(
         sigma: d.full_sensors.sigma.clone(),
     };
     let nf = d.plant.full_a.nrows();
-    let x0: Vec<f64> = (0..nf).map(|i| if i == 6 { theta0 } else { 0.0 }).collect();
+    let pitch = pitch_index(&d.plant)?;
+    let x0: Vec<f64> = (0..nf).map(|i| if i == pitch { theta0 } else { 0.0 }).collect();
     let run = run_sampled(
         &truth,
         Policy::Lqg(g),

@@ -34,6 +34,12 @@ pub(crate) fn io_error(path: &std::path::Path, e: std::io::Error) -> StudyError 
     }
 }
 
+impl From<rideheight_control::UnknownSignal> for StudyError {
+    fn from(e: rideheight_control::UnknownSignal) -> Self {
+        StudyError::Control(e.into())
+    }
+}
+
 /// Errors of the study layer.
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {

@@ -15,7 +15,7 @@ use crate::scenario::{Response, Sample, Scenario};
 use rideheight_control::{ControlError, Discretized, Mat, Regulator, StateSpace, Stepper};
 use rideheight_equations::zoh;
 use rideheight_vehicle::HalfCarParams;
-use rideheight_vehicle::halfcar::suspension_travel_rows;
+use rideheight_vehicle::halfcar::{PITCH_STATE, suspension_travel_rows};
 use serde::Serialize;
 
 /// What the limits did.
@@ -124,7 +124,7 @@ pub fn stream_nonlinear<E: From<ControlError>>(
     let k_bs = p.bump_stop_stiffness.unwrap_or(10.0 * p.k_f);
     let mut xk = rideheight_control::Mat::zeros(n, 1);
     if let Scenario::InitialPitch { theta0 } = scenario {
-        xk[(6, 0)] = *theta0;
+        xk[(sys.state_index(PITCH_STATE).map_err(ControlError::from)?, 0)] = *theta0;
     }
     let mut rep = LimitReport {
         time_saturated: [0.0; 2],

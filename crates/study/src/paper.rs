@@ -5,7 +5,8 @@ use crate::StudyError;
 use crate::claims::{Claim, check_all};
 use crate::scenario::{Metrics, Response, Scenario, run};
 use crate::sweep::{SweepPoint, logspace, sweep};
-use rideheight_control::{Mat, Regulator, StateSpace, Weights, design_lqr_feedforward};
+use rideheight_control::{Mat, Regulator, StateSpace, UnknownSignal, Weights, design_lqr_feedforward};
+use rideheight_vehicle::halfcar::{CPDP_OUTPUT, FRONT_UNSPRUNG_STATE, PITCH_OUTPUT, REAR_UNSPRUNG_STATE};
 use rideheight_vehicle::{HalfCarParams, MatrixSource, model_from, road_filter};
 
 /// The paper's four QR ratios.
@@ -55,14 +56,16 @@ pub struct RoadSummary {
 }
 
 impl RoadSummary {
-    fn of(label: String, r: &Response) -> Self {
-        Self {
+    fn of(label: String, sys: &StateSpace, r: &Response) -> Result<Self, UnknownSignal> {
+        let y = |name: &str| sys.output_index(name).map(|i| r.y.row(i).amax());
+        let x = |name: &str| sys.state_index(name).map(|i| r.x.row(i).amax());
+        Ok(Self {
             scenario: label,
-            max_cpdp: r.y.row(0).amax(),
-            max_pitch: r.y.row(1).amax(),
+            max_cpdp: y(CPDP_OUTPUT)?,
+            max_pitch: y(PITCH_OUTPUT)?,
             max_force: r.u.amax(),
-            max_unsprung: r.x.row(0).amax().max(r.x.row(4).amax()),
-        }
+            max_unsprung: x(FRONT_UNSPRUNG_STATE)?.max(x(REAR_UNSPRUNG_STATE)?),
+        })
     }
 }
 
@@ -132,7 +135,7 @@ pub fn run_study(
                 delay,
             };
             let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
-            road.push(RoadSummary::of(sc.label(), &r));
+            road.push(RoadSummary::of(sc.label(), &sys, &r)?);
             if f == 5.0 {
                 road_examples.push((sc, r));
             }
@@ -147,7 +150,7 @@ pub fn run_study(
             Scenario::WhiteNoiseRoad { rms: 0.01, seed: 1983 },
         ] {
             let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
-            road.push(RoadSummary::of(sc.label(), &r));
+            road.push(RoadSummary::of(sc.label(), &sys, &r)?);
             road_examples.push((sc, r));
         }
         designs.push(DesignRun {

@@ -304,7 +304,7 @@ pub fn run(
             // No road: the autonomous closed loop.
             let d = Discretized::new(&acl, &Mat::zeros(n, 0), h, None)?;
             let mut x0 = vec![0.0; n];
-            x0[6] = *theta0;
+            x0[sys.state_index(rideheight_vehicle::halfcar::PITCH_STATE)?] = *theta0;
             let tr = simulate(&d, &x0, steps, |_, _, _| {}, 0);
             let w = Mat::zeros(q, steps + 1);
             let y = apply_columns(&sys.c, &tr.x);
@@ -483,7 +483,9 @@ pub fn stream<E: From<ControlError>>(
         Scenario::InitialPitch { theta0 } => {
             let d = Discretized::new(&acl, &Mat::zeros(n, 0), h, None)?;
             let mut x = vec![0.0; n];
-            x[6] = *theta0;
+            x[sys
+                .state_index(rideheight_vehicle::halfcar::PITCH_STATE)
+                .map_err(ControlError::from)?] = *theta0;
             let mut next = vec![0.0; n];
             let mut st = Stepper::new(&d, 0);
             for k in 0..=steps {
