@@ -716,7 +716,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     for chunk in rhos.chunks(512) {
         let pts = run_sweep(&sys, &ad, chunk, Some((0.1, 10.0, 1e-3)), &|| bar.inc(1))?;
         text.clear();
-        for (pt, _) in &pts {
+        for (pt, reg) in &pts {
             if a.json {
                 let el = serde_json::to_string_pretty(pt).expect("serializable");
                 text.push_str(if first { "\n" } else { ",\n" });
@@ -731,11 +731,13 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 let m: &Metrics = pt.metrics.as_ref().expect("simulated");
                 let mut row = vec![pt.rho];
                 row.extend(pt.f1.iter().flatten());
+                let chassis = sys.chassis_flags(&(&sys.a - &sys.b * &reg.f1), &reg.closed_loop_poles);
                 let maxre = pt
                     .poles
                     .iter()
-                    .filter(|e| e[1].abs() < 100.0)
-                    .map(|e| e[0])
+                    .zip(&chassis)
+                    .filter(|(_, c)| **c)
+                    .map(|(e, _)| e[0])
                     .fold(f64::NEG_INFINITY, f64::max);
                 row.extend([
                     maxre,

@@ -2,6 +2,7 @@
 //! named signals.
 
 use crate::Mat;
+use rideheight_equations::Mode;
 use serde::Serialize;
 
 /// A named signal (state, input, disturbance or output).
@@ -13,6 +14,11 @@ pub struct Signal {
     pub unit: String,
     /// What it is, e.g. `chassis pitch angle (nose up positive)`.
     pub description: String,
+    /// For a state: whether it is a motion of the chassis (sprung mass), so that a mode
+    /// living mostly in it is a chassis mode ([`StateSpace::is_chassis_mode`]). Not written
+    /// out; false for inputs, disturbances and outputs.
+    #[serde(skip)]
+    pub chassis: bool,
 }
 
 impl Signal {
@@ -22,7 +28,14 @@ impl Signal {
             name: name.into(),
             unit: unit.into(),
             description: description.into(),
+            chassis: false,
         }
+    }
+
+    /// The same signal marked as a chassis state.
+    pub fn on_chassis(mut self) -> Self {
+        self.chassis = true;
+        self
     }
 }
 
@@ -75,6 +88,10 @@ pub fn signal_index(signals: &[Signal], kind: SignalKind, name: &str) -> Result<
         })
 }
 
+/// Relative distance under which eigenvalues share one invariant subspace in
+/// [`StateSpace::modes_of`] (repeated modes, such as two identical tyres).
+const MODE_CLUSTER_TOL: f64 = 1e-8;
+
 /// `x' = A·x + B·u + E·w + E_rate·ẇ`, `y = C·x`.
 #[derive(Clone, Debug)]
 pub struct StateSpace {
@@ -124,6 +141,47 @@ impl StateSpace {
     /// The index of the output named `name` (e.g. `pitch`), i.e. its row of `C`.
     pub fn output_index(&self, name: &str) -> Result<usize, UnknownSignal> {
         signal_index(&self.outputs, SignalKind::Output, name)
+    }
+
+    /// The indices of the states marked as chassis states ([`Signal::chassis`]).
+    pub fn chassis_states(&self) -> Vec<usize> {
+        (0..self.states.len()).filter(|&i| self.states[i].chassis).collect()
+    }
+
+    /// Whether `mode` (of a matrix over this model's states, such as the closed loop
+    /// `A − B·F1`) is a chassis mode: the state it lives in most ([`Mode::states`], largest
+    /// first) is a chassis state. A mode with no state information is not.
+    pub fn is_chassis_mode(&self, mode: &Mode) -> bool {
+        mode.states
+            .first()
+            .is_some_and(|&(i, _)| self.states.get(i).is_some_and(|s| s.chassis))
+    }
+
+    /// The modes of `a`, a matrix over this model's states (the open loop `A`, or a closed
+    /// loop `A − B·F1`), each with the states it lives in.
+    pub fn modes_of(&self, a: &Mat) -> Vec<Mode> {
+        let n = a.nrows();
+        rideheight_equations::mode::describe(a, &Mat::identity(n, n), MODE_CLUSTER_TOL, None)
+    }
+
+    /// For each eigenvalue `(re, im)` in `eigenvalues` of `a` (a matrix over this model's
+    /// states), whether it is an eigenvalue of a chassis mode ([`Self::is_chassis_mode`]):
+    /// each is matched to the nearest eigenvalue of [`Self::modes_of`].
+    pub fn chassis_flags(&self, a: &Mat, eigenvalues: &[(f64, f64)]) -> Vec<bool> {
+        let modes = self.modes_of(a);
+        eigenvalues
+            .iter()
+            .map(|&(re, im)| {
+                modes
+                    .iter()
+                    .min_by(|p, q| {
+                        let dp = (p.re - re).hypot(p.im - im);
+                        let dq = (q.re - re).hypot(q.im - im);
+                        dp.total_cmp(&dq)
+                    })
+                    .is_some_and(|m| self.is_chassis_mode(m))
+            })
+            .collect()
     }
 
     /// Checks that the matrices and names agree in size (a programming error otherwise).

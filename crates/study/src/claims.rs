@@ -9,6 +9,7 @@
 use crate::paper::{DesignRun, RoadSummary, THETA0};
 use crate::scenario::Metrics;
 use crate::sweep::SweepPoint;
+use rideheight_control::{Mat, StateSpace};
 use serde::Serialize;
 
 /// One claim, checked.
@@ -39,21 +40,23 @@ pub struct DesignNumbers {
     pub f2_max: f64,
 }
 
-/// One sweep point as the checks read it: (ρ, F1 entries row-major, max |F2|, poles).
-pub type SweepNumbers = (f64, Vec<f64>, f64, Vec<[f64; 2]>);
+/// One sweep point as the checks read it: (ρ, F1 entries row-major, max |F2|, poles, whether
+/// each pole is a chassis mode of the car's model).
+pub type SweepNumbers = (f64, Vec<f64>, f64, Vec<[f64; 2]>, Vec<bool>);
 
 /// What the checks read.
 #[derive(Clone, Debug)]
 pub struct ClaimInputs {
     /// The four designs, in increasing ρ.
     pub designs: Vec<DesignNumbers>,
-    /// The sweep: (ρ, F1 entries, max |F2|, poles).
+    /// The sweep: (ρ, F1 entries, max |F2|, poles, chassis flags).
     pub sweep: Vec<SweepNumbers>,
 }
 
 impl ClaimInputs {
-    /// Gathers the inputs from a study's results.
-    pub fn from_results(designs: &[DesignRun], sweep: &[SweepPoint]) -> Self {
+    /// Gathers the inputs from a study's results on the model `sys` (which tells the chassis
+    /// modes: [`StateSpace::is_chassis_mode`]).
+    pub fn from_results(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Self {
         Self {
             designs: designs
                 .iter()
@@ -68,11 +71,14 @@ impl ClaimInputs {
             sweep: sweep
                 .iter()
                 .map(|p| {
+                    let f1 = Mat::from_fn(sys.m(), sys.n(), |i, j| p.f1[i][j]);
+                    let poles: Vec<(f64, f64)> = p.poles.iter().map(|e| (e[0], e[1])).collect();
                     (
                         p.rho,
                         p.f1.iter().flatten().copied().collect(),
                         p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())),
                         p.poles.clone(),
+                        sys.chassis_flags(&(&sys.a - &sys.b * f1), &poles),
                     )
                 })
                 .collect(),
@@ -81,8 +87,8 @@ impl ClaimInputs {
 }
 
 /// Checks every claim.
-pub fn check_all(designs: &[DesignRun], sweep: &[SweepPoint]) -> Vec<Claim> {
-    check_inputs(&ClaimInputs::from_results(designs, sweep))
+pub fn check_all(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Vec<Claim> {
+    check_inputs(&ClaimInputs::from_results(sys, designs, sweep))
 }
 
 fn claim(id: &str, statement: &str, evidence: String, passed: bool) -> Claim {
@@ -328,7 +334,7 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
         let mut worst_chassis = f64::NEG_INFINITY;
         let mut tyre_ok = true;
         for s in &inp.sweep {
-            let chassis: Vec<&[f64; 2]> = s.3.iter().filter(|p| p[1].abs() < 100.0).collect();
+            let chassis = s.3.iter().zip(&s.4).filter(|(_, c)| **c).map(|(p, _)| p);
             let tyres =
                 s.3.iter()
                     .filter(|p| (p[1].abs() - 164.56).abs() < 0.05 && p[0].abs() < 1e-6)

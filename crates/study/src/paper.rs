@@ -170,7 +170,7 @@ pub fn run_study(
         progress(d, total);
     })?;
     let sweep: Vec<SweepPoint> = points.into_iter().map(|(p, _)| p).collect();
-    let claims = check_all(&designs, &sweep);
+    let claims = check_all(&sys, &designs, &sweep);
     Ok(PaperStudy {
         car: car.clone(),
         source: opts.source,

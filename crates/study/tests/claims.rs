@@ -13,7 +13,7 @@ fn inputs() -> ClaimInputs {
         ..StudyOptions::default()
     };
     let s = run_study(&car, &opts, &|_, _| {}).unwrap();
-    ClaimInputs::from_results(&s.designs, &s.sweep)
+    ClaimInputs::from_results(&s.sys, &s.designs, &s.sweep)
 }
 
 fn passed(inp: &ClaimInputs, id: &str) -> bool {

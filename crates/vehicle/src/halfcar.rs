@@ -47,12 +47,12 @@ pub fn states() -> Vec<Signal> {
     vec![
         Signal::new(FRONT_UNSPRUNG_STATE, "m", "front unsprung mass displacement"),
         Signal::new("x2", "m/s", "front unsprung mass velocity"),
-        Signal::new("x3", "m", "chassis c.g. vertical displacement"),
-        Signal::new("x4", "m/s", "chassis c.g. vertical velocity"),
+        Signal::new("x3", "m", "chassis c.g. vertical displacement").on_chassis(),
+        Signal::new("x4", "m/s", "chassis c.g. vertical velocity").on_chassis(),
         Signal::new(REAR_UNSPRUNG_STATE, "m", "rear unsprung mass displacement"),
         Signal::new("x6", "m/s", "rear unsprung mass velocity"),
-        Signal::new(PITCH_STATE, "rad", "chassis pitch angle (nose up positive)"),
-        Signal::new("x8", "rad/s", "chassis pitch rate"),
+        Signal::new(PITCH_STATE, "rad", "chassis pitch angle (nose up positive)").on_chassis(),
+        Signal::new("x8", "rad/s", "chassis pitch rate").on_chassis(),
     ]
 }
 
