@@ -118,9 +118,9 @@ impl From<rideheight_vehicle::VehicleError> for Failure {
 impl From<rideheight_control::ControlError> for Failure {
     fn from(e: rideheight_control::ControlError) -> Self {
         match e {
-            rideheight_control::ControlError::Invalid { .. } | rideheight_control::ControlError::UnknownSignal(_) => {
-                Failure::input(e.to_string())
-            }
+            rideheight_control::ControlError::Invalid { .. }
+            | rideheight_control::ControlError::UnknownSignal(_)
+            | rideheight_control::ControlError::Model(_) => Failure::input(e.to_string()),
             rideheight_control::ControlError::Equation(eq) => solve::eq_err(eq),
         }
     }

@@ -21,7 +21,7 @@ pub mod stochastic;
 pub use lqr::{Regulator, Weights, design_lqr_feedforward, design_lqr_feedforward_model};
 pub use rideheight_equations::{self as equations, Mat};
 pub use sim::{Discretized, Stepper, Trajectory, apply_columns, simulate};
-pub use statespace::{Signal, SignalKind, StateSpace, UnknownSignal, signal_index};
+pub use statespace::{ModelError, Signal, SignalKind, StateSpace, UnknownSignal, signal_index};
 
 /// Errors of the control layer.
 #[derive(Debug, thiserror::Error)]
@@ -32,6 +32,9 @@ pub enum ControlError {
     /// A signal looked up by a name the model does not have.
     #[error(transparent)]
     UnknownSignal(#[from] UnknownSignal),
+    /// A model whose matrices and signal lists do not fit together.
+    #[error(transparent)]
+    Model(#[from] ModelError),
     /// A weight or option is invalid.
     #[error("{what} = {value} is not allowed: {allowed}")]
     Invalid {

@@ -88,6 +88,58 @@ pub fn signal_index(signals: &[Signal], kind: SignalKind, name: &str) -> Result<
         })
 }
 
+/// A model whose matrices and signal lists do not fit together.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ModelError {
+    /// A matrix or list has the wrong size.
+    #[error("{what} is {found}, but the model needs {expected}")]
+    Shape {
+        /// Which matrix or list.
+        what: &'static str,
+        /// The size it needs.
+        expected: String,
+        /// The size it has.
+        found: String,
+    },
+    /// Two signals of one list share a name (lookup by name would be ambiguous).
+    #[error("two {kind}s are named \"{name}\" (at {first} and {second}); names must be unique")]
+    DuplicateName {
+        /// Which list.
+        kind: SignalKind,
+        /// The name.
+        name: String,
+        /// Index of the first.
+        first: usize,
+        /// Index of the second.
+        second: usize,
+    },
+    /// A signal has no name.
+    #[error("{kind} {index} has no name")]
+    EmptyName {
+        /// Which list.
+        kind: SignalKind,
+        /// Its index.
+        index: usize,
+    },
+}
+
+fn check_names(signals: &[Signal], kind: SignalKind) -> Result<(), ModelError> {
+    for (i, s) in signals.iter().enumerate() {
+        if s.name.trim().is_empty() {
+            return Err(ModelError::EmptyName { kind, index: i });
+        }
+        if let Some(j) = signals[..i].iter().position(|t| t.name == s.name) {
+            return Err(ModelError::DuplicateName {
+                kind,
+                name: s.name.clone(),
+                first: j,
+                second: i,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Relative distance under which eigenvalues share one invariant subspace in
 /// [`StateSpace::modes_of`] (repeated modes, such as two identical tyres).
 const MODE_CLUSTER_TOL: f64 = 1e-8;
@@ -117,6 +169,76 @@ pub struct StateSpace {
 }
 
 impl StateSpace {
+    /// The model `x' = A·x + B·u + E·w + E_rate·ẇ`, `y = C·x` with its named signals, checked
+    /// ([`Self::validate`]): `A` n×n, `B` n×m, `E` and `E_rate` n×q, `C` p×n, one signal per
+    /// state, input, disturbance and output, names non-empty and unique within each list.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        a: Mat,
+        b: Mat,
+        e: Mat,
+        e_rate: Mat,
+        c: Mat,
+        states: Vec<Signal>,
+        inputs: Vec<Signal>,
+        disturbances: Vec<Signal>,
+        outputs: Vec<Signal>,
+    ) -> Result<Self, ModelError> {
+        let s = Self {
+            a,
+            b,
+            e,
+            e_rate,
+            c,
+            states,
+            inputs,
+            disturbances,
+            outputs,
+        };
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Checks that the matrices and the signal lists agree in size and that the names are
+    /// non-empty and unique within each list.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let n = self.a.nrows();
+        let shape = |m: &Mat| format!("{}×{}", m.nrows(), m.ncols());
+        let need = |what: &'static str, ok: bool, expected: String, found: String| {
+            if ok {
+                Ok(())
+            } else {
+                Err(ModelError::Shape { what, expected, found })
+            }
+        };
+        need("A", self.a.ncols() == n, format!("{n}×{n}"), shape(&self.a))?;
+        need("B", self.b.nrows() == n, format!("{n} rows"), shape(&self.b))?;
+        need("E", self.e.nrows() == n, format!("{n} rows"), shape(&self.e))?;
+        need(
+            "E_rate",
+            self.e_rate.shape() == self.e.shape(),
+            format!("the shape of E, {}", shape(&self.e)),
+            shape(&self.e_rate),
+        )?;
+        need("C", self.c.ncols() == n, format!("{n} columns"), shape(&self.c))?;
+        let count = |what: &'static str, list: &[Signal], k: usize| {
+            need(
+                what,
+                list.len() == k,
+                format!("{k} names"),
+                format!("{} names", list.len()),
+            )
+        };
+        count("the state list", &self.states, n)?;
+        count("the input list", &self.inputs, self.b.ncols())?;
+        count("the disturbance list", &self.disturbances, self.e.ncols())?;
+        count("the output list", &self.outputs, self.c.nrows())?;
+        check_names(&self.states, SignalKind::State)?;
+        check_names(&self.inputs, SignalKind::Input)?;
+        check_names(&self.disturbances, SignalKind::Disturbance)?;
+        check_names(&self.outputs, SignalKind::Output)
+    }
+
     /// Number of states.
     pub fn n(&self) -> usize {
         self.a.nrows()
@@ -184,18 +306,12 @@ impl StateSpace {
             .collect()
     }
 
-    /// Checks that the matrices and names agree in size (a programming error otherwise).
+    /// [`Self::validate`], as a panic: for models built in code, where a mismatch is a
+    /// programming error. Prefer [`Self::new`].
     pub fn assert_consistent(&self) {
-        let n = self.n();
-        assert_eq!(self.a.ncols(), n);
-        assert_eq!(self.b.nrows(), n);
-        assert_eq!(self.e.nrows(), n);
-        assert_eq!(self.e_rate.shape(), self.e.shape());
-        assert_eq!(self.c.ncols(), n);
-        assert_eq!(self.states.len(), n);
-        assert_eq!(self.inputs.len(), self.b.ncols());
-        assert_eq!(self.disturbances.len(), self.e.ncols());
-        assert_eq!(self.outputs.len(), self.c.nrows());
+        if let Err(e) = self.validate() {
+            panic!("inconsistent state-space model: {e}");
+        }
     }
 }
 
@@ -215,6 +331,62 @@ mod tests {
             disturbances: vec![Signal::new("w", "m", "road")],
             outputs: vec![Signal::new("pos", "m", "position")],
         }
+    }
+
+    #[test]
+    fn new_checks_sizes_and_names() {
+        let s = small();
+        let parts = |s: StateSpace| {
+            StateSpace::new(
+                s.a,
+                s.b,
+                s.e,
+                s.e_rate,
+                s.c,
+                s.states,
+                s.inputs,
+                s.disturbances,
+                s.outputs,
+            )
+        };
+        assert!(parts(small()).is_ok());
+        let mut bad = s.clone();
+        bad.c = Mat::zeros(1, 3);
+        assert_eq!(
+            parts(bad).unwrap_err().to_string(),
+            "C is 1×3, but the model needs 2 columns"
+        );
+        let mut bad = s.clone();
+        bad.outputs.push(Signal::new("vel", "m/s", "velocity"));
+        assert_eq!(
+            parts(bad).unwrap_err().to_string(),
+            "the output list is 2 names, but the model needs 1 names"
+        );
+        let mut bad = s.clone();
+        bad.states[1].name = "x1".into();
+        assert_eq!(
+            parts(bad).unwrap_err(),
+            ModelError::DuplicateName {
+                kind: SignalKind::State,
+                name: "x1".into(),
+                first: 0,
+                second: 1
+            }
+        );
+        let mut bad = s.clone();
+        bad.inputs[0].name = " ".into();
+        assert_eq!(parts(bad).unwrap_err().to_string(), "input 0 has no name");
+        let mut bad = s;
+        bad.e_rate = Mat::zeros(2, 2);
+        assert!(matches!(parts(bad), Err(ModelError::Shape { what: "E_rate", .. })));
+    }
+
+    #[test]
+    #[should_panic(expected = "inconsistent state-space model: A is 2×3")]
+    fn assert_consistent_panics_with_the_reason() {
+        let mut s = small();
+        s.a = Mat::zeros(2, 3);
+        s.assert_consistent();
     }
 
     #[test]
