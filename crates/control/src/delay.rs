@@ -25,7 +25,7 @@
 //! The input `u_k` acts on `[kh+τ, (k+1)h+τ)`, a whole period during which it does not
 //! change. Counting the continuous cost `∫ xᵀQx + uᵀRu dt` over those windows makes stage
 //! `k` depend on `(z_k, u_k)` only: with `x(kh+τ) = M·z_k`, `M = [e^{Aτ}, Γ(τ)]`, and the
-//! held-input sampled cost `(Q_d, R_d, N_d)` of one period ([`crate::digital::sampled_cost`]),
+//! held-input sampled cost `(Q_d, R_d, N_d)` of one period ([`sampled_cost`]),
 //!
 //! ```text
 //! ℓ_k = z_kᵀ·MᵀQ_dM·z_k + 2·z_kᵀ·MᵀN_d·u_k + u_kᵀ·R_d·u_k,
@@ -36,10 +36,42 @@
 //! well posed even at `τ = h` (where a per-period count `[kh, (k+1)h)` would have a zero
 //! input weight). This is the "loss function with time delay" of Åström & Wittenmark,
 //! sec. 11.2, written with the shifted window.
+//!
+//! The held-input sampled cost itself (Van Loan, "Computing integrals involving the matrix
+//! exponential", IEEE TAC 23 (1978), Theorem 1): with `x(t) = e^{At}x_k + ∫₀ᵗe^{As}ds·B·u_k`
+//! over one period, `∫₀ʰ xᵀQx + uᵀRu dt = [x_k; u_k]ᵀ·[[Q_d, N], [Nᵀ, R_d]]·[x_k; u_k]`, read
+//! off one block exponential of `[[−Fᵀ, Q_z], [0, F]]·h` with `F = [[A, B], [0, 0]]`,
+//! `Q_z = diag(Q, R)`.
 
-use crate::digital::sampled_cost;
 use crate::{ControlError, Mat};
 use rideheight_equations::{RiccatiOptions, RiccatiSolution, dare, dlyap, expm, spectral_radius, zoh};
+
+/// The sampled cost `(Q_d, R_d, N)` of `∫ xᵀQx + uᵀRu dt` over one period `h` with the input
+/// held (module docs).
+pub fn sampled_cost(a: &Mat, b: &Mat, q: &Mat, r: &Mat, h: f64) -> Result<(Mat, Mat, Mat), ControlError> {
+    let (n, m) = (a.nrows(), b.ncols());
+    let nz = n + m;
+    let mut f = Mat::zeros(nz, nz);
+    f.view_mut((0, 0), (n, n)).copy_from(a);
+    f.view_mut((0, n), (n, m)).copy_from(b);
+    let mut qz = Mat::zeros(nz, nz);
+    qz.view_mut((0, 0), (n, n)).copy_from(q);
+    qz.view_mut((n, n), (m, m)).copy_from(r);
+    let mut big = Mat::zeros(2 * nz, 2 * nz);
+    big.view_mut((0, 0), (nz, nz)).copy_from(&(-f.transpose() * h));
+    big.view_mut((0, nz), (nz, nz)).copy_from(&(&qz * h));
+    big.view_mut((nz, nz), (nz, nz)).copy_from(&(&f * h));
+    let e = expm(&big)?;
+    let g22 = e.view((nz, nz), (nz, nz)).into_owned();
+    let g12 = e.view((0, nz), (nz, nz)).into_owned();
+    let qd = g22.transpose() * g12;
+    let qd = (&qd + qd.transpose()) * 0.5;
+    Ok((
+        qd.view((0, 0), (n, n)).into_owned(),
+        qd.view((n, n), (m, m)).into_owned(),
+        qd.view((0, n), (n, m)).into_owned(),
+    ))
+}
 
 /// A plant sampled with period `h` and computation delay `τ` (module docs).
 #[derive(Clone, Debug)]
@@ -265,6 +297,32 @@ pub fn evaluate(plant: &DelayedPlant, cost: &DelayedCost, k: &Mat, x0: &[f64]) -
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rideheight_equations::zoh;
+
+    #[test]
+    fn sampled_cost_matches_a_fine_riemann_sum() {
+        let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.4]);
+        let b = Mat::from_row_slice(2, 1, &[0.0, 1.0]);
+        let q = Mat::from_row_slice(2, 2, &[3.0, 0.2, 0.2, 1.0]);
+        let r = Mat::from_element(1, 1, 0.5);
+        let h = 0.05;
+        let (qd, rd, nd) = sampled_cost(&a, &b, &q, &r, h).unwrap();
+        // Riemann sum of the integrand along x(t) for x0 = e1 + 2 e2, u = 0.7.
+        let x0 = Mat::from_column_slice(2, 1, &[1.0, 2.0]);
+        let u = Mat::from_element(1, 1, 0.7);
+        let steps = 20_000;
+        let dt = h / steps as f64;
+        let mut sum = 0.0;
+        for k in 0..steps {
+            let t = (k as f64 + 0.5) * dt;
+            let (phi, gam) = zoh(&a, &b, t).unwrap();
+            let x = &phi * &x0 + &gam * &u;
+            sum += ((x.transpose() * &q * &x)[(0, 0)] + (u.transpose() * &r * &u)[(0, 0)]) * dt;
+        }
+        let got =
+            (x0.transpose() * &qd * &x0 + u.transpose() * &rd * &u)[(0, 0)] + 2.0 * (x0.transpose() * &nd * &u)[(0, 0)];
+        assert!((got - sum).abs() < 1e-9 * sum, "{got} vs {sum}");
+    }
 
     fn plant() -> (Mat, Mat) {
         // An unstable "aero spring" oscillator: x'' = 60 x + u.

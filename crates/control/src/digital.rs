@@ -1,42 +1,12 @@
 //! Sampled-data design: the continuous cost sampled exactly, the discrete LQR, and the
 //! steady-state Kalman filter, for controllers that run at a sample period `h`.
 //!
-//! - Cost sampling (Van Loan, "Computing integrals involving the matrix exponential", IEEE
-//!   TAC 23 (1978), Theorem 1): with `x(t) = e^{At}x_k + ∫₀ᵗe^{As}ds·B·u_k` over one period,
-//!   `∫₀ʰ xᵀQx + uᵀRu dt = [x_k; u_k]ᵀ·[[Q_d, N], [Nᵀ, R_d]]·[x_k; u_k]`, read off one block
-//!   exponential of `[[−Fᵀ, Q_z], [0, F]]·h` with `F = [[A, B], [0, 0]]`, `Q_z = diag(Q, R)`.
+//! - Cost sampling ([`sampled_cost`], defined in [`crate::delay`], whose design it serves).
 //! - The delay-aware LQG ([`delay_aware_lqg`]): the regulator of [`crate::delay`] and the
 //!   discrete Kalman filter of [`crate::kalman`] on the delay-augmented model.
 
+pub use crate::delay::sampled_cost;
 use crate::{ControlError, Mat};
-use rideheight_equations::expm;
-
-/// The sampled cost `(Q_d, R_d, N)` of `∫ xᵀQx + uᵀRu dt` over one period `h` with the input
-/// held (module docs).
-pub fn sampled_cost(a: &Mat, b: &Mat, q: &Mat, r: &Mat, h: f64) -> Result<(Mat, Mat, Mat), ControlError> {
-    let (n, m) = (a.nrows(), b.ncols());
-    let nz = n + m;
-    let mut f = Mat::zeros(nz, nz);
-    f.view_mut((0, 0), (n, n)).copy_from(a);
-    f.view_mut((0, n), (n, m)).copy_from(b);
-    let mut qz = Mat::zeros(nz, nz);
-    qz.view_mut((0, 0), (n, n)).copy_from(q);
-    qz.view_mut((n, n), (m, m)).copy_from(r);
-    let mut big = Mat::zeros(2 * nz, 2 * nz);
-    big.view_mut((0, 0), (nz, nz)).copy_from(&(-f.transpose() * h));
-    big.view_mut((0, nz), (nz, nz)).copy_from(&(&qz * h));
-    big.view_mut((nz, nz), (nz, nz)).copy_from(&(&f * h));
-    let e = expm(&big)?;
-    let g22 = e.view((nz, nz), (nz, nz)).into_owned();
-    let g12 = e.view((0, nz), (nz, nz)).into_owned();
-    let qd = g22.transpose() * g12;
-    let qd = (&qd + qd.transpose()) * 0.5;
-    Ok((
-        qd.view((0, 0), (n, n)).into_owned(),
-        qd.view((n, n), (m, m)).into_owned(),
-        qd.view((0, n), (n, m)).into_owned(),
-    ))
-}
 
 /// A sampled LQG design: plant `(Φ, Γ)`, feedback `K`, Kalman gain `L`.
 #[derive(Clone, Debug)]
@@ -145,32 +115,6 @@ pub fn reference_step(d: &SampledLqg, u_min: &[f64], u_max: &[f64], xhat: &mut [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rideheight_equations::zoh;
-
-    #[test]
-    fn sampled_cost_matches_a_fine_riemann_sum() {
-        let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, -4.0, -0.4]);
-        let b = Mat::from_row_slice(2, 1, &[0.0, 1.0]);
-        let q = Mat::from_row_slice(2, 2, &[3.0, 0.2, 0.2, 1.0]);
-        let r = Mat::from_element(1, 1, 0.5);
-        let h = 0.05;
-        let (qd, rd, nd) = sampled_cost(&a, &b, &q, &r, h).unwrap();
-        // Riemann sum of the integrand along x(t) for x0 = e1 + 2 e2, u = 0.7.
-        let x0 = Mat::from_column_slice(2, 1, &[1.0, 2.0]);
-        let u = Mat::from_element(1, 1, 0.7);
-        let steps = 20_000;
-        let dt = h / steps as f64;
-        let mut sum = 0.0;
-        for k in 0..steps {
-            let t = (k as f64 + 0.5) * dt;
-            let (phi, gam) = zoh(&a, &b, t).unwrap();
-            let x = &phi * &x0 + &gam * &u;
-            sum += ((x.transpose() * &q * &x)[(0, 0)] + (u.transpose() * &r * &u)[(0, 0)]) * dt;
-        }
-        let got =
-            (x0.transpose() * &qd * &x0 + u.transpose() * &rd * &u)[(0, 0)] + 2.0 * (x0.transpose() * &nd * &u)[(0, 0)];
-        assert!((got - sum).abs() < 1e-9 * sum, "{got} vs {sum}");
-    }
 
     #[test]
     fn sampled_lqg_is_stable() {

@@ -6,11 +6,26 @@
 //! ("barely", "slightly"), the criterion is fixed here, in the check, and printed with the
 //! evidence.
 
-use crate::paper::{DesignRun, RoadSummary, THETA0};
 use crate::scenario::Metrics;
-use crate::sweep::SweepPoint;
-use rideheight_control::{Mat, StateSpace};
 use serde::Serialize;
+
+/// The paper's initial pitch (rad).
+pub const THETA0: f64 = 0.1;
+
+/// The road responses of one design, summarized.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RoadSummary {
+    /// The scenario label.
+    pub scenario: String,
+    /// max |CPDP| (m).
+    pub max_cpdp: f64,
+    /// max |pitch| (rad).
+    pub max_pitch: f64,
+    /// max |F| over both actuators (N).
+    pub max_force: f64,
+    /// max |x1| and |x5| (unsprung motion, m): the road does move the wheels.
+    pub max_unsprung: f64,
+}
 
 /// One claim, checked.
 #[derive(Clone, Debug, Serialize)]
@@ -51,44 +66,6 @@ pub struct ClaimInputs {
     pub designs: Vec<DesignNumbers>,
     /// The sweep: (ρ, F1 entries, max |F2|, poles, chassis flags).
     pub sweep: Vec<SweepNumbers>,
-}
-
-impl ClaimInputs {
-    /// Gathers the inputs from a study's results on the model `sys` (which tells the chassis
-    /// modes: [`StateSpace::is_chassis_mode`]).
-    pub fn from_results(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Self {
-        Self {
-            designs: designs
-                .iter()
-                .map(|d| DesignNumbers {
-                    rho: d.rho,
-                    metrics: d.metrics.clone(),
-                    road: d.road.clone(),
-                    f1_norm: d.reg.f1.norm(),
-                    f2_max: d.reg.f2.amax(),
-                })
-                .collect(),
-            sweep: sweep
-                .iter()
-                .map(|p| {
-                    let f1 = Mat::from_fn(sys.m(), sys.n(), |i, j| p.f1[i][j]);
-                    let poles: Vec<(f64, f64)> = p.poles.iter().map(|e| (e[0], e[1])).collect();
-                    (
-                        p.rho,
-                        p.f1.iter().flatten().copied().collect(),
-                        p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())),
-                        p.poles.clone(),
-                        sys.chassis_flags(&(&sys.a - &sys.b * f1), &poles),
-                    )
-                })
-                .collect(),
-        }
-    }
-}
-
-/// Checks every claim.
-pub fn check_all(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Vec<Claim> {
-    check_inputs(&ClaimInputs::from_results(sys, designs, sweep))
 }
 
 fn claim(id: &str, statement: &str, evidence: String, passed: bool) -> Claim {

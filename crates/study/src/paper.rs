@@ -2,7 +2,8 @@
 //! sweep for the pole map, the road and initial-pitch responses, and the claims.
 
 use crate::StudyError;
-use crate::claims::{Claim, check_all};
+use crate::claims::{Claim, ClaimInputs, DesignNumbers, check_inputs};
+pub use crate::claims::{RoadSummary, THETA0};
 use crate::scenario::{Metrics, Response, Scenario, run};
 use crate::sweep::{SweepPoint, logspace, sweep};
 use rideheight_control::{Mat, Regulator, StateSpace, UnknownSignal, Weights, design_lqr_feedforward};
@@ -13,8 +14,6 @@ use rideheight_vehicle::{HalfCarParams, MatrixSource, model_from, road_filter};
 pub const PAPER_RHOS: [f64; 4] = [1e0, 1e3, 1e6, 1e9];
 /// Road sine frequencies (Hz) for the road-input check, ±1 in amplitude.
 pub const ROAD_FREQUENCIES: [f64; 6] = [0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
-/// The paper's initial pitch (rad).
-pub const THETA0: f64 = 0.1;
 
 /// Options of a study run.
 #[derive(Clone, Debug)]
@@ -38,21 +37,6 @@ impl Default for StudyOptions {
             sweep_points: 200,
         }
     }
-}
-
-/// The road responses of one design, summarized.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct RoadSummary {
-    /// The scenario label.
-    pub scenario: String,
-    /// max |CPDP| (m).
-    pub max_cpdp: f64,
-    /// max |pitch| (rad).
-    pub max_pitch: f64,
-    /// max |F| over both actuators (N).
-    pub max_force: f64,
-    /// max |x1| and |x5| (unsprung motion, m): the road does move the wheels.
-    pub max_unsprung: f64,
 }
 
 impl RoadSummary {
@@ -103,6 +87,44 @@ pub struct PaperStudy {
     pub claims: Vec<Claim>,
     /// Options used.
     pub options: StudyOptions,
+}
+
+impl ClaimInputs {
+    /// Gathers the inputs from a study's results on the model `sys` (which tells the chassis
+    /// modes: [`StateSpace::is_chassis_mode`]).
+    pub fn from_results(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Self {
+        Self {
+            designs: designs
+                .iter()
+                .map(|d| DesignNumbers {
+                    rho: d.rho,
+                    metrics: d.metrics.clone(),
+                    road: d.road.clone(),
+                    f1_norm: d.reg.f1.norm(),
+                    f2_max: d.reg.f2.amax(),
+                })
+                .collect(),
+            sweep: sweep
+                .iter()
+                .map(|p| {
+                    let f1 = Mat::from_fn(sys.m(), sys.n(), |i, j| p.f1[i][j]);
+                    let poles: Vec<(f64, f64)> = p.poles.iter().map(|e| (e[0], e[1])).collect();
+                    (
+                        p.rho,
+                        p.f1.iter().flatten().copied().collect(),
+                        p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())),
+                        p.poles.clone(),
+                        sys.chassis_flags(&(&sys.a - &sys.b * f1), &poles),
+                    )
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Checks every claim.
+pub fn check_all(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Vec<Claim> {
+    check_inputs(&ClaimInputs::from_results(sys, designs, sweep))
 }
 
 /// Runs the study; `progress(done, total)` reports the sweep.
