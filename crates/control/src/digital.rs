@@ -23,6 +23,18 @@ pub struct SampledLqg {
     pub l: Mat,
 }
 
+/// What [`delay_aware_lqg`] designs: the controller's matrices, the delay-aware regulator
+/// they hold and the Kalman filter.
+#[derive(Clone, Debug)]
+pub struct DelayAwareLqg {
+    /// The controller's matrices on `z = [x; u_{k−1}]`: `Φ_z`, `Γ_z`, `[C, D]`, `K`, `L`.
+    pub design: SampledLqg,
+    /// The delay-aware regulator (the sampled plant, its DARE, the gain `K`).
+    pub regulator: crate::delay::DigitalRegulator,
+    /// The steady-state Kalman filter (the gain `L` and its Riccati solution).
+    pub kalman: crate::kalman::Kalman,
+}
+
 /// The delay-aware sampled LQG design: the regulator of [`crate::delay::delay_aware_lqr`] on
 /// `z = [x; u_{k−1}]` and the steady-state Kalman filter of the same augmented model
 /// ([`crate::kalman::kalman_discrete`]). Sensors read `y_k = C·x(kh) + D·u_{k−1} + v_k`, so
@@ -40,7 +52,7 @@ pub fn delay_aware_lqg(
     v: &Mat,
     h: f64,
     tau: f64,
-) -> Result<(SampledLqg, crate::delay::DigitalRegulator, crate::kalman::Kalman), ControlError> {
+) -> Result<DelayAwareLqg, ControlError> {
     let (n, m, p) = (a.nrows(), b.ncols(), c.nrows());
     let reg = crate::delay::delay_aware_lqr(a, b, weights.0, weights.1, h, tau)?;
     let (_, wd) = rideheight_equations::van_loan_noise(a, gwg, h)?;
@@ -58,7 +70,11 @@ pub fn delay_aware_lqg(
         k: reg.riccati.k.clone(),
         l: kf.l.clone(),
     };
-    Ok((design, reg, kf))
+    Ok(DelayAwareLqg {
+        design,
+        regulator: reg,
+        kalman: kf,
+    })
 }
 
 /// The design-side reference of one controller sample, in the operation order the embedded
@@ -122,7 +138,7 @@ mod tests {
         let a = Mat::from_row_slice(2, 2, &[0.0, 1.0, 80.0, 0.0]);
         let b = Mat::from_row_slice(2, 1, &[0.0, 1.0]);
         let c = Mat::from_row_slice(1, 2, &[1.0, 0.0]);
-        let (d, _, _) = delay_aware_lqg(
+        let d = delay_aware_lqg(
             &a,
             &b,
             &c,
@@ -133,7 +149,8 @@ mod tests {
             1e-3,
             0.0,
         )
-        .unwrap();
+        .unwrap()
+        .design;
         let id = Mat::identity(3, 3);
         let acl = &d.phi - &d.gamma * &d.k;
         assert!(rideheight_equations::spectral_radius(&acl).unwrap() < 1.0);

@@ -3,7 +3,7 @@
 
 use rideheight_control::Mat;
 use rideheight_control::delay::{DelayedCost, DelayedPlant, delay_aware_lqr, evaluate};
-use rideheight_control::digital::delay_aware_lqg;
+use rideheight_control::digital::{DelayAwareLqg, delay_aware_lqg};
 use rideheight_control::sampled::{Policy, SampledOptions, SensedPlant, run_sampled};
 use rideheight_equations::{RiccatiOptions, care, dlyap, eigenvalues, expm, van_loan_noise};
 
@@ -278,7 +278,8 @@ fn the_kalman_filter_innovations_are_white() {
         sigma.iter().map(|s| s * s),
     ));
     let gwg = &b * Mat::identity(2, 2) * 400.0 * b.transpose();
-    let (design, _, kf) = delay_aware_lqg(&a, &b, &cs, &ds, (&q, &r), &gwg, &v, h, tau).unwrap();
+    let DelayAwareLqg { design, kalman: kf, .. } =
+        delay_aware_lqg(&a, &b, &cs, &ds, (&q, &r), &gwg, &v, h, tau).unwrap();
     let plant = SensedPlant {
         a,
         b,
@@ -325,7 +326,7 @@ fn the_kalman_filter_innovations_are_white() {
         }
     }
     // A filter tuned on the wrong noise is not white: the same check can fail.
-    let (wrong, _, _) = delay_aware_lqg(
+    let wrong = delay_aware_lqg(
         &plant.a,
         &plant.b,
         &plant.c,
@@ -336,7 +337,8 @@ fn the_kalman_filter_innovations_are_white() {
         h,
         tau,
     )
-    .unwrap();
+    .unwrap()
+    .design;
     let run = run_sampled(
         &plant,
         Policy::Lqg(&wrong),
@@ -404,7 +406,9 @@ fn lqg_gain_margins_agree_with_the_eigenvalues_of_the_scaled_loop() {
         4e-8, 4e-8, 4e-6,
     ]));
     let gwg = &b * 400.0 * b.transpose();
-    let (d, _, _) = delay_aware_lqg(&a, &b, &cs, &Mat::zeros(3, 2), (&q, &r), &gwg, &v, h, tau).unwrap();
+    let d = delay_aware_lqg(&a, &b, &cs, &Mat::zeros(3, 2), (&q, &r), &gwg, &v, h, tau)
+        .unwrap()
+        .design;
     let ctrl = DiscreteController::lqg(&d.phi, &d.gamma, &d.c, &d.k, &d.l);
     assert!(spectral_radius(&closed_loop(&d.phi, &d.gamma, &d.c, &ctrl)).unwrap() < 1.0);
     for i in 0..2 {

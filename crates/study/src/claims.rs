@@ -55,16 +55,28 @@ pub struct DesignNumbers {
     pub f2_max: f64,
 }
 
-/// One sweep point as the checks read it: (ρ, F1 entries row-major, max |F2|, poles, whether
-/// each pole is a chassis mode of the car's model).
-pub type SweepNumbers = (f64, Vec<f64>, f64, Vec<[f64; 2]>, Vec<bool>);
+/// One sweep point as the checks read it.
+#[derive(Clone, Debug)]
+pub struct SweepNumbers {
+    /// ρ.
+    pub rho: f64,
+    /// The entries of F1, row-major.
+    pub f1: Vec<f64>,
+    /// max |F2|.
+    pub f2_max: f64,
+    /// The closed-loop poles `[re, im]`.
+    pub poles: Vec<[f64; 2]>,
+    /// Whether each pole is a chassis mode of the car's model
+    /// ([`rideheight_control::StateSpace::is_chassis_mode`]).
+    pub chassis: Vec<bool>,
+}
 
 /// What the checks read.
 #[derive(Clone, Debug)]
 pub struct ClaimInputs {
     /// The four designs, in increasing ρ.
     pub designs: Vec<DesignNumbers>,
-    /// The sweep: (ρ, F1 entries, max |F2|, poles, chassis flags).
+    /// The sweep.
     pub sweep: Vec<SweepNumbers>,
 }
 
@@ -129,7 +141,7 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
         let f2 = d
             .iter()
             .map(|x| x.f2_max)
-            .chain(inp.sweep.iter().map(|s| s.2))
+            .chain(inp.sweep.iter().map(|s| s.f2_max))
             .fold(0.0, f64::max);
         let f1 = d.iter().map(|x| x.f1_norm).fold(f64::INFINITY, f64::min);
         out.push(claim(
@@ -144,7 +156,7 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
         let norms: Vec<f64> = inp
             .sweep
             .iter()
-            .map(|s| s.1.iter().map(|v| v * v).sum::<f64>().sqrt())
+            .map(|s| s.f1.iter().map(|v| v * v).sum::<f64>().sqrt())
             .collect();
         let (lo, hi) = norms
             .iter()
@@ -175,10 +187,10 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
             ),
             (best.0 - 1e9).abs() < 1.0,
         ));
-        let nent = inp.sweep.first().map_or(0, |s| s.1.len());
+        let nent = inp.sweep.first().map_or(0, |s| s.f1.len());
         let mut nonmono = Vec::new();
         for e in 0..nent {
-            let v: Vec<f64> = inp.sweep.iter().map(|s| s.1[e]).collect();
+            let v: Vec<f64> = inp.sweep.iter().map(|s| s.f1[e]).collect();
             let scale = v.iter().fold(0.0f64, |a, b| a.max(b.abs()));
             if scale == 0.0 {
                 continue;
@@ -311,11 +323,12 @@ pub fn check_inputs(inp: &ClaimInputs) -> Vec<Claim> {
         let mut worst_chassis = f64::NEG_INFINITY;
         let mut tyre_ok = true;
         for s in &inp.sweep {
-            let chassis = s.3.iter().zip(&s.4).filter(|(_, c)| **c).map(|(p, _)| p);
-            let tyres =
-                s.3.iter()
-                    .filter(|p| (p[1].abs() - 164.56).abs() < 0.05 && p[0].abs() < 1e-6)
-                    .count();
+            let chassis = s.poles.iter().zip(&s.chassis).filter(|(_, c)| **c).map(|(p, _)| p);
+            let tyres = s
+                .poles
+                .iter()
+                .filter(|p| (p[1].abs() - 164.56).abs() < 0.05 && p[0].abs() < 1e-6)
+                .count();
             tyre_ok &= tyres == 4;
             for p in chassis {
                 worst_chassis = worst_chassis.max(p[0]);

@@ -2,7 +2,7 @@
 //! sweep for the pole map, the road and initial-pitch responses, and the claims.
 
 use crate::StudyError;
-use crate::claims::{Claim, ClaimInputs, DesignNumbers, check_inputs};
+use crate::claims::{Claim, ClaimInputs, DesignNumbers, SweepNumbers, check_inputs};
 pub use crate::claims::{RoadSummary, THETA0};
 use crate::scenario::{Metrics, Response, Scenario, run};
 use crate::sweep::{SweepPoint, logspace, sweep};
@@ -109,13 +109,13 @@ impl ClaimInputs {
                 .map(|p| {
                     let f1 = Mat::from_fn(sys.m(), sys.n(), |i, j| p.f1[i][j]);
                     let poles: Vec<(f64, f64)> = p.poles.iter().map(|e| (e[0], e[1])).collect();
-                    (
-                        p.rho,
-                        p.f1.iter().flatten().copied().collect(),
-                        p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())),
-                        p.poles.clone(),
-                        sys.chassis_flags(&(&sys.a - &sys.b * f1), &poles),
-                    )
+                    SweepNumbers {
+                        rho: p.rho,
+                        f1: p.f1.iter().flatten().copied().collect(),
+                        f2_max: p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())),
+                        poles: p.poles.clone(),
+                        chassis: sys.chassis_flags(&(&sys.a - &sys.b * f1), &poles),
+                    }
                 })
                 .collect(),
         }

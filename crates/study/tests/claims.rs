@@ -61,13 +61,13 @@ fn altered_results_flip_every_check() {
     let cases: Vec<(&str, Alter)> = vec![
         ("road-barely-moves-car", |i| i.designs[2].road[0].max_cpdp = 1e-3),
         ("f2-negligible", |i| i.designs[1].f2_max = 1.0),
-        ("f1-change-little", |i| i.sweep[5].1[2] *= 10.0),
+        ("f1-change-little", |i| i.sweep[5].f1[2] *= 10.0),
         ("f1-largest-at-1e9", |i| i.designs[0].f1_norm = 1e9),
         ("f1-not-monotonic", |i| {
             // Make every entry monotonic: replace the sweep by a scaled copy of one point.
             let first = i.sweep[0].clone();
             for (k, s) in i.sweep.iter_mut().enumerate() {
-                s.1 = first.1.iter().map(|v| v * (1.0 + k as f64)).collect();
+                s.f1 = first.f1.iter().map(|v| v * (1.0 + k as f64)).collect();
             }
         }),
         ("pitch-improves-with-rho", |i| i.designs[3].metrics.pitch_ise = 10.0),
@@ -88,7 +88,7 @@ fn altered_results_flip_every_check() {
         ("front-force-early-peak-sign", |i| {
             i.designs[3].metrics.early_front_force.0 = -2000.0
         }),
-        ("pole-map", |i| i.sweep[3].3[6][0] = 0.5),
+        ("pole-map", |i| i.sweep[3].poles[6][0] = 0.5),
     ];
     for (id, alter) in cases {
         assert!(passed(&base, id), "{id} passes on the real data");

@@ -2,7 +2,7 @@
 
 use crate::StudyError;
 use rideheight_control::delay::DigitalRegulator;
-use rideheight_control::digital::{SampledLqg, delay_aware_lqg};
+use rideheight_control::digital::{DelayAwareLqg, SampledLqg, delay_aware_lqg};
 use rideheight_control::kalman::{Detectability, Kalman, detectability};
 use rideheight_control::{Mat, Signal, Weights};
 use rideheight_equations::Mode;
@@ -203,7 +203,11 @@ pub fn lqg_design(p: &HalfCarParams, o: &LqgOptions) -> Result<LqgDesign, StudyE
         sensors.sigma.len(),
         sensors.sigma.iter().map(|s| s * s),
     ));
-    let (design, regulator, kalman) = delay_aware_lqg(
+    let DelayAwareLqg {
+        design,
+        regulator,
+        kalman,
+    } = delay_aware_lqg(
         &plant.a,
         &plant.b,
         &sensors.c,
