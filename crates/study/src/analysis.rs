@@ -307,9 +307,7 @@ pub fn analyze(
     let tol = 1e2 * (az.nrows() as f64) * f64::EPSILON * az.norm();
     let full = {
         let q = &g * &wn * g.transpose();
-        rideheight_equations::lyapunov_if_stable(&az, &((&q + q.transpose()) * 0.5), tol)
-            .map_err(rideheight_control::ControlError::from)?
-            .map(|s| s.x)
+        rideheight_equations::lyapunov_if_stable(&az, &((&q + q.transpose()) * 0.5), tol)?.map(|s| s.x)
     };
     let cov = |c: &Mat| -> Result<Stationary, StudyError> {
         Ok(match &full {

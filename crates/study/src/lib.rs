@@ -34,6 +34,14 @@ pub(crate) fn io_error(path: &std::path::Path, e: std::io::Error) -> StudyError 
     }
 }
 
+/// A failed matrix equation is a failed computation of the control layer (the CLI maps both
+/// the same way).
+impl From<rideheight_equations::EquationError> for StudyError {
+    fn from(e: rideheight_equations::EquationError) -> Self {
+        StudyError::Control(e.into())
+    }
+}
+
 impl From<rideheight_control::UnknownSignal> for StudyError {
     fn from(e: rideheight_control::UnknownSignal) -> Self {
         StudyError::Control(e.into())

@@ -90,7 +90,7 @@ pub struct DelayStudy {
 
 pub(super) fn naive_radius(plant: &DigitalPlant, f: &Mat, h: f64, tau: f64) -> Result<f64, StudyError> {
     let dp = DelayedPlant::new(&plant.a, &plant.b, h, tau)?;
-    Ok(spectral_radius(&dp.closed_loop(&dp.naive_gain(f))).map_err(rideheight_control::ControlError::from)?)
+    Ok(spectral_radius(&dp.closed_loop(&dp.naive_gain(f)))?)
 }
 
 /// The delay-aware regulator at one `(h, τ)` on the cost's design model of `p`, with the
@@ -119,8 +119,7 @@ pub fn delay_study(
 ) -> Result<DelayStudy, StudyError> {
     let plant = digital_plant(p, &Mat::zeros(0, 8), &Disturbances::default_for(p));
     let (q, r) = weights_matrices(&plant, w);
-    let cont = care(&plant.a, &plant.b, &q, &r, None, &RiccatiOptions::default())
-        .map_err(rideheight_control::ControlError::from)?;
+    let cont = care(&plant.a, &plant.b, &q, &r, None, &RiccatiOptions::default())?;
     let x0 = initial_pitch(&plant, theta0)?;
     let x0m = Mat::from_column_slice(x0.len(), 1, &x0);
     let j_cont = (x0m.transpose() * &cont.x * &x0m)[(0, 0)];

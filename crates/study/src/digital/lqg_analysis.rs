@@ -167,7 +167,7 @@ pub(super) fn rms_of(y: &Mat, u: &Mat) -> Vec<f64> {
 
 /// The spectral radius of `a` without one eigenvalue near each of `skip` (within 1e-6).
 pub(super) fn radius_excluding(a: &Mat, skip: &[[f64; 2]]) -> Result<f64, StudyError> {
-    let mut eig = rideheight_equations::eigenvalues(a).map_err(rideheight_control::ControlError::from)?;
+    let mut eig = rideheight_equations::eigenvalues(a)?;
     for z in skip {
         if let Some((i, dist)) = eig
             .iter()
@@ -198,7 +198,7 @@ pub fn lqg_analysis(
     let g = &d.design;
     let ctrl = DiscreteController::lqg(&g.phi, &g.gamma, &g.c, &g.k, &g.l);
     let acl = closed_loop(&g.phi, &g.gamma, &g.c, &ctrl);
-    let closed_loop_radius = spectral_radius(&acl).map_err(rideheight_control::ControlError::from)?;
+    let closed_loop_radius = spectral_radius(&acl)?;
     let zs = z_states(&d.plant);
     let unmoved: Vec<SampledMode> = d
         .regulator
@@ -274,8 +274,7 @@ pub fn lqg_analysis(
     // Stationary loss at the samples.
     let (n, m) = (d.plant.a.nrows(), d.plant.b.ncols());
     let nz = n + m;
-    let (_, wd) = rideheight_equations::van_loan_noise(&d.plant.a, &d.plant.gwg, d.h)
-        .map_err(rideheight_control::ControlError::from)?;
+    let (_, wd) = rideheight_equations::van_loan_noise(&d.plant.a, &d.plant.gwg, d.h)?;
     let mut cost_z = Mat::zeros(2, nz);
     cost_z.view_mut((0, 0), (2, n)).copy_from(&d.plant.cost);
     let v = Mat::from_diagonal(&rideheight_equations::nalgebra::DVector::from_iterator(
@@ -288,8 +287,8 @@ pub fn lqg_analysis(
         let a = d.regulator.plant.closed_loop(k);
         let mut w = Mat::zeros(nz, nz);
         w.view_mut((0, 0), (n, n)).copy_from(&wd);
-        if spectral_radius(&a).map_err(rideheight_control::ControlError::from)? < 1.0 - 1e-9 {
-            let s = dlyap(&a, &w).map_err(rideheight_control::ControlError::from)?.x;
+        if spectral_radius(&a)? < 1.0 - 1e-9 {
+            let s = dlyap(&a, &w)?.x;
             Some(rms_of(&(&cost_z * &s * cost_z.transpose()), &(k * &s * k.transpose())))
         } else {
             None
@@ -303,7 +302,7 @@ pub fn lqg_analysis(
         bv.view_mut((0, 0), (nz, v.nrows())).copy_from(&(&g.gamma * &ctrl.d));
         bv.view_mut((nz, 0), (nk, v.nrows())).copy_from(&ctrl.b);
         let w = w + &bv * &v * bv.transpose();
-        let s = dlyap(&acl, &w).map_err(rideheight_control::ControlError::from)?.x;
+        let s = dlyap(&acl, &w)?.x;
         let mut cy = Mat::zeros(2, nz + nk);
         cy.view_mut((0, 0), (2, nz)).copy_from(&cost_z);
         let mut cu = Mat::zeros(m, nz + nk);
