@@ -20,9 +20,11 @@
 use crate::StudyError;
 use rayon::prelude::*;
 use rideheight_control::stochastic::{Stationary, gaussian_tail, mean_abs_product, output_covariance};
-use rideheight_control::{ControlError, Mat, Regulator, StateSpace, Weights, design_lqr_feedforward_model};
+use rideheight_control::{
+    ControlError, Mat, Regulator, StateSpace, UnknownSignal, Weights, design_lqr_feedforward_model,
+};
 use rideheight_vehicle::HalfCarParams;
-use rideheight_vehicle::halfcar::{suspension_travel_rows, suspension_velocity_rows};
+use rideheight_vehicle::halfcar::{CPDP_OUTPUT, PITCH_OUTPUT, suspension_travel_rows, suspension_velocity_rows};
 use rideheight_vehicle::road::RoadModel;
 use serde::Serialize;
 
@@ -141,7 +143,7 @@ fn rows(
     reg: &Regulator,
     rd: &rideheight_vehicle::road::RoadDynamics,
     ff: &Mat,
-) -> Vec<Row> {
+) -> Result<Vec<Row>, UnknownSignal> {
     let n = sys.n();
     let nr = rd.a.nrows();
     let q = rd.g.ncols();
@@ -200,8 +202,16 @@ fn rows(
     cpdp_rate[(0, 3)] = 1.0;
     cpdp_rate[(0, 7)] = -p.d();
     let mut out = vec![
-        row("cpdp", "m", ext(sys.c.rows(0, 1).into_owned())),
-        row("pitch", "rad", ext(sys.c.rows(1, 1).into_owned())),
+        row(
+            "cpdp",
+            "m",
+            ext(sys.c.rows(sys.output_index(CPDP_OUTPUT)?, 1).into_owned()),
+        ),
+        row(
+            "pitch",
+            "rad",
+            ext(sys.c.rows(sys.output_index(PITCH_OUTPUT)?, 1).into_owned()),
+        ),
         row("suspension_travel_front", "m", ext(sf.clone())),
         row("suspension_travel_rear", "m", ext(sr.clone())),
     ];
@@ -235,7 +245,7 @@ fn rows(
         out.push(row("passive_force_front", "N", ext(-(&sf * p.k_sf) - &vf * p.c_sf)));
         out.push(row("passive_force_rear", "N", ext(-(&sr * p.k_sr) - &vr * p.c_sr)));
     }
-    out
+    Ok(out)
 }
 
 fn why(modes: &[rideheight_equations::Mode], states: &[String]) -> String {
@@ -299,7 +309,7 @@ pub fn analyze(
         .map(|s| format!("{} {} ({})", s.name, s.description, s.unit))
         .collect();
     names.extend((0..rd.a.nrows()).map(|i| format!("road state {}", i + 1)));
-    let rs = rows(p, sys, reg, &rd, &ff);
+    let rs = rows(p, sys, reg, &rd, &ff)?;
     let mut qs = Vec::new();
     let mut var = std::collections::HashMap::new();
     // Fast path: a Hurwitz closed loop has one stationary covariance P for every output
@@ -542,7 +552,7 @@ pub fn monte_carlo_weighted(
     let q = &g * &wn * g.transpose();
     let d = rideheight_control::Discretized::new(&az, &Mat::zeros(nz, 0), h, Some(&((&q + q.transpose()) * 0.5)))?;
     // The rows with a finite variance: the first three in [`monte_carlo`]'s order.
-    let rs: Vec<Row> = rows(p, sys, reg, &rd, &ff)
+    let rs: Vec<Row> = rows(p, sys, reg, &rd, &ff)?
         .into_iter()
         .filter(|r| r.white.iter().all(|v| *v == 0.0))
         .collect();
