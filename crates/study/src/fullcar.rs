@@ -378,7 +378,7 @@ pub fn lqg(car: &FullCarParams, road: &FourTracks, w: &Weights, h: f64, tau: f64
     let qy = Mat::from_diagonal(&rideheight_equations::nalgebra::DVector::from_vec(w.q.clone()));
     let q = sys.c.transpose() * &qy * &sys.c;
     let r = Mat::from_diagonal(&rideheight_equations::nalgebra::DVector::from_vec(w.r.clone()));
-    let (design, _, _) = delay_aware_lqg(&sys.a, &sys.b, &c, &Mat::zeros(10, m), (&q, &r), &gwg, &v, h, tau)?;
+    let design = delay_aware_lqg(&sys.a, &sys.b, &c, &Mat::zeros(10, m), (&q, &r), &gwg, &v, h, tau)?.design;
     let radius = |a: &Mat| rideheight_equations::spectral_radius(a).map_err(rideheight_control::ControlError::from);
     let regulator_radius = radius(&(&design.phi - &design.gamma * &design.k))?;
     let nz = design.phi.nrows();

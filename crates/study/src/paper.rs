@@ -2,18 +2,18 @@
 //! sweep for the pole map, the road and initial-pitch responses, and the claims.
 
 use crate::StudyError;
-use crate::claims::{Claim, check_all};
+use crate::claims::{Claim, ClaimInputs, DesignNumbers, SweepNumbers, check_inputs};
+pub use crate::claims::{RoadSummary, THETA0};
 use crate::scenario::{Metrics, Response, Scenario, run};
 use crate::sweep::{SweepPoint, logspace, sweep};
-use rideheight_control::{Mat, Regulator, StateSpace, Weights, design_lqr_feedforward};
+use rideheight_control::{Mat, Regulator, StateSpace, UnknownSignal, Weights, design_lqr_feedforward};
+use rideheight_vehicle::halfcar::{CPDP_OUTPUT, FRONT_UNSPRUNG_STATE, PITCH_OUTPUT, REAR_UNSPRUNG_STATE};
 use rideheight_vehicle::{HalfCarParams, MatrixSource, model_from, road_filter};
 
 /// The paper's four QR ratios.
 pub const PAPER_RHOS: [f64; 4] = [1e0, 1e3, 1e6, 1e9];
 /// Road sine frequencies (Hz) for the road-input check, ±1 in amplitude.
 pub const ROAD_FREQUENCIES: [f64; 6] = [0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
-/// The paper's initial pitch (rad).
-pub const THETA0: f64 = 0.1;
 
 /// Options of a study run.
 #[derive(Clone, Debug)]
@@ -39,30 +39,17 @@ impl Default for StudyOptions {
     }
 }
 
-/// The road responses of one design, summarized.
-#[derive(Clone, Debug, serde::Serialize)]
-pub struct RoadSummary {
-    /// The scenario label.
-    pub scenario: String,
-    /// max |CPDP| (m).
-    pub max_cpdp: f64,
-    /// max |pitch| (rad).
-    pub max_pitch: f64,
-    /// max |F| over both actuators (N).
-    pub max_force: f64,
-    /// max |x1| and |x5| (unsprung motion, m): the road does move the wheels.
-    pub max_unsprung: f64,
-}
-
 impl RoadSummary {
-    fn of(label: String, r: &Response) -> Self {
-        Self {
+    fn of(label: String, sys: &StateSpace, r: &Response) -> Result<Self, UnknownSignal> {
+        let y = |name: &str| sys.output_index(name).map(|i| r.y.row(i).amax());
+        let x = |name: &str| sys.state_index(name).map(|i| r.x.row(i).amax());
+        Ok(Self {
             scenario: label,
-            max_cpdp: r.y.row(0).amax(),
-            max_pitch: r.y.row(1).amax(),
+            max_cpdp: y(CPDP_OUTPUT)?,
+            max_pitch: y(PITCH_OUTPUT)?,
             max_force: r.u.amax(),
-            max_unsprung: r.x.row(0).amax().max(r.x.row(4).amax()),
-        }
+            max_unsprung: x(FRONT_UNSPRUNG_STATE)?.max(x(REAR_UNSPRUNG_STATE)?),
+        })
     }
 }
 
@@ -102,6 +89,44 @@ pub struct PaperStudy {
     pub options: StudyOptions,
 }
 
+impl ClaimInputs {
+    /// Gathers the inputs from a study's results on the model `sys` (which tells the chassis
+    /// modes: [`StateSpace::is_chassis_mode`]).
+    pub fn from_results(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Self {
+        Self {
+            designs: designs
+                .iter()
+                .map(|d| DesignNumbers {
+                    rho: d.rho,
+                    metrics: d.metrics.clone(),
+                    road: d.road.clone(),
+                    f1_norm: d.reg.f1.norm(),
+                    f2_max: d.reg.f2.amax(),
+                })
+                .collect(),
+            sweep: sweep
+                .iter()
+                .map(|p| {
+                    let f1 = Mat::from_fn(sys.m(), sys.n(), |i, j| p.f1[i][j]);
+                    let poles: Vec<(f64, f64)> = p.poles.iter().map(|e| (e[0], e[1])).collect();
+                    SweepNumbers {
+                        rho: p.rho,
+                        f1: p.f1.iter().flatten().copied().collect(),
+                        f2_max: p.f2.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs())),
+                        poles: p.poles.clone(),
+                        chassis: sys.chassis_flags(&(&sys.a - &sys.b * f1), &poles),
+                    }
+                })
+                .collect(),
+        }
+    }
+}
+
+/// Checks every claim.
+pub fn check_all(sys: &StateSpace, designs: &[DesignRun], sweep: &[SweepPoint]) -> Vec<Claim> {
+    check_inputs(&ClaimInputs::from_results(sys, designs, sweep))
+}
+
 /// Runs the study; `progress(done, total)` reports the sweep.
 pub fn run_study(
     car: &HalfCarParams,
@@ -132,7 +157,7 @@ pub fn run_study(
                 delay,
             };
             let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
-            road.push(RoadSummary::of(sc.label(), &r));
+            road.push(RoadSummary::of(sc.label(), &sys, &r)?);
             if f == 5.0 {
                 road_examples.push((sc, r));
             }
@@ -147,7 +172,7 @@ pub fn run_study(
             Scenario::WhiteNoiseRoad { rms: 0.01, seed: 1983 },
         ] {
             let r = run(&sys, &a_d, &reg, &sc, 2.0, opts.step)?;
-            road.push(RoadSummary::of(sc.label(), &r));
+            road.push(RoadSummary::of(sc.label(), &sys, &r)?);
             road_examples.push((sc, r));
         }
         designs.push(DesignRun {
@@ -167,7 +192,7 @@ pub fn run_study(
         progress(d, total);
     })?;
     let sweep: Vec<SweepPoint> = points.into_iter().map(|(p, _)| p).collect();
-    let claims = check_all(&designs, &sweep);
+    let claims = check_all(&sys, &designs, &sweep);
     Ok(PaperStudy {
         car: car.clone(),
         source: opts.source,

@@ -351,12 +351,12 @@ pub fn states() -> Vec<Signal> {
             &format!("{name} unsprung mass velocity"),
         ));
     }
-    s.push(Signal::new("heave", "m", "chassis c.g. vertical displacement"));
-    s.push(Signal::new("heave_rate", "m/s", "chassis c.g. vertical velocity"));
-    s.push(Signal::new("pitch", "rad", "chassis pitch angle (nose up positive)"));
-    s.push(Signal::new("pitch_rate", "rad/s", "chassis pitch rate"));
-    s.push(Signal::new("roll", "rad", "chassis roll angle (left side up positive)"));
-    s.push(Signal::new("roll_rate", "rad/s", "chassis roll rate"));
+    s.push(Signal::new("heave", "m", "chassis c.g. vertical displacement").on_chassis());
+    s.push(Signal::new("heave_rate", "m/s", "chassis c.g. vertical velocity").on_chassis());
+    s.push(Signal::new("pitch", "rad", "chassis pitch angle (nose up positive)").on_chassis());
+    s.push(Signal::new("pitch_rate", "rad/s", "chassis pitch rate").on_chassis());
+    s.push(Signal::new("roll", "rad", "chassis roll angle (left side up positive)").on_chassis());
+    s.push(Signal::new("roll_rate", "rad/s", "chassis roll rate").on_chassis());
     s
 }
 
@@ -568,18 +568,11 @@ pub fn model(p: &FullCarParams) -> Result<StateSpace, VehicleError> {
         "m/s^2",
         "lateral acceleration (to the left positive)",
     ));
-    let sys = StateSpace {
-        a,
-        b,
-        e,
-        e_rate,
-        c,
-        states: states(),
-        inputs,
-        disturbances,
-        outputs,
-    };
-    sys.assert_consistent();
+    let sys = StateSpace::new(a, b, e, e_rate, c, states(), inputs, disturbances, outputs).map_err(|e| {
+        VehicleError::Inconsistent {
+            detail: format!("the full-car model: {e}"),
+        }
+    })?;
     Ok(match p.actuator_bandwidth {
         Some(bw) => with_actuator_lag(&sys, bw),
         None => sys,
