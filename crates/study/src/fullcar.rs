@@ -209,8 +209,32 @@ fn named_modes(a: &Mat, states: &[String]) -> Vec<NamedMode> {
     out
 }
 
-/// Analyses `d` on its road `road` (the one it was designed for).
+/// Analyses `d` on its road `road` (the one it was designed for): [`stationary`] and
+/// [`closed_loop_modes`].
 pub fn analyze(car: &FullCarParams, d: &FullCarDesign, road: &FourTracks) -> Result<FullCarAnalysis, StudyError> {
+    Ok(FullCarAnalysis {
+        road: road.describe(),
+        quantities: stationary(car, d, road)?,
+        modes: closed_loop_modes(d),
+    })
+}
+
+/// The closed loop's modes `A − B·F1` with what moves in them (the road's states, which the
+/// loop does not move, left out).
+pub fn closed_loop_modes(d: &FullCarDesign) -> Vec<NamedMode> {
+    let sys = &d.sys;
+    let acl = &sys.a - &sys.b * &d.regulator.f1;
+    let state_names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
+    named_modes(&acl, &state_names)
+}
+
+/// The stationary RMS value of every output, commanded force, stroke and tyre load of `d` on
+/// its road `road` (the analysis of [`analyze`] without the modes).
+pub fn stationary(
+    car: &FullCarParams,
+    d: &FullCarDesign,
+    road: &FourTracks,
+) -> Result<Vec<FullCarQuantity>, StudyError> {
     let sys = &d.sys;
     let rd = road.dynamics();
     let (n, nr, q) = (sys.n(), rd.a.nrows(), rd.g.ncols());
@@ -292,13 +316,7 @@ pub fn analyze(car: &FullCarParams, d: &FullCarDesign, road: &FourTracks) -> Res
             unbounded_because: because,
         });
     }
-    let acl = &sys.a - &sys.b * &d.regulator.f1;
-    let state_names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
-    Ok(FullCarAnalysis {
-        road: road.describe(),
-        quantities,
-        modes: named_modes(&acl, &state_names),
-    })
+    Ok(quantities)
 }
 
 /// The sensors of the full car's LQG: a ride-height laser at each corner (the chassis above
