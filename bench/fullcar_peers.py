@@ -31,7 +31,9 @@ factors summed per part of the car. Peers: python-control's control.lqr and cont
 method="slycot" (SLICOT SB02MD and SB03MD; only where slycot is installed, as the venv of
 bench/riccati_peers.py has it: `pip install slycot`) and with method="scipy", and scipy directly
 (solve_continuous_are and the gain, solve_continuous_lyapunov). Times include forming the
-matrices on both sides.
+matrices on both sides. SLICOT's SB02MD, the fastest peer, returns a wrong solution of this
+36-state CARE without a warning (relative residual ~1.6e-3, F1 off by ~18 %; on the 18-state car
+alone F1 is off by ~1e-3): the script says so and times it anyway.
 
 The machine is shared, and other work only ever adds time: ROUNDS rounds (default 5), each timing
 rideheight (the example, REPS calls) and then the peers (PEER_REPS calls each); for each the
@@ -103,7 +105,7 @@ def computation(c, lqr, lyap, modes):
     Ba = np.vstack([B, np.zeros((nd, m))])
     Qa = np.zeros((n + nd, n + nd))
     Qa[:n, :n] = C.T @ (c["q"][:, None] * C)
-    K = lqr(Aa, Ba, Qa, np.diag(c["r"]))
+    K, X = lqr(Aa, Ba, Qa, np.diag(c["r"]))
     F1, F2 = K[:, :n], K[:, n:]
     F2r = F2[:, :nr]
     # The closed loop with the road's states.
@@ -123,7 +125,7 @@ def computation(c, lqr, lyap, modes):
         T[i, n:] = Rr[i] * c["k_t"][i]
     M = np.vstack(rows + [S, T])
     rms = np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", M, P, M), 0.0))
-    out = {"F1": F1, "F2": F2, "rms": rms}
+    out = {"F1": F1, "F2": F2, "rms": rms, "care": (Aa, Ba, Qa, np.diag(c["r"]), X)}
     if modes:
         lam, wl, vr = sl.eig(Acl, left=True, right=True)
         parts = [part_of(s) for s in c["states"]]
@@ -141,13 +143,13 @@ def computation(c, lqr, lyap, modes):
 
 def pc(method):
     """python-control's lqr and lyap with `method` ("slycot": SLICOT SB02MD/SB03MD; "scipy")."""
-    return (lambda A, B, Q, R: control.lqr(A, B, Q, R, method=method)[0],
+    return (lambda A, B, Q, R: control.lqr(A, B, Q, R, method=method)[:2],
             lambda A, Q: control.lyap(A, Q, method=method))
 
 
 def sp_lqr(A, B, Q, R):
     X = sl.solve_continuous_are(A, B, Q, R)
-    return np.linalg.solve(R, B.T @ X)
+    return np.linalg.solve(R, B.T @ X), X
 
 
 def sp_lyap(A, Q):
@@ -188,6 +190,12 @@ def median_time(fn, k):
     return ts[len(ts) // 2]
 
 
+def care_residual(A, B, Q, R, X):
+    """||Res(X)||_F / sum of the terms' norms, as bench/riccati_peers.py."""
+    t = [A.T @ X, X @ A, X @ B @ np.linalg.solve(R, B.T @ X), Q]
+    return np.linalg.norm(t[0] + t[1] - t[2] + t[3]) / sum(np.linalg.norm(x) for x in t)
+
+
 def rel(a, b):
     return np.linalg.norm(a - b) / np.linalg.norm(b)
 
@@ -210,19 +218,26 @@ def main():
           f"rideheight {REPS} calls, peers {PEER_REPS} calls per round")
 
     print("\nagreement with rideheight (relative Frobenius difference of F1, F2; largest relative RMS difference):")
-    worst = 0.0
+    worst, worst_refined = {}, {}
     for name, lqr, lyap in PEERS:
-        for label, ly in [(name, lyap), (name + " + refined Lyapunov", refined(lyap))]:
+        for ly in [lyap, refined(lyap)]:
             r = computation(c, lqr, ly, modes=True)
             d = np.abs(r["rms"] - c["rms"]) / np.abs(c["rms"])
             i = int(np.argmax(d))
-            if ly is lyap:
-                worst = max(worst, d[i])
+            (worst if ly is lyap else worst_refined)[name] = d[i]
+            label = name if ly is lyap else name + " + refined Lyapunov"
             print(f"  {label:33s} F1 {rel(r['F1'], c['F1']):.1e}  F2 {rel(r['F2'], c['F2']):.1e}  "
                   f"RMS {d[i]:.1e} (largest at {c['rms_names'][i]}); {len(r['modes'])} modes")
-    print(f"  the peers' RMS values agree with rideheight's to {worst:.1e} relative; with three steps of "
-          "iterative refinement of\n  their Lyapunov solutions (untimed) to the line above each: "
-          "the difference is the peers' plain Lyapunov solve")
+        print(f"  {'':33s} relative residual of its 36-state CARE: {care_residual(*r['care']):.1e}")
+    good = [p[0] for p in PEERS if worst_refined[p[0]] < 1e-6]
+    bad = [p[0] for p in PEERS if p[0] not in good]
+    print(f"  {', '.join(good)}: RMS values agree with rideheight's to {max(worst[p] for p in good):.1e} "
+          f"relative, to {max(worst_refined[p] for p in good):.1e} with\n    three steps of iterative "
+          "refinement of the Lyapunov solution (untimed): the difference is the peers' plain float64 "
+          "Lyapunov solve")
+    for p in bad:
+        print(f"  {p}: WRONG, its CARE solution is inaccurate (residual above) and its RMS values are off by "
+              f"up to {worst[p]:.1e}; timed anyway")
 
     env = dict(os.environ)
     cases = [("design + stationary RMS + named modes", "design_analyze_s", True),
