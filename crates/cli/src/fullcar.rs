@@ -159,20 +159,7 @@ pub fn fullcar(c: FullCarCommand) -> Result<(), Failure> {
     let an = analyze(&o.car, &d, &o.road)?;
     let json = to_json(&o.car, &d, &an);
     if let Some(dest) = &dest {
-        let weighted: Vec<String> = d
-            .sys
-            .outputs
-            .iter()
-            .zip(&d.weights.q)
-            .filter(|(_, q)| **q > 0.0)
-            .map(|(s, q)| format!("{} {q:.3e}", s.name))
-            .collect();
-        let label = format!(
-            "LQR on {} states with Q on {}, R = {:.3e} per corner",
-            d.sys.n(),
-            weighted.join(", "),
-            d.weights.r.first().copied().unwrap_or(0.0)
-        );
+        let label = d.describe();
         let dir = crate::args::write_dir(dest, |p| {
             rideheight_study::fullcar_report::write_fullcar(&o.car.name, &label, &d, &an, &json, p)
         })?;
@@ -213,20 +200,7 @@ fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serd
 fn print_table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) {
     let sys = &d.sys;
     println!("{}", car.name);
-    let weighted: Vec<String> = sys
-        .outputs
-        .iter()
-        .zip(&d.weights.q)
-        .filter(|(_, q)| **q > 0.0)
-        .map(|(s, q)| format!("{} {q:.4e}", s.name))
-        .collect();
-    println!(
-        "LQR on {} states, Q on {}, R = {:.4e} per corner; road: {}",
-        sys.n(),
-        weighted.join(", "),
-        d.weights.r.first().copied().unwrap_or(0.0),
-        an.road
-    );
+    println!("{}; road: {}", d.describe(), an.road);
     println!("F1 (N per state unit), u = −F1·x − F2·x_d:");
     for (i, u) in sys.inputs.iter().enumerate() {
         let row: Vec<String> = sys
@@ -320,19 +294,7 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
     .iter()
     .map(|&c| run_lap(&d, &lap, c, h))
     .collect::<Result<Vec<_>, _>>()?;
-    let weighted: Vec<String> = sys
-        .outputs
-        .iter()
-        .zip(&w.q)
-        .filter(|(_, q)| **q > 0.0)
-        .map(|(s, q)| format!("{} {q:.3e}", s.name))
-        .collect();
-    let label = format!(
-        "LQR with Q on {}, R = {:.3e} per corner, designed on {}",
-        weighted.join(", "),
-        w.r[0],
-        o.road.describe()
-    );
+    let label = format!("{}, designed on {}", d.describe(), o.road.describe());
     let dir = crate::args::write_dir(&dest, |p| write_lap(&o.car.name, &label, &d, &lap, &runs, h, p))?;
     let idx = |n: &str| sys.outputs.iter().position(|s| s.name == n).expect("output");
     if json {

@@ -34,6 +34,27 @@ pub struct FullCarDesign {
     pub road_states: usize,
 }
 
+impl FullCarDesign {
+    /// The design in words: `LQR on 18 states, Q on CPDP 2.500e5, pitch 3.283e5, R = 4.444e-7
+    /// per corner`.
+    pub fn describe(&self) -> String {
+        let weighted: Vec<String> = self
+            .sys
+            .outputs
+            .iter()
+            .zip(&self.weights.q)
+            .filter(|(_, q)| **q > 0.0)
+            .map(|(s, q)| format!("{} {q:.3e}", s.name))
+            .collect();
+        format!(
+            "LQR on {} states, Q on {}, R = {:.3e} per corner",
+            self.sys.n(),
+            weighted.join(", "),
+            self.weights.r.first().copied().unwrap_or(0.0)
+        )
+    }
+}
+
 /// Output weights by name: `(output name, weight)`; every other output weight 0. Input
 /// weights `r` per corner.
 pub fn weights_by_name(sys: &StateSpace, q: &[(&str, f64)], r: f64) -> Result<Weights, StudyError> {
