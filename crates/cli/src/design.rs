@@ -714,7 +714,13 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     let mut text = String::new();
     // Chunks in order, each designed in parallel, written as it finishes: memory stays flat.
     for chunk in rhos.chunks(512) {
-        let pts = run_sweep(&sys, &ad, chunk, Some((0.1, 10.0, 1e-3)), &|| bar.inc(1))?;
+        let pts = run_sweep(
+            &sys,
+            &ad,
+            chunk,
+            Some(rideheight_study::sweep::InitialPitch::PAPER),
+            &|| bar.inc(1),
+        )?;
         text.clear();
         for (pt, reg) in &pts {
             if a.json {

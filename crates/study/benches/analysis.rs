@@ -82,7 +82,16 @@ fn bench(c: &mut Criterion) {
     let sp = model(&paper);
     let adp = road_filter(&paper);
     c.bench_function("sweep_point_design_and_10s_simulation", |b| {
-        b.iter(|| sweep(&sp, &adp, &[1e6], Some((0.1, 10.0, 1e-3)), &|| {}).unwrap())
+        b.iter(|| {
+            sweep(
+                &sp,
+                &adp,
+                &[1e6],
+                Some(rideheight_study::sweep::InitialPitch::PAPER),
+                &|| {},
+            )
+            .unwrap()
+        })
     });
 }
 

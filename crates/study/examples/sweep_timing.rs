@@ -17,8 +17,22 @@ fn main() {
         for _ in 0..3 {
             let t = Instant::now();
             let r = match pool {
-                Some(pl) => pl.install(|| sweep(&sys, &ad, &rhos, Some((0.1, 10.0, 1e-3)), &|| {})),
-                None => sweep(&sys, &ad, &rhos, Some((0.1, 10.0, 1e-3)), &|| {}),
+                Some(pl) => pl.install(|| {
+                    sweep(
+                        &sys,
+                        &ad,
+                        &rhos,
+                        Some(rideheight_study::sweep::InitialPitch::PAPER),
+                        &|| {},
+                    )
+                }),
+                None => sweep(
+                    &sys,
+                    &ad,
+                    &rhos,
+                    Some(rideheight_study::sweep::InitialPitch::PAPER),
+                    &|| {},
+                ),
             };
             std::hint::black_box(r.unwrap());
             best = best.min(t.elapsed().as_secs_f64());

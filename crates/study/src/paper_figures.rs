@@ -10,6 +10,7 @@ use crate::figures::{
 use crate::output::OutputDir;
 use crate::paper::{DesignRun, PaperStudy};
 use crate::scenario::{Response, Scenario};
+use rideheight_control::Mat;
 
 /// One written figure: `stem.svg` and `stem.png`, its caption and the SVG text.
 #[derive(Clone, Debug)]
@@ -129,6 +130,7 @@ fn force_chart(d0: &[DesignRun], which: &str, row: usize) -> LineChart {
 /// paper's four ρ as crosses, and zoomed windows where their crosses pile up.
 fn pole_chart(study: &PaperStudy) -> ScatterChart {
     let d0 = &study.designs;
+    let sys = &study.sys;
     let lo = study.sweep.first().map_or(1.0, |p| p.rho);
     let hi = study.sweep.last().map_or(10.0, |p| p.rho);
     let (l0, l1) = (lo.log10(), hi.log10());
@@ -136,10 +138,16 @@ fn pole_chart(study: &PaperStudy) -> ScatterChart {
         .sweep
         .iter()
         .flat_map(|p| {
+            // The chassis modes as the car's model marks them (not a frequency threshold).
+            let f1 = Mat::from_fn(sys.m(), sys.n(), |i, j| p.f1[i][j]);
+            let poles: Vec<(f64, f64)> = p.poles.iter().map(|e| (e[0], e[1])).collect();
+            let flags = sys.chassis_flags(&(&sys.a - &sys.b * f1), &poles);
             p.poles
                 .iter()
-                .filter(|e| e[1].abs() < 100.0)
-                .map(move |e| (e[0], e[1], (p.rho.log10() - l0) / (l1 - l0).max(1e-12)))
+                .zip(flags)
+                .filter(|(_, chassis)| *chassis)
+                .map(move |(e, _)| (e[0], e[1], (p.rho.log10() - l0) / (l1 - l0).max(1e-12)))
+                .collect::<Vec<_>>()
         })
         .collect();
     let marked: Vec<(String, Vec<(f64, f64)>)> = d0
@@ -150,8 +158,9 @@ fn pole_chart(study: &PaperStudy) -> ScatterChart {
                 d.reg
                     .closed_loop_poles
                     .iter()
-                    .filter(|e| e.1.abs() < 100.0)
-                    .map(|e| (e.0, e.1))
+                    .zip(sys.chassis_flags(&(&sys.a - &sys.b * &d.reg.f1), &d.reg.closed_loop_poles))
+                    .filter(|(_, chassis)| *chassis)
+                    .map(|(e, _)| (e.0, e.1))
                     .collect(),
             )
         })

@@ -16,12 +16,15 @@ use std::time::Instant;
 
 use crate::io_error as io;
 
-/// The closed-loop chassis poles (below 100 rad/s, one of each conjugate pair) as text.
-fn chassis_poles(reg: &rideheight_control::Regulator) -> Vec<String> {
+/// The closed-loop chassis poles (the modes the car's model marks as chassis modes,
+/// [`rideheight_control::StateSpace::chassis_flags`]; one of each conjugate pair) as text.
+fn chassis_poles(sys: &rideheight_control::StateSpace, reg: &rideheight_control::Regulator) -> Vec<String> {
+    let flags = sys.chassis_flags(&(&sys.a - &sys.b * &reg.f1), &reg.closed_loop_poles);
     reg.closed_loop_poles
         .iter()
-        .filter(|e| e.1.abs() < 100.0 && e.1 >= 0.0)
-        .map(|e| {
+        .zip(flags)
+        .filter(|(e, chassis)| *chassis && e.1 >= 0.0)
+        .map(|(e, _)| {
             if e.1 == 0.0 {
                 html::fixed(e.0, 4)
             } else {
@@ -245,7 +248,7 @@ fn write(study: &PaperStudy, dest: &Path, timing: Timing) -> Result<PathBuf, Stu
     }
     md.push_str("---|---|\n");
     for d in d0 {
-        let chassis = chassis_poles(&d.reg);
+        let chassis = chassis_poles(&study.sys, &d.reg);
         for i in 0..inputs.len() {
             let _ = write!(
                 md,
@@ -430,7 +433,7 @@ fn page(study: &PaperStudy, figs: &Figures, files: &[FileLink], timing: Timing) 
             title: rho_label(d.rho),
             f1: html::matrix(&d.reg.f1, &sys.inputs, &sys.states),
             f2_max: html::sci(d.reg.f2.amax(), 1),
-            chassis: chassis_poles(&d.reg).join("; "),
+            chassis: chassis_poles(&study.sys, &d.reg).join("; "),
             residual: html::sci(d.reg.riccati.as_ref().map_or(0.0, |r| r.relative_residual), 1),
             method: d.reg.riccati.as_ref().map_or(String::new(), |r| r.method.clone()),
         })

@@ -41,12 +41,32 @@ pub fn rows(m: &Mat) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The initial-pitch response a sweep simulates for each design's metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitialPitch {
+    /// Initial pitch (rad).
+    pub theta0: f64,
+    /// Length of the response (s).
+    pub duration: f64,
+    /// Step (s).
+    pub h: f64,
+}
+
+impl InitialPitch {
+    /// The paper's: 0.1 rad, 10 s at 1 ms.
+    pub const PAPER: Self = Self {
+        theta0: 0.1,
+        duration: 10.0,
+        h: 1e-3,
+    };
+}
+
 /// Designs (and optionally simulates) every ρ; `progress` is called once per finished point.
 pub fn sweep(
     sys: &StateSpace,
     a_d: &Mat,
     rhos: &[f64],
-    simulate: Option<(f64, f64, f64)>,
+    simulate: Option<InitialPitch>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(SweepPoint, Regulator)>, StudyError> {
     rhos.par_iter()
@@ -54,7 +74,7 @@ pub fn sweep(
             let reg = design_lqr_feedforward(sys, a_d, &Weights::rho(rho, sys.c.nrows(), sys.m()))?;
             let metrics = match simulate {
                 // Streamed: the metrics of `run` + `Metrics::of`, without the trajectory.
-                Some((theta0, duration, h)) => Some(initial_pitch_metrics(sys, &reg, theta0, duration, h)?),
+                Some(ip) => Some(initial_pitch_metrics(sys, &reg, ip.theta0, ip.duration, ip.h)?),
                 None => None,
             };
             progress();
