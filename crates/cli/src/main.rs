@@ -166,12 +166,19 @@ fn main() -> ExitCode {
             }
             // One line: clap's first line, with a pointer to the help.
             let text = e.to_string();
-            let first = text
-                .lines()
-                .map(str::trim)
-                .find(|l| !l.is_empty())
+            let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+            let mut first = lines
+                .next()
                 .unwrap_or("invalid arguments")
-                .trim_start_matches("error: ");
+                .trim_start_matches("error: ")
+                .to_string();
+            // "the following required arguments were not provided:" names them on the next lines.
+            if first.ends_with(':') {
+                let named: Vec<&str> = lines
+                    .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("tip:"))
+                    .collect();
+                first = format!("{} {}", first, named.join(", "));
+            }
             let tip = text
                 .lines()
                 .map(str::trim)
