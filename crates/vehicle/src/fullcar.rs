@@ -39,7 +39,12 @@
 //! inertial forces at the c.g. pitch the nose down under braking and roll the car onto its
 //! outside wheels. The part of the lateral load transfer the links carry (roll centres above
 //! the ground) goes straight to the wheels: `F_geo = ±m_s·(l_{r|f}/l)·a_y·h_rc,a / t_a` on the
-//! left (+) and right (−) wheel of each axle. The unsprung masses' own load transfer is left
+//! left (+) and right (−) wheel of each axle. Anti-pitch geometry (`anti`, anti-dive and
+//! anti-squat) likewise lets the links carry a fraction `anti_a` of each axle's longitudinal
+//! transfer `ΔF_f = −m_s·h·a_x/l`, `ΔF_r = +m_s·h·a_x/l`: a force `−anti_a·ΔF_a/2` between
+//! each wheel of the axle and the body (in the actuator's convention), so that with
+//! `anti = 1` no spring deflects and the body pitches only on its tyres; the same fraction
+//! whatever the sign of `a_x` (a linear model). The unsprung masses' own load transfer is left
 //! out (their c.g. at the ground). The paper's half-car is this model driven symmetrically:
 //! [`FullCarParams::from_half_car`] gives each corner half of an axle's mass, tyre and
 //! passive elements.
@@ -92,6 +97,11 @@ pub struct FullCarParams {
     pub h_cg: f64,
     /// Roll-centre heights `[front, rear]` (m; 0: every roll moment through the suspension).
     pub h_rc: [f64; 2],
+    /// Anti-pitch geometry `[front, rear]`: the fraction of each axle's longitudinal load
+    /// transfer the suspension links carry straight to the wheels (anti-dive at the front
+    /// under braking, anti-squat at the rear under traction; 0: all through the springs). The
+    /// linear model applies the same fraction whatever the sign of `a_x`.
+    pub anti: [f64; 2],
     /// Unsprung mass per corner (kg).
     pub m_u: [f64; 4],
     /// Tyre stiffness per corner (N/m).
@@ -188,6 +198,7 @@ impl FullCarParams {
             track: g.track,
             h_cg: g.h_cg,
             h_rc: g.h_rc,
+            anti: [0.0, 0.0],
             m_u: half(p.m_f, p.m_r),
             k_t: half(p.k_f, p.k_r),
             c_t: half(p.c_tf, p.c_tr),
@@ -306,6 +317,9 @@ impl FullCarParams {
                 if !(v >= 0.0 && v.is_finite()) {
                     return bad(&format!("{k}_{axle}"), v, "a finite value, zero or more");
                 }
+            }
+            if !(0.0..=1.0).contains(&self.anti[a]) {
+                return bad(&format!("anti_{axle}"), self.anti[a], "a fraction from 0 to 1");
             }
         }
         if !(self.h_cg >= 0.0 && self.h_cg.is_finite()) {
@@ -478,6 +492,25 @@ pub fn model(p: &FullCarParams) -> Result<StateSpace, VehicleError> {
         }
     }
     e[(PITCH + 1, 4)] = p.m_s * p.h_cg / p.i_pitch;
+    // Anti-pitch geometry: the links carry `anti_a` of each axle's longitudinal transfer
+    // (ΔF_front = −m_s·h·a_x/l, ΔF_rear = +m_s·h·a_x/l) between the body and the wheels, as a
+    // force in the actuator's convention of −anti_a·ΔF_a/2 at each corner of the axle.
+    for i in 0..4 {
+        let a = i / 2;
+        let transfer = if a == 0 {
+            -p.m_s * p.h_cg / l
+        } else {
+            p.m_s * p.h_cg / l
+        };
+        let f = -p.anti[a] * transfer / 2.0;
+        if f != 0.0 {
+            e[(2 * i + 1, 4)] += f / p.m_u[i];
+            let arms = [1.0, xy[i].0, xy[i].1];
+            for (k, &dof) in [HEAVE, PITCH, ROLL].iter().enumerate() {
+                e[(dof + 1, 4)] -= arms[k] * f / inertia[k];
+            }
+        }
+    }
     e[(ROLL + 1, 5)] = p.m_s * (p.h_cg - p.roll_axis_height()) / p.i_roll;
     // Outputs.
     let mut c = Mat::zeros(11, n);

@@ -325,6 +325,7 @@ impl FullCarParams {
             .collect();
         known.extend(CORNER_KEYS.iter().map(|k| k.key.to_string()));
         known.push("name".into());
+        known.extend(["anti_front".to_string(), "anti_rear".to_string()]);
         for k in table.keys() {
             if !known.contains(k) {
                 return Err(VehicleError::UnknownKey {
@@ -378,8 +379,22 @@ impl FullCarParams {
                 });
             }
         };
+        let fraction = |key: &str| -> Result<f64, VehicleError> {
+            match table.get(key) {
+                None => Ok(0.0),
+                Some(toml::Value::Integer(i)) => Ok(*i as f64),
+                Some(toml::Value::Float(f)) => Ok(*f),
+                Some(other) => Err(VehicleError::BadValue {
+                    key: key.into(),
+                    value: other.to_string(),
+                    allowed: "a fraction from 0 to 1 (a plain number)".into(),
+                }),
+            }
+        };
+        let anti = [fraction("anti_front")?, fraction("anti_rear")?];
         let car = Self {
             name,
+            anti,
             speed: need("speed")?,
             m_s: need("m_s")?,
             i_pitch: need("i_pitch")?,
@@ -488,6 +503,15 @@ impl FullCarParams {
             let v = self.value_of(k.key).filter(|v| *v != 0.0 || k.key == "accel_pole");
             write(&mut s, k, v);
         }
+        s.push_str("# anti-pitch geometry: the fraction (0 to 1) of each axle's longitudinal load transfer the\n# suspension links carry straight to the wheels (anti-dive front, anti-squat rear; default 0)\n");
+        for (a, axle) in ["front", "rear"].iter().enumerate() {
+            if self.anti[a] != 0.0 {
+                s.push_str(&format!("anti_{axle} = {}\n", self.anti[a]));
+            } else {
+                s.push_str(&format!("# anti_{axle} = 0.3\n"));
+            }
+        }
+        s.push('\n');
         // Corners that differ from their axle's first corner.
         let mut extra = String::new();
         for p in PER_CORNER {

@@ -47,6 +47,7 @@ fn random_car(g: &mut Lcg) -> FullCarParams {
         track: [g.in_range(1.4, 1.8), g.in_range(1.3, 1.7)],
         h_cg: g.in_range(0.2, 0.4),
         h_rc: [g.in_range(0.0, 0.1), g.in_range(0.0, 0.15)],
+        anti: [g.in_range(0.0, 0.6), g.in_range(0.0, 0.6)],
         m_u: corner(g, 10.0, 30.0),
         k_t: corner(g, 2e5, 4e5),
         c_t: corner(g, 0.0, 500.0),
@@ -126,6 +127,14 @@ impl Energies<'_> {
         for (a, share) in [(0usize, p.l_r / l), (1, p.l_f / l)] {
             let geo = p.m_s * share * acc[1] * p.h_rc[a] / p.track[a];
             work += geo * dq[2 * a] - geo * dq[2 * a + 1];
+        }
+        // Anti-pitch links: the fraction anti_a of the axle's longitudinal transfer
+        // (front −m·h·a_x/l, rear +m·h·a_x/l) pushes the axle's wheels down and its body up,
+        // half per corner: the work of a force pair across each stroke.
+        for i in 0..4 {
+            let a = i / 2;
+            let transfer = p.m_s * p.h_cg * acc[0] / l * if a == 0 { -1.0 } else { 1.0 };
+            work += -p.anti[a] * transfer / 2.0 * ds[i];
         }
         work
     }
@@ -365,6 +374,35 @@ fn static_load_transfer_is_the_closed_form() {
     let exact = -m * ax * h / l;
     assert!((front - exact).abs() <= 1e-9 * exact.abs(), "front {front} vs {exact}");
     assert!((rear + exact).abs() <= 1e-9 * exact.abs(), "rear {rear} vs {}", -exact);
+    // Anti-pitch links carrying all of it: the same tyre loads, no spring deflects (every
+    // stroke zero), and the body pitches only as far as the tyres let the wheels move:
+    // (z_front − z_rear)/l with each wheel down by its tyre's share of the load.
+    let mut g = f.clone();
+    g.anti = [1.0, 1.0];
+    let dfz = static_tyre_loads(&g, [ax, 0.0]);
+    assert!(
+        (dfz[0] + dfz[1] - exact).abs() <= 1e-9 * exact.abs(),
+        "front with anti = 1"
+    );
+    let s = fullcar::model(&g).unwrap();
+    let mut d = nalgebra::DVector::zeros(6);
+    d[4] = ax;
+    let x = s.a.clone().lu().solve(&(-(&s.e * d))).unwrap();
+    let (strokes, _) = fullcar::stroke_rows(&g);
+    let sx = &strokes * &x;
+    assert!(
+        sx.amax() <= 1e-12 * x.amax(),
+        "strokes {:?} with anti = 1",
+        sx.as_slice()
+    );
+    let pitch = s.states.iter().position(|st| st.name == "pitch").unwrap();
+    let (zf, zr) = (-(exact / 2.0) / g.k_t[0], (exact / 2.0) / g.k_t[2]);
+    let expected = (zf - zr) / l;
+    assert!(
+        (x[pitch] - expected).abs() <= 1e-9 * expected.abs(),
+        "pitch {} vs {expected}",
+        x[pitch]
+    );
     // Cornering at 2 g with the roll centres on the ground: the roll moment m·a_y·h splits
     // between the axles as their roll stiffnesses (suspension k_s·t²/2 + bar k_arb·t² in
     // series with the tyres k_t·t²/2), each axle's transfer that moment over its track.
@@ -453,7 +491,15 @@ fn full_car_files_round_trip_and_name_their_errors() {
     assert!((car.k_t[3] - 4000.0 * 4.4482216152605 / 0.0254).abs() < 1e-6 && car.k_t[2] != car.k_t[3]);
     let again = FullCarParams::from_toml(&car.to_toml_commented()).unwrap();
     assert_eq!(again.k_t[3].to_bits(), car.k_t[3].to_bits());
+    let car = FullCarParams::from_toml(&format!("{base}\nanti_front = 0.4\n")).unwrap();
+    assert_eq!(car.anti, [0.4, 0.0]);
+    assert_eq!(
+        FullCarParams::from_toml(&car.to_toml_commented()).unwrap().anti,
+        [0.4, 0.0]
+    );
     for (edit, needle) in [
+        (format!("{base}\nanti_rear = 2\n"), "anti_rear"),
+        (format!("{base}\nanti_rear = \"30 %\"\n"), "anti_rear"),
         (
             base.replace("track_rear = \"64 in\"", "track_rear = \"0 in\""),
             "track_rear",
