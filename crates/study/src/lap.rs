@@ -259,6 +259,8 @@ const SHOWN: &[(&str, &str, f64, &str)] = &[
     ("CPDP", "CPDP", 1e3, "mm"),
     ("pitch", "pitch", 180.0 / std::f64::consts::PI, "deg"),
     ("roll", "roll", 180.0 / std::f64::consts::PI, "deg"),
+    ("heave", "heave", 1e3, "mm"),
+    ("warp", "warp (stroke s_fl − s_fr − s_rl + s_rr)", 1e3, "mm"),
 ];
 
 /// Writes `lap.csv`, `lap.json`, the figures and `lap.html` into `dest` (atomically) from the
@@ -367,6 +369,11 @@ pub fn write_lap(
             "lap-pitch-roll",
             "Pitch (solid) and roll (dashed)",
             &["pitch", "roll"][..],
+        ),
+        (
+            "lap-heave-warp",
+            "Heave (solid) and stroke warp (dashed)",
+            &["heave", "warp"][..],
         ),
     ] {
         let mut series = Vec::new();
