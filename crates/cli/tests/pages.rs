@@ -173,8 +173,22 @@ fn chromium() -> Result<PathBuf, String> {
     Err("no Chromium on the PATH (install Debian's `chromium` package, or set RIDEHEIGHT_CHROMIUM)".into())
 }
 
+/// Whether this Chromium can render a page and run the check here at all (a sandbox without
+/// the shared memory or fonts it needs makes it exit without a page): a trivial page through
+/// the same check; `Err` with Chromium's last line of stderr if not.
+fn chromium_runs(chrome: &Path, dir: &Path) -> Result<(), String> {
+    let probe = dir.join("smoke.html");
+    std::fs::write(&probe, "<!DOCTYPE html><html><body><p>smoke</p></body></html>").unwrap();
+    try_browser_check(chrome, &probe, 800).map(|_| ())
+}
+
 /// The page's figure count and the faults the browser found, at `width` px.
 fn browser_check(chrome: &Path, page: &Path, width: u32) -> (usize, Vec<String>) {
+    try_browser_check(chrome, page, width).unwrap_or_else(|why| panic!("{}: {why}", page.display()))
+}
+
+/// [`browser_check`], or why the browser did not run the check.
+fn try_browser_check(chrome: &Path, page: &Path, width: u32) -> Result<(usize, Vec<String>), String> {
     let html = std::fs::read_to_string(page).unwrap();
     let probe = page.with_file_name("browser-check.html");
     let checked = html.replacen("</body>", &format!("<script>{CHECK_JS}</script></body>"), 1);
@@ -197,12 +211,11 @@ fn browser_check(chrome: &Path, page: &Path, width: u32) -> (usize, Vec<String>)
     std::fs::remove_file(&probe).unwrap();
     let dom = String::from_utf8_lossy(&out.stdout);
     let (Some(a), Some(b)) = (dom.rfind("@@CHECK "), dom.rfind("@@END")) else {
-        panic!(
-            "{}: the browser did not run the check (exit {:?}): {}",
-            page.display(),
+        return Err(format!(
+            "the browser did not run the check (exit {:?}): {}",
             out.status.code(),
             String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or("")
-        );
+        ));
     };
     let mut lines = dom[a + 8..b].lines();
     let figures = lines.next().unwrap_or("0").trim().parse().unwrap_or(0);
@@ -215,7 +228,7 @@ fn browser_check(chrome: &Path, page: &Path, width: u32) -> (usize, Vec<String>)
                 .replace("&amp;", "&")
         })
         .collect();
-    (figures, faults)
+    Ok((figures, faults))
 }
 
 #[test]
@@ -228,6 +241,13 @@ fn every_page_fits_the_window_and_draws_its_figures_in_chromium() {
         }
     };
     let tmp = tempfile::tempdir().unwrap();
+    if let Err(why) = chromium_runs(&chrome, tmp.path()) {
+        eprintln!(
+            "skipped the browser test: {} cannot render a page here: {why}",
+            chrome.display()
+        );
+        return;
+    }
     let pages = write_pages(tmp.path());
     let mut faults = Vec::new();
     for page in &pages {
