@@ -89,6 +89,12 @@ fn options(a: FullCarArgs) -> Result<Options, Failure> {
                             "--q {part:?}: the weight must be a finite number, zero or more"
                         ))
                     })?;
+                if q.iter().any(|(n, _): &(String, f64)| n == k.trim()) {
+                    return Err(Failure::input(format!(
+                        "--q {text:?}: {:?} is weighted twice",
+                        k.trim()
+                    )));
+                }
                 q.push((k.trim().to_string(), v));
             }
             if q.iter().all(|(_, v)| *v == 0.0) {
@@ -238,7 +244,7 @@ fn print_table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) {
 #[command(after_long_help = concat!(
     "The full car over a lap: the lap's measured accelerations (braking, traction, cornering) drive the car on a smooth road, and three runs are compared: the passive car, the active car with feedback alone, and with the optimal feedforward of the measured accelerations as well. The design is `rideheight fullcar`'s (same --car, --bryson, --q, --r; the road's design on ISO --road).\n\n",
     "A lap file (--lap) is CSV with the header `time (s), a_x (g), a_y (g)` (any time and acceleration units, in brackets), times increasing; without it the built-in synthetic lap runs (straight, braking at 2.5 g, a corner at 3 g, exit at 0.8 g; 12 s). Writes lap.html, lap.csv, lap.json and the figures (SVG, PNG) into --out.\n\n",
-    "Limits: at most 1e6 steps over the lap.\n\n",
+    "Limits: at most 2e5 steps over the lap (200 s at 1 ms), a step of at most 1/100 of the lap and a tenth of the period of the car's fastest mode, accelerations up to 20 g, lap files up to 50 MB.\n\n",
     out_dir_help!()
 ))]
 pub struct LapArgs {
@@ -264,6 +270,16 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
     let h = crate::args::time("step", &a.step)?;
     let lap = match &a.lap {
         Some(path) => {
+            let size = std::fs::metadata(path)
+                .map_err(|e| Failure::input(format!("--lap {}: {e}", path.display())))?
+                .len();
+            if size > rideheight_study::lap::MAX_LAP_FILE_BYTES {
+                return Err(Failure::input(format!(
+                    "--lap {}: {size} bytes; a lap file is at most {} bytes",
+                    path.display(),
+                    rideheight_study::lap::MAX_LAP_FILE_BYTES
+                )));
+            }
             let text =
                 std::fs::read_to_string(path).map_err(|e| Failure::input(format!("--lap {}: {e}", path.display())))?;
             Lap::from_csv(&path.display().to_string(), &text)?
@@ -273,7 +289,7 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
     let steps = lap.duration() / h;
     if !(1.0..=rideheight_study::lap::MAX_LAP_STEPS as f64).contains(&steps.round()) {
         return Err(Failure::input(format!(
-            "--step \"{}\" gives {steps:.3e} steps over the {:.2} s lap; at most {:e}",
+            "--step \"{}\" gives {steps:.3e} steps over the {:.3e} s lap; at most {:e}",
             a.step,
             lap.duration(),
             rideheight_study::lap::MAX_LAP_STEPS as f64

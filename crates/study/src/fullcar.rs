@@ -97,6 +97,36 @@ pub fn design(car: &FullCarParams, road: &FourTracks, w: &Weights) -> Result<Ful
     w_out[(4, nr)] = 1.0;
     w_out[(5, nr + 1)] = 1.0;
     let regulator = design_lqr_feedforward_model(&sys, &a_d, &w_out, w)?;
+    // A design whose stability margin float64 cannot resolve, or whose closed loop has a mode
+    // that is not stable although the cost sees it, is no design: refused, naming the weights.
+    let weights_value = || format!("Q = {:?}, R = {:?}", w.q, w.r);
+    if let Some(r) = &regulator.riccati
+        && !r.margin_resolved
+    {
+        return Err(StudyError::Vehicle(rideheight_vehicle::VehicleError::BadValue {
+            key: "weights".into(),
+            value: weights_value(),
+            allowed: "weights whose design float64 can decide: the closed loop's stability margin is within rounding of zero here (weights too far apart; keep the ratios of the output to the input weights within about 1e12)".into(),
+        }));
+    }
+    let acl = &sys.a - &sys.b * &regulator.f1;
+    let tol = 1e2 * (acl.nrows() as f64) * f64::EPSILON * acl.norm();
+    let unstable: Vec<String> = rideheight_equations::eigenvalues(&acl)
+        .map_err(rideheight_control::ControlError::from)?
+        .iter()
+        .filter(|e| e.0 > tol)
+        .map(|e| format!("{:.4e} ± {:.4e}i", e.0, e.1.abs()))
+        .collect();
+    if !unstable.is_empty() {
+        return Err(StudyError::Vehicle(rideheight_vehicle::VehicleError::BadValue {
+            key: "weights".into(),
+            value: weights_value(),
+            allowed: format!(
+                "weights whose design is stable; this one's closed loop has growing modes ({}): weights too far apart for float64 (keep the output-to-input weight ratios within about 1e12)",
+                unstable.join(", ")
+            ),
+        }));
+    }
     Ok(FullCarDesign {
         sys,
         weights: w.clone(),
@@ -133,6 +163,10 @@ pub struct NamedMode {
     pub kind: String,
     /// The parts and their participation (largest 1).
     pub parts: Vec<(String, f64)>,
+    /// How many modes share this eigenvalue (to 1e-8 relative). Above 1 (the four identical
+    /// tyres of a symmetric car) single eigenvectors are not defined: the parts are those of
+    /// the modes' common invariant subspace (its orthonormal basis' row norms, summed by part).
+    pub multiplicity: usize,
 }
 
 /// The stationary statistics of a full-car design on its road, and its closed-loop modes.
@@ -181,8 +215,13 @@ fn named_modes(a: &Mat, states: &[String]) -> Vec<NamedMode> {
     let n = a.nrows();
     let eigs = rideheight_equations::eigenvalues(a).unwrap_or_default();
     let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
-    let mut out = Vec::new();
+    let mut out: Vec<NamedMode> = Vec::new();
+    let same = |x: (f64, f64), y: [f64; 2]| (x.0 - y[0]).hypot(x.1 - y[1]) <= 1e-8 * (1.0 + y[0].hypot(y[1]));
     for &(re, im) in eigs.iter().filter(|e| e.1 >= 0.0) {
+        if let Some(m) = out.iter_mut().find(|m| same((re, im), m.eigenvalue)) {
+            m.multiplicity += 1;
+            continue;
+        }
         let lam = Complex::new(re, im);
         let shift = lam + Complex::new(1.0, 1.0) * (1e-9 * lam.norm().max(1e-6));
         let m = &ac - DMatrix::<Complex<f64>>::identity(n, n) * shift;
@@ -225,7 +264,37 @@ fn named_modes(a: &Mat, states: &[String]) -> Vec<NamedMode> {
             damping_ratio: mode.damping_ratio + 0.0,
             kind: parts.iter().map(|p| p.0.clone()).collect::<Vec<_>>().join(" + "),
             parts,
+            multiplicity: 1,
         });
+    }
+    // Repeated eigenvalues: the parts of the common invariant subspace instead.
+    if out.iter().any(|m| m.multiplicity > 1) {
+        let subspaces = rideheight_equations::mode::describe(a, &Mat::identity(n, n), 1e-8, None);
+        for m in out.iter_mut().filter(|m| m.multiplicity > 1) {
+            let Some(sub) = subspaces.iter().find(|x| same((x.re, x.im.abs()), m.eigenvalue)) else {
+                continue;
+            };
+            let mut parts: Vec<(String, f64)> = Vec::new();
+            for (k, w) in &sub.states {
+                let part = part_of(&states[*k]);
+                match parts.iter_mut().find(|x| x.0 == part) {
+                    Some(x) => x.1 += w,
+                    None => parts.push((part, *w)),
+                }
+            }
+            let top = parts.iter().fold(0.0f64, |acc, b| acc.max(b.1));
+            for p in &mut parts {
+                p.1 /= top.max(f64::MIN_POSITIVE);
+            }
+            parts.retain(|p| p.1 >= 0.2);
+            parts.sort_by(|x, y| y.1.total_cmp(&x.1).then(x.0.cmp(&y.0)));
+            m.kind = format!(
+                "{} ({} modes at this eigenvalue)",
+                parts.iter().map(|p| p.0.clone()).collect::<Vec<_>>().join(" + "),
+                m.multiplicity
+            );
+            m.parts = parts;
+        }
     }
     out
 }

@@ -19,6 +19,12 @@ use serde::Serialize;
 /// Standard gravity (m/s²).
 pub const G: f64 = 9.80665;
 
+/// The largest acceleration a lap file may give (m/s²): 20 g, beyond any car's.
+pub const MAX_ACCELERATION: f64 = 20.0 * G;
+
+/// The largest lap file read (bytes).
+pub const MAX_LAP_FILE_BYTES: u64 = 50_000_000;
+
 /// Accelerations over a lap, sampled (linear between samples).
 #[derive(Clone, Debug, Serialize)]
 pub struct Lap {
@@ -81,6 +87,15 @@ impl Lap {
             Some(c[a + 1..b].trim().to_string())
         };
         let dims = [Dimension::Time, Dimension::Acceleration, Dimension::Acceleration];
+        for (c, want) in cols.iter().zip(["time", "a_x", "a_y"]) {
+            let name = c.split('(').next().unwrap_or("").trim();
+            if !name.eq_ignore_ascii_case(want) {
+                return Err(bad(
+                    1,
+                    format!("column {c:?} where {want:?} belongs (the columns are time, a_x, a_y, in that order)"),
+                ));
+            }
+        }
         let mut units = Vec::new();
         for (c, d) in cols.iter().zip(dims) {
             let u = unit(c).ok_or_else(|| bad(1, format!("column {c:?} has no unit in brackets")))?;
@@ -96,8 +111,11 @@ impl Lap {
             let mut row = [0.0; 3];
             for (k, ((u, d), s)) in units.iter().zip(&v).enumerate() {
                 let x = parse_quantity(&format!("{s} {u}"), *d).map_err(|e| bad(i + 1, format!("{s:?}: {e}")))?;
-                if !x.is_finite() {
-                    return Err(bad(i + 1, format!("{s:?}")));
+                if !x.is_finite() || (k > 0 && x.abs() > MAX_ACCELERATION) {
+                    return Err(bad(
+                        i + 1,
+                        format!("{s:?} (an acceleration is at most {} g here)", MAX_ACCELERATION / G),
+                    ));
                 }
                 row[k] = x;
             }
@@ -194,8 +212,9 @@ impl LapRun {
     }
 }
 
-/// Most samples of a lap run (a bound on the work: 10⁶ steps).
-pub const MAX_LAP_STEPS: usize = 1_000_000;
+/// Most samples of a lap run (a bound on the work and on `lap.csv`, about 40 MB: 2·10⁵ steps,
+/// 200 s at 1 ms).
+pub const MAX_LAP_STEPS: usize = 200_000;
 
 /// Runs the design `d` over `lap` at step `h` (s) with `control`.
 pub fn run_lap(d: &FullCarDesign, lap: &Lap, control: LapControl, h: f64) -> Result<LapRun, StudyError> {
@@ -210,6 +229,25 @@ pub fn run_lap(d: &FullCarDesign, lap: &Lap, control: LapControl, h: f64) -> Res
     let sys = &d.sys;
     let (n, m) = (sys.n(), sys.m());
     let nr = d.road_states;
+    // Enough samples to see the lap and the car: at most 1/100 of the lap, and at least ten
+    // samples per period of the fastest closed-loop mode (the ZOH step is exact; a coarser
+    // step would report the peaks of samples that miss them).
+    let fastest = rideheight_equations::eigenvalues(&(&sys.a - &sys.b * &d.regulator.f1))
+        .map_err(rideheight_control::ControlError::from)?
+        .iter()
+        .fold(0.0f64, |acc, e| acc.max(e.0.hypot(e.1)));
+    let h_max = (lap.duration() / 100.0).min(2.0 * std::f64::consts::PI / (10.0 * fastest.max(1e-12)));
+    if h > h_max {
+        return Err(StudyError::Vehicle(VehicleError::BadValue {
+            key: "lap step".into(),
+            value: format!("{h} s"),
+            allowed: format!(
+                "at most {h_max:.3e} s: 1/100 of the {:.3e} s lap and a tenth of the period of the car's fastest mode ({:.1} Hz)",
+                lap.duration(),
+                fastest / (2.0 * std::f64::consts::PI)
+            ),
+        }));
+    }
     let f1 = match control {
         LapControl::Passive => Mat::zeros(m, n),
         _ => d.regulator.f1.clone(),

@@ -118,3 +118,38 @@ fn the_full_car_lqg_is_stable_and_the_embedded_step_reproduces_it_bit_for_bit() 
         }
     }
 }
+
+#[test]
+fn repeated_tyre_modes_are_named_once_and_extreme_weights_are_refused() {
+    // The paper's car on four corners: four identical undamped tyres, one eigenvalue four
+    // times; no single eigenvector means anything, the common subspace does.
+    let car = FullCarParams::builtin("march-83c-full").unwrap();
+    let road = FourTracks::new(
+        RoadModel::iso(IsoClass::A, car.speed, 0.01),
+        car.track[0],
+        car.speed,
+        None,
+    )
+    .unwrap();
+    let sys = fullcar::model(&car).unwrap();
+    let w = weights_by_name(&sys, &[("CPDP", 1e6), ("pitch", 1e6), ("roll", 1e6)], 2.0).unwrap();
+    let an = analyze(&car, &design(&car, &road, &w).unwrap(), &road).unwrap();
+    let hop: Vec<_> = an.modes.iter().filter(|m| m.kind.starts_with("wheel hop")).collect();
+    assert_eq!(
+        hop.len(),
+        1,
+        "{:?}",
+        an.modes.iter().map(|m| &m.kind).collect::<Vec<_>>()
+    );
+    assert_eq!(hop[0].multiplicity, 4);
+    for c in ["fl", "fr", "rl", "rr"] {
+        let part = hop[0].parts.iter().find(|p| p.0 == format!("wheel hop {c}")).unwrap();
+        assert!((part.1 - 1.0).abs() < 1e-6, "{c}: {}", part.1);
+    }
+    // Weights 1e66 apart: the design's margin is below what float64 resolves; refused by name.
+    let (car, road) = setup();
+    let sys = fullcar::model(&car).unwrap();
+    let w = weights_by_name(&sys, &[("CPDP", 1e66), ("roll", 1.0)], 1e-6).unwrap();
+    let e = design(&car, &road, &w).unwrap_err().to_string();
+    assert!(e.contains("weights"), "{e}");
+}

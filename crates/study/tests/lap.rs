@@ -24,6 +24,8 @@ fn lap_files_read_with_their_units_and_refuse_what_they_cannot() {
         ("time (s), a_x (g), a_y (g)\n0,0\n", "line 2"),
         ("time (s), a_x (g), a_y (g)\n0,0,0\n", "fewer than two"),
         ("time (s), a_x (g), a_y (g)\n0,0,0\n1,NaN,0\n", "line 3"),
+        ("time (s), a_y (g), a_x (g)\n0,0,0\n1,0,0\n", "a_x"),
+        ("time (s), a_x (g), a_y (g)\n0,0,0\n1,0,25\n", "20 g"),
     ] {
         let e = Lap::from_csv("l.csv", text).unwrap_err().to_string();
         assert!(e.contains(needle), "{text:?}: {e}");
