@@ -172,9 +172,12 @@ pub fn fullcar(c: FullCarCommand) -> Result<(), Failure> {
         eprintln!("wrote {}", dir.join("fullcar.html").display());
     }
     if o.json {
-        println!("{}", serde_json::to_string_pretty(&json).expect("serializable"));
+        print(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&json).expect("serializable")
+        ))?;
     } else {
-        print_table(&o.car, &d, &an);
+        print(&table(&o.car, &d, &an))?;
     }
     Ok(())
 }
@@ -203,11 +206,13 @@ fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serd
     })
 }
 
-fn print_table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) {
+fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
     let sys = &d.sys;
-    println!("{}", car.name);
-    println!("{}; road: {}", d.describe(), an.road);
-    println!("F1 (N per state unit), u = −F1·x − F2·x_d:");
+    let _ = writeln!(o, "{}", car.name);
+    let _ = writeln!(o, "{}; road: {}", d.describe(), an.road);
+    let _ = writeln!(o, "F1 (N per state unit), u = −F1·x − F2·x_d:");
     for (i, u) in sys.inputs.iter().enumerate() {
         let row: Vec<String> = sys
             .states
@@ -216,27 +221,34 @@ fn print_table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) {
             .filter(|(j, _)| d.regulator.f1[(i, *j)] != 0.0)
             .map(|(j, s)| format!("{} {:.4e}", s.name, d.regulator.f1[(i, j)]))
             .collect();
-        println!("  {}: {}", u.name, row.join(", "));
+        let _ = writeln!(o, "  {}: {}", u.name, row.join(", "));
     }
-    println!("closed-loop modes:");
+    let _ = writeln!(o, "closed-loop modes:");
     for m in &an.modes {
-        println!(
+        let _ = writeln!(
+            o,
             "  {:>10.4} {:>+10.4}i  {:7.2} Hz  damping {:6.3}  {}",
             m.eigenvalue[0], m.eigenvalue[1], m.frequency_hz, m.damping_ratio, m.kind
         );
     }
-    println!("stationary RMS values on the random road (exact):");
+    let _ = writeln!(o, "stationary RMS values on the random road (exact):");
     for q in &an.quantities {
         match q.value {
-            Some(v) => println!("  {:28} {:>14.6e} {}", q.name, v, q.unit),
-            None => println!(
-                "  {:28} {:>14} ({})",
-                q.name,
-                "unbounded",
-                q.unbounded_because.as_deref().unwrap_or("")
-            ),
+            Some(v) => {
+                let _ = writeln!(o, "  {:28} {:>14.6e} {}", q.name, v, q.unit);
+            }
+            None => {
+                let _ = writeln!(
+                    o,
+                    "  {:28} {:>14} ({})",
+                    q.name,
+                    "unbounded",
+                    q.unbounded_because.as_deref().unwrap_or("")
+                );
+            }
         }
     }
+    o
 }
 
 /// Arguments of `rideheight lap`.
@@ -313,19 +325,23 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
     let label = format!("{}, designed on {}", d.describe(), o.road.describe());
     let dir = crate::args::write_dir(&dest, |p| write_lap(&o.car.name, &label, &d, &lap, &runs, h, p))?;
     let idx = |n: &str| sys.outputs.iter().position(|s| s.name == n).expect("output");
+    use std::fmt::Write as _;
+    let mut text = String::new();
     if json {
         let v: Vec<serde_json::Value> = runs
             .iter()
             .map(|r| json!({"run": r.control.label(), "peak_pitch_rad": r.peak(idx("pitch")), "peak_roll_rad": r.peak(idx("roll")), "peak_ride_height_fl_m": r.peak(idx("ride_height_fl")), "peak_force_N": r.u.amax()}))
             .collect();
-        println!(
+        let _ = writeln!(
+            text,
             "{}",
             serde_json::to_string_pretty(&json!({"lap": lap.name, "runs": v})).expect("serializable")
         );
     } else {
-        println!("{} over {} ({:.1} s):", o.car.name, lap.name, lap.duration());
+        let _ = writeln!(text, "{} over {} ({:.1} s):", o.car.name, lap.name, lap.duration());
         for r in &runs {
-            println!(
+            let _ = writeln!(
+                text,
                 "  {:40} peak pitch {:6.3} deg, roll {:6.3} deg, front-left ride height {:6.2} mm, force {:6.2} kN",
                 r.control.label(),
                 r.peak(idx("pitch")).to_degrees(),
@@ -335,6 +351,19 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
             );
         }
     }
+    print(&text)?;
     eprintln!("wrote {}", dir.join("lap.html").display());
     Ok(())
+}
+
+/// Writes `text` to standard output; a reader that stopped reading (a closed pipe, `| head`)
+/// is not an error.
+fn print(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Failure::compute(format!("writing to standard output: {e}")))
+        }
+        _ => Ok(()),
+    }
 }
