@@ -78,12 +78,6 @@ pub const FULL_KEYS: &[Key] = &[
         "lbf/in",
         "aerodynamic stiffness at the centre of pressure: the magnitude of a NEGATIVE spring",
     ),
-    key(
-        "road_pole",
-        Dimension::Rate,
-        "rad/s",
-        "road shaping filter pole of the design's disturbance model",
-    ),
 ];
 
 /// The optional keys (absent: 0, or the default named).
@@ -176,7 +170,13 @@ pub const FULL_OPTIONAL_KEYS: &[Key] = &[
         "ride_height",
         Dimension::Length,
         "in",
-        "static ride height of the floor at the c.p. (default: unknown)",
+        "static ride height of the floor at the c.p. (default: unknown; kept with the car, not yet used by the full car's analysis)",
+    ),
+    key(
+        "road_pole",
+        Dimension::Rate,
+        "rad/s",
+        "the paper's road filter pole per track, for fullcar::disturbance_filter only (default 10 rad/s; the fullcar and lap commands design on the ISO tracks instead)",
     ),
 ];
 
@@ -417,7 +417,7 @@ impl FullCarParams {
                 opt("k_heave_rear")?.unwrap_or(0.0),
             ],
             k_a: need("k_a")?,
-            road_pole: need("road_pole")?,
+            road_pole: opt("road_pole")?.unwrap_or(10.0),
             accel_pole: opt("accel_pole")?.unwrap_or(1.0),
             actuator_bandwidth: opt("actuator_bandwidth")?,
             ride_height: opt("ride_height")?,
@@ -500,7 +500,9 @@ impl FullCarParams {
         }
         s.push_str("# Optional keys: each may be left out (its default is given).\n");
         for k in FULL_OPTIONAL_KEYS {
-            let v = self.value_of(k.key).filter(|v| *v != 0.0 || k.key == "accel_pole");
+            let v = self
+                .value_of(k.key)
+                .filter(|v| *v != 0.0 || k.key == "accel_pole" || k.key == "road_pole");
             write(&mut s, k, v);
         }
         s.push_str("# anti-pitch geometry: the fraction (0 to 1) of each axle's longitudinal load transfer the\n# suspension links carry straight to the wheels (anti-dive front, anti-squat rear; default 0)\n");
