@@ -337,11 +337,16 @@ fn roll_inputs_leave_heave_and_pitch_alone() {
             }
             v = &s.a * v / scale;
         }
-        // And roll does move.
     }
+    // And a left turn (a_y > 0) rolls the car onto its right wheels: the roll acceleration
+    // (left side up positive) it gives the chassis is positive, and the right tyres are
+    // loaded by the roll-centre part directly (their unsprung masses pushed down).
     let ay = s.e.column(5).into_owned();
-    let aay = &s.a * &ay;
-    assert!(ay[13].abs() > 0.0 || aay[13].abs() > 0.0, "a_y rolls the car");
+    assert!(ay[13] > 0.0, "roll acceleration {} from a_y", ay[13]);
+    assert!(
+        ay[3] < 0.0 && ay[7] < 0.0 && ay[1] > 0.0 && ay[5] > 0.0,
+        "roll-centre transfer to the right wheels"
+    );
 }
 
 /// The steady state under constant accelerations `acc`: `0 = A·x + E·[0; acc]`, and the
