@@ -270,31 +270,7 @@ pub fn run(
     let acl = &sys.a - &sys.b * &reg.f1;
     match scenario {
         Scenario::WhiteNoiseRoad { rms, seed } => {
-            // z = [x; x_d], z' = [[A − BF1, E − BF2 + E_rate·A_d], [0, A_d]] z + [E_rate; I] r
-            let mut az = Mat::zeros(n + q, n + q);
-            az.view_mut((0, 0), (n, n)).copy_from(&acl);
-            az.view_mut((0, n), (n, q))
-                .copy_from(&(&sys.e - &sys.b * &reg.f2 + &sys.e_rate * a_d));
-            az.view_mut((n, n), (q, q)).copy_from(a_d);
-            // Stationary variance of x_d' = −a x_d + r with intensity W is W/(2a).
-            let mut gz = Mat::zeros(n + q, q);
-            gz.view_mut((0, 0), (n, q)).copy_from(&sys.e_rate);
-            gz.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
-            let wr = Mat::from_fn(q, q, |i, j| {
-                if i == j {
-                    2.0 * (-a_d[(i, i)]).max(0.0) * rms * rms
-                } else {
-                    0.0
-                }
-            });
-            let wn = &gz * wr * gz.transpose();
-            let d = Discretized::new(&az, &Mat::zeros(n + q, 0), h, Some(&wn))?;
-            // Start the road in its stationary distribution (state 0 for the car).
-            let mut z0 = vec![0.0; n + q];
-            let mut rng = <rand_chacha_like::Rng>::new(*seed);
-            for i in 0..q {
-                z0[n + i] = rms * rng.normal();
-            }
+            let (d, z0) = white_noise_loop(sys, reg, &acl, a_d, *rms, *seed, h)?;
             let tr = simulate(&d, &z0, steps, |_, _, _| {}, *seed);
             let x = tr.x.rows(0, n).into_owned();
             let w = tr.x.rows(n, q).into_owned();
@@ -353,6 +329,45 @@ pub fn run(
 /// sample): 10 s at 1 µs, about 3 GB of CSV when streamed to a file. Checked by
 /// [`check_samples`].
 pub const MAX_STEPS: usize = 10_000_000;
+
+/// The closed loop on the white-noise road sampled at `h`, and its start: `z = [x; x_d]`,
+/// `z' = [[A − BF1, E − BF2 + E_rate·A_d], [0, A_d]]·z + [E_rate; I]·r`, the road filter's
+/// noise scaled so that each track `x_d' = −a·x_d + r` has the stationary RMS `rms` (variance
+/// `W/(2a)`), and the start: the car at rest, the road drawn from its stationary distribution.
+fn white_noise_loop(
+    sys: &StateSpace,
+    reg: &Regulator,
+    acl: &Mat,
+    a_d: &Mat,
+    rms: f64,
+    seed: u64,
+    h: f64,
+) -> Result<(Discretized, Vec<f64>), ControlError> {
+    let (n, q) = (sys.n(), sys.e.ncols());
+    let mut az = Mat::zeros(n + q, n + q);
+    az.view_mut((0, 0), (n, n)).copy_from(acl);
+    az.view_mut((0, n), (n, q))
+        .copy_from(&(&sys.e - &sys.b * &reg.f2 + &sys.e_rate * a_d));
+    az.view_mut((n, n), (q, q)).copy_from(a_d);
+    let mut gz = Mat::zeros(n + q, q);
+    gz.view_mut((0, 0), (n, q)).copy_from(&sys.e_rate);
+    gz.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
+    let wr = Mat::from_fn(q, q, |i, j| {
+        if i == j {
+            2.0 * (-a_d[(i, i)]).max(0.0) * rms * rms
+        } else {
+            0.0
+        }
+    });
+    let wn = &gz * wr * gz.transpose();
+    let d = Discretized::new(&az, &Mat::zeros(n + q, 0), h, Some(&wn))?;
+    let mut z0 = vec![0.0; n + q];
+    let mut rng = <rand_chacha_like::Rng>::new(seed);
+    for i in 0..q {
+        z0[n + i] = rms * rng.normal();
+    }
+    Ok((d, z0))
+}
 
 /// Number of steps of `h` in `duration` (as [`step_count`]), refusing more than
 /// [`MAX_STEPS`] before any work.
@@ -450,28 +465,7 @@ pub fn stream<E: From<ControlError>>(
     };
     match scenario {
         Scenario::WhiteNoiseRoad { rms, seed } => {
-            let mut az = Mat::zeros(n + q, n + q);
-            az.view_mut((0, 0), (n, n)).copy_from(&acl);
-            az.view_mut((0, n), (n, q))
-                .copy_from(&(&sys.e - &sys.b * &reg.f2 + &sys.e_rate * a_d));
-            az.view_mut((n, n), (q, q)).copy_from(a_d);
-            let mut gz = Mat::zeros(n + q, q);
-            gz.view_mut((0, 0), (n, q)).copy_from(&sys.e_rate);
-            gz.view_mut((n, 0), (q, q)).copy_from(&Mat::identity(q, q));
-            let wr = Mat::from_fn(q, q, |i, j| {
-                if i == j {
-                    2.0 * (-a_d[(i, i)]).max(0.0) * rms * rms
-                } else {
-                    0.0
-                }
-            });
-            let wn = &gz * wr * gz.transpose();
-            let d = Discretized::new(&az, &Mat::zeros(n + q, 0), h, Some(&wn))?;
-            let mut z = vec![0.0; n + q];
-            let mut rng = <rand_chacha_like::Rng>::new(*seed);
-            for i in 0..q {
-                z[n + i] = rms * rng.normal();
-            }
+            let (d, mut z) = white_noise_loop(sys, reg, &acl, a_d, *rms, *seed, h)?;
             let mut next = vec![0.0; n + q];
             let mut st = Stepper::new(&d, *seed);
             for k in 0..=steps {

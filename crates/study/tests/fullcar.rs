@@ -18,17 +18,22 @@ fn setup() -> (FullCarParams, FourTracks) {
     (car, road)
 }
 
+/// Bryson's output weights for 2 mm CPDP, 0.1° pitch and 0.1° roll (the input weight is
+/// 1/(1.5 kN)² per corner).
+fn bryson() -> [(&'static str, f64); 3] {
+    let deg = std::f64::consts::PI / 180.0;
+    [
+        ("CPDP", 1.0 / 0.002f64.powi(2)),
+        ("pitch", 1.0 / (0.1 * deg).powi(2)),
+        ("roll", 1.0 / (0.1 * deg).powi(2)),
+    ]
+}
+
 #[test]
 fn the_active_full_car_design_names_its_modes_and_has_bounded_statistics() {
     let (car, road) = setup();
     let sys = fullcar::model(&car).unwrap();
-    // Bryson: 2 mm, 0.1 deg, 0.1 deg, 1.5 kN per corner.
-    let deg = std::f64::consts::PI / 180.0;
-    let q = [
-        ("CPDP", 1.0 / 0.002f64.powi(2)),
-        ("pitch", 1.0 / (0.1 * deg).powi(2)),
-        ("roll", 1.0 / (0.1 * deg).powi(2)),
-    ];
+    let q = bryson();
     let w = weights_by_name(&sys, &q, 1.0 / 1500f64.powi(2)).unwrap();
     let d = design(&car, &road, &w).unwrap();
     let report = d.regulator.riccati.as_ref().unwrap();
@@ -89,12 +94,7 @@ fn the_full_car_lqg_is_stable_and_the_embedded_step_reproduces_it_bit_for_bit() 
     use rideheight_controller::{Controller, Gains};
     let (car, road) = setup();
     let sys = fullcar::model(&car).unwrap();
-    let deg = std::f64::consts::PI / 180.0;
-    let q = [
-        ("CPDP", 1.0 / 0.002f64.powi(2)),
-        ("pitch", 1.0 / (0.1 * deg).powi(2)),
-        ("roll", 1.0 / (0.1 * deg).powi(2)),
-    ];
+    let q = bryson();
     let w = weights_by_name(&sys, &q, 1.0 / 1500f64.powi(2)).unwrap();
     let l = rideheight_study::fullcar::lqg(&car, &road, &w, 1e-3, 0.5e-3).unwrap();
     assert!(
