@@ -314,14 +314,18 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
     let q: Vec<(&str, f64)> = o.q.iter().map(|(k, v)| (k.as_str(), *v)).collect();
     let w = weights_by_name(&sys, &q, o.r)?;
     let d = design(&o.car, &o.road, &w)?;
-    let runs = [
-        LapControl::Passive,
-        LapControl::Feedback,
-        LapControl::FeedbackAndFeedforward,
-    ]
-    .iter()
-    .map(|&c| run_lap(&d, &lap, c, h))
-    .collect::<Result<Vec<_>, _>>()?;
+    let mut controls = vec![LapControl::Feedback, LapControl::FeedbackAndFeedforward];
+    if rideheight_study::lap::lap_run_is_stable(&d, LapControl::Passive)? {
+        controls.insert(0, LapControl::Passive);
+    } else {
+        eprintln!(
+            "note: the passive car is unstable (its negative aero spring has no spring against it); it is left out of the lap"
+        );
+    }
+    let runs = controls
+        .iter()
+        .map(|&c| run_lap(&d, &lap, c, h))
+        .collect::<Result<Vec<_>, _>>()?;
     let label = format!("{}, designed on {}", d.describe(), o.road.describe());
     let dir = crate::args::write_dir(&dest, |p| write_lap(&o.car.name, &label, &d, &lap, &runs, h, p))?;
     let idx = |n: &str| sys.outputs.iter().position(|s| s.name == n).expect("output");

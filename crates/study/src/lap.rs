@@ -216,7 +216,30 @@ impl LapRun {
 /// 200 s at 1 ms).
 pub const MAX_LAP_STEPS: usize = 200_000;
 
-/// Runs the design `d` over `lap` at step `h` (s) with `control`.
+/// The modes of `a` that grow (`Re λ > 100·n·ε·‖A‖`), in words, or `None`.
+fn growing_modes(a: &Mat) -> Result<Option<String>, StudyError> {
+    let tol = 1e2 * (a.nrows() as f64) * f64::EPSILON * a.norm();
+    let list: Vec<String> = rideheight_equations::eigenvalues(a)
+        .map_err(rideheight_control::ControlError::from)?
+        .iter()
+        .filter(|e| e.0 > tol && e.1 >= 0.0)
+        .map(|e| format!("λ = {:.4e} ± {:.4e}i", e.0, e.1))
+        .collect();
+    Ok((!list.is_empty()).then(|| list.join(", ")))
+}
+
+/// Whether the car run with `control` is stable (no growing mode): the passive car on the
+/// paper's ideal actuators is not (its negative aero spring has nothing to resist it).
+pub fn lap_run_is_stable(d: &FullCarDesign, control: LapControl) -> Result<bool, StudyError> {
+    let f1 = match control {
+        LapControl::Passive => Mat::zeros(d.sys.m(), d.sys.n()),
+        _ => d.regulator.f1.clone(),
+    };
+    Ok(growing_modes(&(&d.sys.a - &d.sys.b * &f1))?.is_none())
+}
+
+/// Runs the design `d` over `lap` at step `h` (s) with `control`; a loop with a growing
+/// mode (the passive paper car) is refused rather than run.
 pub fn run_lap(d: &FullCarDesign, lap: &Lap, control: LapControl, h: f64) -> Result<LapRun, StudyError> {
     let steps = (lap.duration() / h).round() as usize;
     if !(h > 0.0 && h.is_finite()) || steps == 0 || steps > MAX_LAP_STEPS {
@@ -257,6 +280,15 @@ pub fn run_lap(d: &FullCarDesign, lap: &Lap, control: LapControl, h: f64) -> Res
         _ => Mat::zeros(m, 2),
     };
     let acl = &sys.a - &sys.b * &f1;
+    if let Some(growing) = growing_modes(&acl)? {
+        return Err(StudyError::Vehicle(VehicleError::BadValue {
+            key: "lap run".into(),
+            value: control.label().into(),
+            allowed: format!(
+                "a car that is stable this way: this loop has growing modes ({growing}), so its response over the lap is no number at all"
+            ),
+        }));
+    }
     let ea = sys.e.columns(4, 2).into_owned() - &sys.b * &f2a;
     let disc = Discretized::new(&acl, &ea, h, None)?;
     let tr = rideheight_control::sim::simulate(&disc, &vec![0.0; n], steps, |_, t, v| v.copy_from_slice(&lap.at(t)), 0);
@@ -281,6 +313,7 @@ struct LapPage<'a> {
     duration: String,
     step_ms: String,
     design: &'a str,
+    passive_unstable: bool,
     columns: Vec<String>,
     rows: Vec<(String, Vec<String>)>,
     figures: Vec<crate::html::Figure>,
@@ -467,6 +500,7 @@ pub fn write_lap(
         duration: format!("{:.2}", lap.duration()),
         step_ms: format!("{}", h * 1e3),
         design,
+        passive_unstable: !runs.iter().any(|r| r.control == LapControl::Passive),
         columns,
         rows,
         figures,

@@ -94,3 +94,28 @@ fn a_steady_corner_settles_at_the_static_equilibrium_and_feedforward_levels_the_
     // feedforward of the measured a_y flatter still.
     assert!(end[1] < 0.7 * end[0] && end[2] < 0.2 * end[1], "{end:?}");
 }
+
+#[test]
+fn an_unstable_passive_car_is_refused_not_run() {
+    // The paper's car has nothing but ideal actuators: on its own its negative aero spring
+    // diverges, so a passive run over the lap would be numbers without meaning.
+    let car = FullCarParams::builtin("march-83c-full").unwrap();
+    let road = FourTracks::new(
+        RoadModel::iso(IsoClass::A, car.speed, 0.01),
+        car.track[0],
+        car.speed,
+        None,
+    )
+    .unwrap();
+    let sys = fullcar::model(&car).unwrap();
+    let w = weights_by_name(&sys, &[("CPDP", 1e6), ("pitch", 1e6), ("roll", 1e6)], 2.0).unwrap();
+    let d = design(&car, &road, &w).unwrap();
+    assert!(!rideheight_study::lap::lap_run_is_stable(&d, LapControl::Passive).unwrap());
+    assert!(rideheight_study::lap::lap_run_is_stable(&d, LapControl::Feedback).unwrap());
+    let e = run_lap(&d, &Lap::synthetic(), LapControl::Passive, 1e-3)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("growing modes"), "{e}");
+    let r = run_lap(&d, &Lap::synthetic(), LapControl::Feedback, 1e-3).unwrap();
+    assert!(r.y.iter().all(|v| v.is_finite()) && r.peak(1) < 0.01);
+}
