@@ -296,8 +296,7 @@ pub fn run(
             })
         }
         _ => {
-            let ecl = &sys.e - &sys.b * &reg.f2;
-            let d = Discretized::new(&acl, &ecl, h, None)?;
+            let d = Discretized::new(&acl, &road_input_matrix(sys, reg, &acl), h, None)?;
             let tr = simulate(
                 &d,
                 &vec![0.0; n],
@@ -312,6 +311,10 @@ pub fn run(
                     w[(i, k)] = r[i];
                 }
             }
+            let mut tr = tr;
+            if sys.e_rate.iter().any(|v| *v != 0.0) {
+                tr.x += &sys.e_rate * &w;
+            }
             let y = apply_columns(&sys.c, &tr.x);
             let u = apply_columns(&(-&reg.f1), &tr.x) - apply_columns(&reg.f2, &w);
             Ok(Response {
@@ -323,6 +326,20 @@ pub fn run(
             })
         }
     }
+}
+
+/// The input matrix of a deterministic road held over each step. The tyre dampers feel the
+/// road's velocity, `x' = A_cl·x + E_cl·w + E_rate·ẇ` with `E_cl = E − B·F2`; with
+/// `ξ = x − E_rate·w` this is `ξ' = A_cl·ξ + (E_cl + A_cl·E_rate)·w`, which a zero-order hold
+/// of `w` samples exactly, and the plant state is `x = ξ + E_rate·w` (a road step under a
+/// damped tyre moves the wheel's velocity at once by `c_t·Δw/m_u`, the impulse of its
+/// damper). Without tyre damping `E_rate = 0` and `ξ = x`.
+fn road_input_matrix(sys: &StateSpace, reg: &Regulator, acl: &Mat) -> Mat {
+    let ecl = &sys.e - &sys.b * &reg.f2;
+    if sys.e_rate.iter().all(|v| *v == 0.0) {
+        return ecl;
+    }
+    ecl + acl * &sys.e_rate
 }
 
 /// The most steps one simulation may take (duration/step ≤ this, so at most one more
@@ -493,15 +510,26 @@ pub fn stream<E: From<ControlError>>(
             }
         }
         _ => {
-            let ecl = &sys.e - &sys.b * &reg.f2;
-            let d = Discretized::new(&acl, &ecl, h, None)?;
+            let d = Discretized::new(&acl, &road_input_matrix(sys, reg, &acl), h, None)?;
+            let rate = (sys.e_rate.iter().any(|v| *v != 0.0)).then(|| row_major(&sys.e_rate));
             let mut x = vec![0.0; n];
+            let mut plant = vec![0.0; n];
             let mut next = vec![0.0; n];
             let mut st = Stepper::new(&d, 0);
             for k in 0..=steps {
                 let t = k as f64 * h;
                 w.copy_from_slice(&scenario.road(t)[..q]);
-                emit(k, &x, &w, true)?;
+                match &rate {
+                    // The plant state x = ξ + E_rate·w (see `road_input_matrix`).
+                    Some(er) => {
+                        dot_rows(er, q, &w, &mut plant);
+                        for (p, xi) in plant.iter_mut().zip(&x) {
+                            *p += xi;
+                        }
+                        emit(k, &plant, &w, true)?;
+                    }
+                    None => emit(k, &x, &w, true)?,
+                }
                 if k < steps {
                     st.step(k, &x, &mut next, |_, t, v| v.copy_from_slice(&scenario.road(t)[..q]));
                     std::mem::swap(&mut x, &mut next);

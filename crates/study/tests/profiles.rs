@@ -42,3 +42,89 @@ fn measured_profile_from_csv() {
         .to_string();
     assert!(e.contains("line 3") && e.contains("increasing"), "{e}");
 }
+
+/// The tyre dampers feel the road's velocity: on the second built-in car (tyre damping
+/// 370 N·s/m) a (1 − cos) bump simulated by [`rideheight_study::scenario::run`] agrees with an
+/// independent RK4 integration of `x' = A_cl·x + E_cl·w + E_rate·ẇ` with the bump's analytic
+/// velocity, to the zero-order hold's first-order error; leaving `E_rate·ẇ` out (as the
+/// simulation once did) is more than ten times further off (measured: 18 times at a 0.1 ms step).
+#[test]
+fn a_bump_under_damped_tyres_includes_the_road_velocity() {
+    use rideheight_control::{Mat, Weights, design_lqr_feedforward};
+    let p = rideheight_vehicle::HalfCarParams::march_83c_active();
+    let sys = rideheight_vehicle::model(&p);
+    assert!(sys.e_rate.iter().any(|v| *v != 0.0), "the car has tyre damping");
+    let reg = design_lqr_feedforward(&sys, &rideheight_vehicle::road_filter(&p), &Weights::rho(1e6, 2, 2)).unwrap();
+    let (height, dur, delay) = (0.02, 0.05, p.wheelbase() / p.speed);
+    let sc = Scenario::RoadBump {
+        height,
+        duration: dur,
+        delay,
+    };
+    let (t_end, h) = (0.3, 1e-4);
+    let r = rideheight_study::scenario::run(&sys, &Mat::zeros(2, 2), &reg, &sc, t_end, h).unwrap();
+    let acl = &sys.a - &sys.b * &reg.f1;
+    let ecl = &sys.e - &sys.b * &reg.f2;
+    let w = 2.0 * std::f64::consts::PI / dur;
+    let prof = |t: f64| -> (f64, f64) {
+        if (0.0..=dur).contains(&t) {
+            (0.5 * height * (1.0 - (w * t).cos()), 0.5 * height * w * (w * t).sin())
+        } else {
+            (0.0, 0.0)
+        }
+    };
+    let road = |t: f64| {
+        let (f, fd) = prof(t);
+        let (r, rd) = prof(t - delay);
+        (
+            Mat::from_column_slice(2, 1, &[f, r]),
+            Mat::from_column_slice(2, 1, &[fd, rd]),
+        )
+    };
+    let rhs = |t: f64, x: &Mat| {
+        let (wv, wd) = road(t);
+        &acl * x + &ecl * wv + &sys.e_rate * wd
+    };
+    let n = sys.n();
+    let mut x = Mat::zeros(n, 1);
+    let hh = 1e-5;
+    let mut worst = 0.0f64;
+    let mut worst_without = 0.0f64;
+    let scale = r.x.amax();
+    let without = {
+        // The same run without the road velocity: x' = A_cl·x + E_cl·w, held.
+        let d = rideheight_control::Discretized::new(&acl, &ecl, h, None).unwrap();
+        rideheight_control::simulate(
+            &d,
+            &vec![0.0; n],
+            r.t.len() - 1,
+            |_, t, v| v.copy_from_slice(&sc.road_at(t)),
+            0,
+        )
+        .x
+    };
+    let per = (h / hh).round() as usize;
+    for k in 0..r.t.len() {
+        let t = r.t[k];
+        for i in 0..n {
+            worst = worst.max((r.x[(i, k)] - x[(i, 0)]).abs());
+            worst_without = worst_without.max((without[(i, k)] - x[(i, 0)]).abs());
+        }
+        for j in 0..per {
+            let s = t + j as f64 * hh;
+            let k1 = rhs(s, &x);
+            let k2 = rhs(s + 0.5 * hh, &(&x + &k1 * (0.5 * hh)));
+            let k3 = rhs(s + 0.5 * hh, &(&x + &k2 * (0.5 * hh)));
+            let k4 = rhs(s + hh, &(&x + &k3 * hh));
+            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (hh / 6.0);
+        }
+    }
+    assert!(worst <= 0.02 * scale, "worst {worst:e} of {scale:e}");
+    assert!(
+        worst_without >= 10.0 * worst,
+        "without the road velocity {worst_without:e} vs {worst:e}"
+    );
+    eprintln!(
+        "bump on damped tyres: worst state error {worst:.3e} (with E_rate·ẇ), {worst_without:.3e} (without), scale {scale:.3e}"
+    );
+}

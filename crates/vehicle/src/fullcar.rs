@@ -216,6 +216,26 @@ impl FullCarParams {
         Ok(car)
     }
 
+    /// The names of the built-in full cars (without `builtin:`).
+    pub const BUILTIN: &'static [&'static str] = &["march-83c-full", "march-83c-active-full"];
+
+    /// The car at another forward speed `v` (m/s): the aero stiffness scales with dynamic
+    /// pressure, `k_a(V) = k_a·(V/V_ref)²` with `V_ref` the car's `speed`, as the half-car's
+    /// [`HalfCarParams::at_speed`]; everything else is unchanged.
+    pub fn at_speed(&self, v: f64) -> Result<Self, VehicleError> {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(VehicleError::BadValue {
+                key: "speed".into(),
+                value: format!("{v} m/s"),
+                allowed: "a speed greater than zero".into(),
+            });
+        }
+        let mut p = self.clone();
+        p.k_a = self.k_a * (v / self.speed).powi(2);
+        p.speed = v;
+        Ok(p)
+    }
+
     /// The built-in full cars by name: `march-83c-full` (the paper's car on four corners) and
     /// `march-83c-active-full` (the second built-in car on four corners), with the roll
     /// geometry of [`RollGeometry::march_83c`].

@@ -9,6 +9,7 @@
 
 #![deny(missing_docs)]
 
+pub mod any_car;
 pub mod car;
 pub mod four_tracks;
 pub mod fullcar;
@@ -18,6 +19,7 @@ pub mod road;
 pub mod sensors;
 pub mod units;
 
+pub use any_car::AnyCar;
 pub use car::HalfCarParams;
 pub use halfcar::{MatrixSource, augmented, model, model_from, printed_model, road_filter};
 
