@@ -219,6 +219,15 @@ pub fn fill_gaussian(rng: &mut ChaCha8Rng, out: &mut [f64]) {
     }
 }
 
+/// `len` independent standard normals from their own stream seeded by `seed` (ChaCha8,
+/// [`fill_gaussian`]): for an initial state drawn apart from a simulation's noise.
+pub fn gaussian_vector(seed: u64, len: usize) -> Vec<f64> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut v = vec![0.0; len];
+    fill_gaussian(&mut rng, &mut v);
+    v
+}
+
 /// The noisy autonomous step `x ← Φ·x + L·ξ` with the order `N` known at compile time.
 fn noisy_fixed<const N: usize>(
     phi: &[f64],

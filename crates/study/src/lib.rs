@@ -18,6 +18,7 @@ pub mod export;
 pub mod figures;
 pub mod fullcar;
 pub mod fullcar_report;
+pub mod fullcar_sim;
 pub(crate) mod html;
 pub mod lap;
 pub mod nonlinear;
