@@ -39,16 +39,18 @@ impl From<Matrices> for MatrixSource {
 /// The car and model options shared by every command.
 #[derive(Args, Clone)]
 pub struct CarArgs {
-    /// Car file (TOML); default: the built-in 1983 March 83C at 200 mph.
+    /// Car file (TOML, a half-car or a full car: `rideheight car init [--full]` writes one),
+    /// or builtin:march-83c, builtin:march-83c-active, builtin:march-83c-full,
+    /// builtin:march-83c-active-full; default: the built-in 1983 March 83C at 200 mph.
     #[arg(long)]
-    car: Option<PathBuf>,
-    /// Model matrices.
+    pub(crate) car: Option<PathBuf>,
+    /// Model matrices (the half-car's: a full car has only its derived model).
     #[arg(long, value_enum, default_value_t = Matrices::Derived)]
-    matrices: Matrices,
+    pub(crate) matrices: Matrices,
     /// Run the car at another speed, e.g. "150 mph" (bare number: m/s): k_a scales with
     /// (V/V_ref)².
     #[arg(long, allow_hyphen_values = true)]
-    speed: Option<String>,
+    pub(crate) speed: Option<String>,
 }
 
 /// Loads the car of `--car`, at `--speed` if given.
@@ -66,20 +68,24 @@ pub(crate) fn load_car(c: &CarArgs) -> Result<rideheight_vehicle::HalfCarParams,
 /// Weights: ρ (Q = ρ·I, R = I), explicit diagonals, or Bryson's rule.
 #[derive(Args, Clone)]
 pub struct WeightArgs {
-    /// QR ratio ρ > 0: Q = ρ·I, R = I.
+    /// QR ratio ρ ≥ 0: Q = ρ·I, R = I (full car: ρ on CPDP, pitch and roll, R = 2 per
+    /// corner, the half-car's R = 1 per axle).
     #[arg(long, default_value_t = 1e6, conflicts_with = "q", allow_hyphen_values = true)]
-    rho: f64,
-    /// Output weights "q_cpdp,q_pitch" (diagonal of Q, each ≥ 0, not both 0); overrides --rho.
+    pub(crate) rho: f64,
+    /// Output weights "q_cpdp,q_pitch" (diagonal of Q, each ≥ 0); overrides --rho. Full car:
+    /// by name, "CPDP=1e6,pitch=1e6,roll=1e6" (others 0).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q: Option<String>,
+    /// Input weights "r_front,r_rear" (diagonal of R, each > 0; default 1,1). Full car: one
+    /// weight per corner force (default 2).
     #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    q: Option<Vec<f64>>,
-    /// Input weights "r_front,r_rear" (diagonal of R, each > 0; default 1,1).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
-    r: Option<Vec<f64>>,
+    pub(crate) r: Option<Vec<f64>>,
     /// Bryson's rule instead: acceptable RMS "CPDP,pitch,force" or "CPDP,pitch,front
     /// force,rear force" with units, e.g. "2 mm,0.1 deg,1 kN": Q = diag(1/CPDP², 1/pitch²),
-    /// R = diag(1/force²).
+    /// R = diag(1/force²). Full car: "CPDP,pitch,roll,force per corner", e.g. "2 mm,0.1
+    /// deg,0.1 deg,1.5 kN".
     #[arg(long, conflicts_with_all = ["rho", "q", "r"])]
-    bryson: Option<String>,
+    pub(crate) bryson: Option<String>,
 }
 
 impl WeightArgs {
@@ -88,7 +94,22 @@ impl WeightArgs {
         if let Some(b) = &self.bryson {
             return bryson(b);
         }
-        check_weights(self.rho, self.q.as_deref(), self.r.as_deref())
+        let q = match &self.q {
+            None => None,
+            Some(text) => Some(
+                text.split(',')
+                    .map(|p| {
+                        p.trim().parse::<f64>().map_err(|_| {
+                            Failure::input(format!(
+                                "--q {text}: {:?} is not a number; give two output weights, CPDP and pitch, e.g. --q 1e6,1e6 (named weights are the full car's)",
+                                p.trim()
+                            ))
+                        })
+                    })
+                    .collect::<Result<Vec<f64>, Failure>>()?,
+            ),
+        };
+        check_weights(self.rho, q.as_deref(), self.r.as_deref())
     }
 }
 
@@ -208,12 +229,12 @@ pub fn paper(a: PaperArgs) -> Result<(), Failure> {
 #[command(after_help = concat!("Prints the design (or --json) to standard output; writes no file.\n\n", units_help!()))]
 pub struct DesignArgs {
     #[command(flatten)]
-    car: CarArgs,
+    pub(crate) car: CarArgs,
     #[command(flatten)]
-    weights: WeightArgs,
+    pub(crate) weights: WeightArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 fn make(
@@ -230,6 +251,9 @@ fn make(
 
 /// Runs `rideheight design`.
 pub fn design(a: DesignArgs) -> Result<(), Failure> {
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::design_full(&car, &a);
+    }
     let (sys, _, reg) = make(&a.car, &a.weights)?;
     let w = a.weights.weights()?;
     if a.json {
@@ -304,6 +328,8 @@ pub fn design(a: DesignArgs) -> Result<(), Failure> {
 pub enum ScenarioKind {
     /// Initial pitch θ0 (the paper's 0.1 rad).
     InitialPitch,
+    /// Initial roll of --theta0 (a full car only).
+    InitialRoll,
     /// Road sine under both axles (rear delayed by wheelbase/speed).
     RoadSine,
     /// Road step.
@@ -320,6 +346,17 @@ pub enum ScenarioKind {
     Profile,
 }
 
+/// Which wheels a full car's road runs under.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Side {
+    /// Both sides (the half-car's road).
+    Both,
+    /// The left wheels only (the right track level).
+    Left,
+    /// The right wheels only.
+    Right,
+}
+
 /// The longest generated random-profile road (points every 5 cm).
 const MAX_PROFILE_POINTS: f64 = 2e6;
 
@@ -333,53 +370,58 @@ const MAX_PROFILE_POINTS: f64 = 2e6;
 ))]
 pub struct SimulateArgs {
     #[command(flatten)]
-    car: CarArgs,
+    pub(crate) car: CarArgs,
     #[command(flatten)]
-    weights: WeightArgs,
+    pub(crate) weights: WeightArgs,
     /// What to simulate.
     #[arg(long, value_enum, default_value_t = ScenarioKind::InitialPitch)]
-    scenario: ScenarioKind,
-    /// Initial pitch for initial-pitch, e.g. 0.1 or "5 deg" (bare number: rad).
+    pub(crate) scenario: ScenarioKind,
+    /// Initial pitch for initial-pitch (initial roll for initial-roll), e.g. 0.1 or "5 deg"
+    /// (bare number: rad).
     #[arg(long, default_value = "0.1", allow_hyphen_values = true)]
-    theta0: String,
+    pub(crate) theta0: String,
+    /// A full car's road under both sides, or the left or right wheels only (a measured
+    /// profile with two height columns gives left and right itself).
+    #[arg(long, value_enum, default_value_t = Side::Both)]
+    pub(crate) side: Side,
     /// Road amplitude / step height / bump height / random-road RMS, e.g. "1 in" (bare number: m).
     #[arg(long, default_value = "1 in", allow_hyphen_values = true)]
-    amplitude: String,
+    pub(crate) amplitude: String,
     /// Sine frequency, e.g. 5 or "5 Hz" (bare number: Hz); below 1/(2·step).
     #[arg(long, default_value = "5 Hz", allow_hyphen_values = true)]
-    frequency: String,
+    pub(crate) frequency: String,
     /// Bump duration under one axle, e.g. "50 ms" (bare number: s); at least two steps.
     #[arg(long, default_value = "50 ms", allow_hyphen_values = true)]
-    bump: String,
+    pub(crate) bump: String,
     /// Seed of the random road.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Road model for random-profile: `paper` or `iso:A` … `iso:H`.
     #[arg(long, default_value = "iso:C")]
-    road: String,
+    pub(crate) road: String,
     /// RMS of the paper's road for random-profile, e.g. "1 cm" (bare number: m).
     #[arg(long, default_value = "1 cm", allow_hyphen_values = true)]
-    road_rms: String,
+    pub(crate) road_rms: String,
     /// CSV file of the measured profile (distance m, height m) for `--scenario profile`; it
     /// must cover 0 to speed·duration.
     #[arg(long)]
-    profile: Option<PathBuf>,
+    pub(crate) profile: Option<PathBuf>,
     /// Duration, e.g. "10 s" (bare number: s).
     #[arg(long, default_value = "10 s", allow_hyphen_values = true)]
-    duration: String,
+    pub(crate) duration: String,
     /// Time step, e.g. "1 ms" (bare number: s); duration/step at most 10000000.
     #[arg(long, default_value = "1 ms", allow_hyphen_values = true)]
-    step: String,
+    pub(crate) step: String,
     /// Write the CSV here instead of standard output (see Output below).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Replace --out even if rideheight did not write it.
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
     /// Non-linear: clip forces to the car's force_limit_front/rear and engage bump stops
     /// beyond its stroke_limit_front/rear; prints what the limits did to standard error.
     #[arg(long)]
-    nonlinear: bool,
+    pub(crate) nonlinear: bool,
 }
 
 /// `--duration` at `--step`, within [`MAX_STEPS`].
@@ -407,6 +449,19 @@ fn warn(msg: String) {
 
 /// Runs `rideheight simulate`.
 pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::simulate_full(&car, &a);
+    }
+    if !matches!(a.side, Side::Both) {
+        return Err(Failure::input(
+            "--side: a half-car has one wheel track (left and right are a full car's; pass a full car, e.g. --car builtin:march-83c-active-full)",
+        ));
+    }
+    if matches!(a.scenario, ScenarioKind::InitialRoll) {
+        return Err(Failure::input(
+            "--scenario initial-roll: a half-car does not roll (pass a full car, e.g. --car builtin:march-83c-active-full)",
+        ));
+    }
     let p = load_car(&a.car)?;
     let (duration, step) = duration_and_step(&a.duration, &a.step)?;
     let amp = length("amplitude", &a.amplitude)?;
@@ -430,6 +485,9 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
     let (sys, ad, reg) = make(&a.car, &a.weights)?;
     let sc = match a.scenario {
         ScenarioKind::InitialPitch => Scenario::InitialPitch { theta0 },
+        ScenarioKind::InitialRoll => {
+            return Err(Failure::input("--scenario initial-roll: a half-car does not roll"));
+        }
         ScenarioKind::RoadSine => {
             let nyquist = 0.5 / step;
             if frequency >= nyquist {
@@ -631,19 +689,19 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
 ))]
 pub struct SweepArgs {
     #[command(flatten)]
-    car: CarArgs,
+    pub(crate) car: CarArgs,
     /// Number of log-spaced ρ in [1e0, 1e9] (1 to 100000).
     #[arg(long, default_value_t = 200, allow_hyphen_values = true)]
-    points: usize,
+    pub(crate) points: usize,
     /// Print JSON instead of CSV.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
     /// Write here instead of standard output (see Output below).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Replace --out even if rideheight did not write it.
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// Runs `rideheight sweep`.
@@ -796,45 +854,45 @@ const MAX_MC_STEPS: f64 = 1e9;
 ))]
 pub struct AnalyzeArgs {
     #[command(flatten)]
-    car: CarArgs,
+    pub(crate) car: CarArgs,
     #[command(flatten)]
-    weights: WeightArgs,
+    pub(crate) weights: WeightArgs,
     /// Analyse the passive car (springs and dampers only, no actuator force) instead.
     #[arg(long)]
-    passive: bool,
+    pub(crate) passive: bool,
     /// The road: `paper` (the paper's filtered white noise, independent tracks) or `iso:A` …
     /// `iso:H` (ISO 8608 class at the car's speed, the rear wheels on the front's track);
     /// append `+independent` or `+delay` (`+delay:N`: Padé order N) to choose the tracks.
     #[arg(long, default_value = "paper")]
-    road: String,
+    pub(crate) road: String,
     /// RMS road height of the paper's road, e.g. "1 cm" (bare number: m).
     #[arg(long, default_value = "1 cm", allow_hyphen_values = true)]
-    road_rms: String,
+    pub(crate) road_rms: String,
     /// Tyre contact-patch length for a band-limited road, e.g. "160 mm" (default: the car's
     /// tyre_contact_length; 0: point contact).
     #[arg(long)]
-    contact_length: Option<String>,
+    pub(crate) contact_length: Option<String>,
     /// Also run this many seeded Monte Carlo simulations (in parallel) and compare (at most
     /// 10000).
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
-    monte_carlo: usize,
+    pub(crate) monte_carlo: usize,
     /// Length of each Monte Carlo run, e.g. "100 s" (bare number: s).
     #[arg(long, default_value = "100 s", allow_hyphen_values = true)]
-    mc_duration: String,
+    pub(crate) mc_duration: String,
     /// First seed of the Monte Carlo runs (run k uses seed + k): change it to draw fresh noise,
     /// e.g. when comparing two roads.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Print JSON instead of a table.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
     /// Also write analyze.json, analyze.csv and analyze.html into this directory (see Output
     /// below).
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// Write into --out even if it holds files rideheight did not write (they are kept).
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// The road of `--road` with `--road-rms` for the paper's and `--contact-length`
@@ -872,6 +930,9 @@ pub(crate) fn road_model(
 /// Runs `rideheight analyze`.
 pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     use rideheight_study::analysis::{analyze as run_analysis, design_for_road, monte_carlo_weighted, passive};
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::analyze_full(&car, &a);
+    }
     let p = load_car(&a.car)?;
     let w = a.weights.weights()?;
     let sys = model_from(&p, a.car.matrices.into());
@@ -1014,32 +1075,32 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
 ))]
 pub struct TradeoffArgs {
     #[command(flatten)]
-    car: CarArgs,
+    pub(crate) car: CarArgs,
     /// Designs per sweep (ρ in [1e0, 1e9]; pitch/CPDP weight ratio in [1e-3, 1e3]; actuator
     /// bandwidth in [1, 100] Hz); 2 to 10000.
     #[arg(long, default_value_t = 100, allow_hyphen_values = true)]
-    points: usize,
+    pub(crate) points: usize,
     /// The road: `paper` or `iso:A` … `iso:H` (ISO 8608 class at the car's speed, rear on
     /// the front's track), optionally with `+independent` or `+delay`.
     #[arg(long, default_value = "paper")]
-    road: String,
+    pub(crate) road: String,
     /// RMS road height of the paper's road, e.g. "1 cm" (bare number: m).
     #[arg(long, default_value = "1 cm", allow_hyphen_values = true)]
-    road_rms: String,
+    pub(crate) road_rms: String,
     /// Tyre contact-patch length for a band-limited road (default: the car's
     /// tyre_contact_length; 0: point contact).
     #[arg(long)]
-    contact_length: Option<String>,
+    pub(crate) contact_length: Option<String>,
     /// Largest ρ of the ρ sweep (from 1); the other sweeps run at ρ_max·1e-3. A car on
     /// passive springs needs about 1e14 before its actuators matter.
     #[arg(long, default_value_t = 1e9)]
-    rho_max: f64,
+    pub(crate) rho_max: f64,
     /// Output directory (see Output below).
     #[arg(long, default_value = "results/tradeoff")]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Write into --out even if it holds files rideheight did not write (they are kept).
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// Runs `rideheight tradeoff`.
@@ -1051,6 +1112,9 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
         10_000,
         "three sweeps of that many designs, about half a minute",
     )?;
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::tradeoff_full(&car, &a);
+    }
     let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
     // Every design is for the road analysed (tradeoff::tradeoff); `ad` is the filter of the

@@ -72,7 +72,7 @@ pub(crate) fn check_sample_period(
     Ok(None)
 }
 
-fn timing(h: &str, tau: &str) -> Result<(f64, f64), Failure> {
+pub(crate) fn timing(h: &str, tau: &str) -> Result<(f64, f64), Failure> {
     let hv = time("sample-period", h)?;
     let t = non_negative("delay", tau, Dimension::Time)?;
     if t > hv {
@@ -99,24 +99,24 @@ fn checked_weights(w: &WeightArgs) -> Result<Weights, Failure> {
 ))]
 pub struct DigitalArgs {
     #[command(flatten)]
-    car: CarArgs,
+    pub(crate) car: CarArgs,
     #[command(flatten)]
-    weights: WeightArgs,
+    pub(crate) weights: WeightArgs,
     /// Sample period of the design, e.g. "2 ms" (bare number: s).
     #[arg(long, default_value = "2 ms", allow_hyphen_values = true)]
-    sample_period: String,
+    pub(crate) sample_period: String,
     /// Computation delay of the design (0 ≤ τ ≤ h), e.g. "1 ms" or 0 (bare number: s).
     #[arg(long, default_value = "1 ms", allow_hyphen_values = true)]
-    delay: String,
+    pub(crate) delay: String,
     /// Shortest sample period of the study grid (bare number: s).
     #[arg(long, default_value = "0.5 ms", allow_hyphen_values = true)]
-    h_min: String,
+    pub(crate) h_min: String,
     /// Longest sample period of the study grid, at most 1 s (bare number: s).
     #[arg(long, default_value = "100 ms", allow_hyphen_values = true)]
-    h_max: String,
+    pub(crate) h_max: String,
     /// Number of log-spaced sample periods in the grid (2 to 1000).
     #[arg(long, default_value_t = 25, allow_hyphen_values = true)]
-    points: usize,
+    pub(crate) points: usize,
     /// Delay fractions τ/h of the grid, each in [0, 1] (at most 21).
     #[arg(
         long,
@@ -124,22 +124,34 @@ pub struct DigitalArgs {
         default_value = "0,0.25,0.5,0.75,1",
         allow_hyphen_values = true
     )]
-    fractions: Vec<f64>,
+    pub(crate) fractions: Vec<f64>,
     /// Initial pitch of the cost's response, e.g. 0.1 or "5 deg" (bare number: rad).
     #[arg(long, default_value = "0.1", allow_hyphen_values = true)]
     theta0: String,
     /// Output directory (see Output below).
     #[arg(long, default_value = "results/digital")]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Write into --out even if it holds files rideheight did not write (they are kept).
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
-/// Runs `rideheight digital`.
-pub fn digital(a: DigitalArgs) -> Result<(), Failure> {
-    let p = load_car(&a.car)?;
-    let w = checked_weights(&a.weights)?;
+/// The grid and the design point of `rideheight digital`, checked.
+pub(crate) struct Grid {
+    /// The design's sample period and delay (s).
+    pub(crate) h: f64,
+    pub(crate) tau: f64,
+    /// The grid's longest sample period (s).
+    pub(crate) h_max: f64,
+    /// The grid's sample periods, log-spaced (s).
+    pub(crate) hs: Vec<f64>,
+    /// The delay fractions τ/h.
+    pub(crate) fracs: Vec<f64>,
+    /// Initial pitch of the cost's response (rad).
+    pub(crate) theta0: f64,
+}
+
+fn grid(a: &DigitalArgs) -> Result<Grid, Failure> {
     let (h, tau) = timing(&a.sample_period, &a.delay)?;
     let h_min = time("h-min", &a.h_min)?;
     let h_max = time("h-max", &a.h_max)?;
@@ -180,6 +192,37 @@ pub fn digital(a: DigitalArgs) -> Result<(), Failure> {
             a.theta0
         )));
     }
+    let hs: Vec<f64> = (0..a.points)
+        .map(|i| h_min * (h_max / h_min).powf(i as f64 / (a.points - 1) as f64))
+        .collect();
+    let mut fracs = a.fractions.clone();
+    fracs.dedup();
+    Ok(Grid {
+        h,
+        tau,
+        h_max,
+        hs,
+        fracs,
+        theta0,
+    })
+}
+
+/// Runs `rideheight digital`.
+pub fn digital(a: DigitalArgs) -> Result<(), Failure> {
+    let g = grid(&a)?;
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::digital_full(&car, &a, &g);
+    }
+    let p = load_car(&a.car)?;
+    let w = checked_weights(&a.weights)?;
+    let Grid {
+        h,
+        tau,
+        h_max,
+        hs,
+        fracs,
+        theta0,
+    } = g;
     let warning = check_sample_period("sample-period", &a.sample_period, h, &p, &w)?;
     let nyquist = std::f64::consts::PI / fastest_controlled_mode(&p, &w)?.0;
     if h_max >= nyquist {
@@ -190,11 +233,6 @@ pub fn digital(a: DigitalArgs) -> Result<(), Failure> {
         )));
     }
     let dest = out_dir(&a.out, a.force)?;
-    let hs: Vec<f64> = (0..a.points)
-        .map(|i| h_min * (h_max / h_min).powf(i as f64 / (a.points - 1) as f64))
-        .collect();
-    let mut fracs = a.fractions.clone();
-    fracs.dedup();
     let bar = Progress::new(
         &format!("digital: {} sample periods × {} delay fractions", a.points, fracs.len()),
         None,
@@ -219,7 +257,7 @@ pub fn digital(a: DigitalArgs) -> Result<(), Failure> {
         naive_cost_ratio: pt.naive_cost_ratio,
         warnings: warning.into_iter().collect(),
     };
-    let dir = write_dir(&dest, |d| write_delay_study(&p, &summary, &st, d))?;
+    let dir = write_dir(&dest, |d| write_delay_study(&p, &p.name, &summary, &st, d))?;
     println!(
         "delay-aware design at h = {} ms, τ = {} ms on {} design states + 2 held forces",
         h * 1e3,
@@ -271,36 +309,36 @@ pub fn digital(a: DigitalArgs) -> Result<(), Failure> {
 #[derive(Args)]
 pub struct LqgArgs {
     #[command(flatten)]
-    car: CarArgs,
+    pub(crate) car: CarArgs,
     #[command(flatten)]
-    weights: WeightArgs,
+    pub(crate) weights: WeightArgs,
     /// Sample period, e.g. "1 ms" (bare number: s); shorter than π/|λ| of the fastest
     /// open-loop mode the design must control.
     #[arg(long, default_value = "1 ms", allow_hyphen_values = true)]
-    sample_period: String,
+    pub(crate) sample_period: String,
     /// Computation delay (0 ≤ τ ≤ h), e.g. "0.5 ms" (bare number: s).
     #[arg(long, default_value = "0.5 ms", allow_hyphen_values = true)]
-    delay: String,
+    pub(crate) delay: String,
     /// Sensor set: names (laser_front, laser_rear, gyro, accel_front, accel_rear,
     /// stroke_front, stroke_rear, force_front, force_rear) or groups (lasers, accels,
     /// strokes, forces, all). Noise levels come from the car file.
     #[arg(long, default_value = "lasers,gyro")]
-    sensors: String,
+    pub(crate) sensors: String,
     /// White force disturbance at each axle for the estimator and the simulation, e.g. 100
     /// or "100 N^2*s" (bare number: N²·s).
     #[arg(long, default_value = "100 N^2*s", allow_hyphen_values = true)]
-    force_disturbance: String,
+    pub(crate) force_disturbance: String,
     /// The road: `paper` or `iso:A` … `iso:H` (rear on the front's track), optionally
     /// `+independent` or `+delay`.
     #[arg(long, default_value = "paper")]
-    road: String,
+    pub(crate) road: String,
     /// RMS road height of the paper's road (bare number: m).
     #[arg(long, default_value = "1 cm", allow_hyphen_values = true)]
-    road_rms: String,
+    pub(crate) road_rms: String,
     /// Tyre contact-patch length for a band-limited road (default: the car's
     /// tyre_contact_length; 0: point contact).
     #[arg(long)]
-    contact_length: Option<String>,
+    pub(crate) contact_length: Option<String>,
 }
 
 fn lqg_options(p: &HalfCarParams, a: &LqgArgs) -> Result<(LqgOptions, Option<String>), Failure> {
@@ -338,26 +376,29 @@ fn lqg_options(p: &HalfCarParams, a: &LqgArgs) -> Result<(LqgOptions, Option<Str
 ))]
 pub struct LqgCommand {
     #[command(flatten)]
-    lqg: LqgArgs,
+    pub(crate) lqg: LqgArgs,
     /// Check stability for the aero stiffness off by up to ± this many percent, in (0, 100).
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
-    ka_percent: f64,
+    pub(crate) ka_percent: f64,
     /// Length of the seeded simulation, e.g. "30 s" (bare number: s); at most 5000000 samples.
     #[arg(long, default_value = "30 s", allow_hyphen_values = true)]
-    duration: String,
+    pub(crate) duration: String,
     /// Seed of the simulation's noise.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// Output directory (see Output below).
     #[arg(long, default_value = "results/lqg")]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Write into --out even if it holds files rideheight did not write (they are kept).
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// Runs `rideheight lqg`.
 pub fn lqg(a: LqgCommand) -> Result<(), Failure> {
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.lqg.car)? {
+        return crate::anycar::lqg_full(&car, &a);
+    }
     let p = load_car(&a.lqg.car)?;
     let (o, warning) = lqg_options(&p, &a.lqg)?;
     if !(a.ka_percent > 0.0 && a.ka_percent < 100.0) {
@@ -465,22 +506,25 @@ pub fn lqg(a: LqgCommand) -> Result<(), Failure> {
 ))]
 pub struct ExportArgs {
     #[command(flatten)]
-    lqg: LqgArgs,
+    pub(crate) lqg: LqgArgs,
     /// Force limit per actuator, e.g. "2 kN" (bare number: N; default: the car's force
     /// limits, else 10 kN).
     #[arg(long, allow_hyphen_values = true)]
-    force_limit: Option<String>,
+    pub(crate) force_limit: Option<String>,
     /// Output directory for gains.rs, gains.json, gains.h and rideheight_controller.c/.h (see
     /// Output below).
     #[arg(long, default_value = "results/export")]
-    out: PathBuf,
+    pub(crate) out: PathBuf,
     /// Write into --out even if it holds files rideheight did not write (they are kept).
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// Runs `rideheight export`.
 pub fn export(a: ExportArgs) -> Result<(), Failure> {
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.lqg.car)? {
+        return crate::anycar::export_full(&car, &a);
+    }
     let p = load_car(&a.lqg.car)?;
     let (o, _warning) = lqg_options(&p, &a.lqg)?;
     let lim = match &a.force_limit {

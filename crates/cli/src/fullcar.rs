@@ -74,41 +74,13 @@ fn options(a: FullCarArgs) -> Result<Options, Failure> {
     let road = FourTracks::new(base, car.track[0], car.speed, Some((tau, DEFAULT_PADE_ORDER)))?;
     let (q, r) = match &a.q {
         Some(text) => {
-            let mut q = Vec::new();
-            for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-                let (k, v) = part
-                    .split_once('=')
-                    .ok_or_else(|| Failure::input(format!("--q {part:?}: write NAME=WEIGHT, e.g. pitch=1e6")))?;
-                let v: f64 = v
-                    .trim()
-                    .parse()
-                    .ok()
-                    .filter(|v: &f64| *v >= 0.0 && v.is_finite())
-                    .ok_or_else(|| {
-                        Failure::input(format!(
-                            "--q {part:?}: the weight must be a finite number, zero or more"
-                        ))
-                    })?;
-                if q.iter().any(|(n, _): &(String, f64)| n == k.trim()) {
-                    return Err(Failure::input(format!(
-                        "--q {text:?}: {:?} is weighted twice",
-                        k.trim()
-                    )));
-                }
-                q.push((k.trim().to_string(), v));
-            }
-            if q.iter().all(|(_, v)| *v == 0.0) {
-                return Err(Failure::input(format!(
-                    "--q {text:?}: at least one output weight must be positive"
-                )));
-            }
             if !(a.r > 0.0 && a.r.is_finite()) {
                 return Err(Failure::input(format!(
                     "--r {}: the input weight must be a finite number greater than zero",
                     a.r
                 )));
             }
-            (q, a.r)
+            (named_q(text)?, a.r)
         }
         None => bryson(&a.bryson)?,
     };
@@ -121,9 +93,43 @@ fn options(a: FullCarArgs) -> Result<Options, Failure> {
     })
 }
 
+/// Output weights by name from "NAME=WEIGHT,…" (`--q`): each finite and ≥ 0, none twice, at
+/// least one positive.
+pub(crate) fn named_q(text: &str) -> Result<Vec<(String, f64)>, Failure> {
+    let mut q = Vec::new();
+    for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
+        let (k, v) = part
+            .split_once('=')
+            .ok_or_else(|| Failure::input(format!("--q {part:?}: write NAME=WEIGHT, e.g. pitch=1e6")))?;
+        let v: f64 = v
+            .trim()
+            .parse()
+            .ok()
+            .filter(|v: &f64| *v >= 0.0 && v.is_finite())
+            .ok_or_else(|| {
+                Failure::input(format!(
+                    "--q {part:?}: the weight must be a finite number, zero or more"
+                ))
+            })?;
+        if q.iter().any(|(n, _): &(String, f64)| n == k.trim()) {
+            return Err(Failure::input(format!(
+                "--q {text:?}: {:?} is weighted twice",
+                k.trim()
+            )));
+        }
+        q.push((k.trim().to_string(), v));
+    }
+    if q.iter().all(|(_, v)| *v == 0.0) {
+        return Err(Failure::input(format!(
+            "--q {text:?}: at least one output weight must be positive"
+        )));
+    }
+    Ok(q)
+}
+
 /// Bryson's rule from "CPDP,pitch,roll,force": the output weights `1/y²` by name and the
 /// input weight `1/F²`.
-fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
+pub(crate) fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
     use rideheight_vehicle::units::{Dimension, parse_quantity};
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let dims = [
@@ -182,7 +188,7 @@ pub fn fullcar(c: FullCarCommand) -> Result<(), Failure> {
     Ok(())
 }
 
-fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serde_json::Value {
+pub(crate) fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serde_json::Value {
     let sys = &d.sys;
     let gains: Vec<serde_json::Value> = sys
         .inputs
@@ -206,7 +212,7 @@ fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serd
     })
 }
 
-fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> String {
+pub(crate) fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> String {
     use std::fmt::Write as _;
     let mut o = String::new();
     let sys = &d.sys;
@@ -362,7 +368,7 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
 
 /// Writes `text` to standard output; a reader that stopped reading (a closed pipe, `| head`)
 /// is not an error.
-fn print(text: &str) -> Result<(), Failure> {
+pub(crate) fn print(text: &str) -> Result<(), Failure> {
     use std::io::Write as _;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {

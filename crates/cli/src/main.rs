@@ -28,6 +28,7 @@ macro_rules! out_file_help {
     };
 }
 
+mod anycar;
 mod args;
 mod car;
 mod design;

@@ -45,9 +45,11 @@ pub struct DelayDesignSummary {
     pub warnings: Vec<String>,
 }
 
-/// Writes the delay study into `dest` (replaced atomically); returns the directory.
-pub fn write_delay_study(
-    p: &HalfCarParams,
+/// Writes the delay study of either car (`p`: its parameters, recorded in the JSON; `name`:
+/// its name) into `dest` (replaced atomically); returns the directory.
+pub fn write_delay_study<C: serde::Serialize>(
+    p: &C,
+    name: &str,
     design: &DelayDesignSummary,
     st: &DelayStudy,
     dest: &Path,
@@ -112,7 +114,7 @@ pub fn write_delay_study(
         ),
     ];
     let html = html::render(&DigitalPage {
-        car: &p.name,
+        car: name,
         theta0: st.theta0.to_string(),
         continuous_cost: html::sci(st.continuous_cost, 6),
         states: st.states,

@@ -173,12 +173,42 @@ impl Scenario {
     /// A measured profile from CSV text with columns distance (m) and height (m), an optional
     /// header line, distances strictly increasing.
     pub fn profile_from_csv(name: &str, text: &str, speed: f64, delay: f64) -> Result<Self, ControlError> {
+        let mut v = Self::profiles_from_csv(name, text, speed, delay, 1..=1)?;
+        Ok(v.remove(0))
+    }
+
+    /// Measured profiles of several wheel tracks from one CSV text: a distance (m) and one
+    /// height (m) per track on each line (as many tracks as `tracks` allows, the same on every
+    /// line), an optional header line, distances strictly increasing; one [`Scenario::Profile`]
+    /// per height column, in order (for the full car: left, right).
+    pub fn profiles_from_csv(
+        name: &str,
+        text: &str,
+        speed: f64,
+        delay: f64,
+        tracks: std::ops::RangeInclusive<usize>,
+    ) -> Result<Vec<Self>, ControlError> {
+        let per_line = if tracks.start() == tracks.end() {
+            format!("{} numbers per line", tracks.start() + 1)
+        } else {
+            format!(
+                "{} to {} numbers per line (the same on every line)",
+                tracks.start() + 1,
+                tracks.end() + 1
+            )
+        };
+        let allowed = if *tracks.end() == 1 {
+            format!("{per_line}, distance (m) and height (m), distances strictly increasing")
+        } else {
+            format!("{per_line}, distance (m) and a height (m) per track, distances strictly increasing")
+        };
         let bad = |line: usize, what: String| ControlError::Invalid {
             what: format!("{name} line {line}"),
             value: what,
-            allowed: "two numbers per line, distance (m) and height (m), distances strictly increasing".into(),
+            allowed: allowed.clone(),
         };
-        let (mut distance, mut height) = (Vec::new(), Vec::new());
+        let mut distance = Vec::new();
+        let mut heights: Vec<Vec<f64>> = Vec::new();
         for (i, l) in text.lines().enumerate() {
             let l = l.trim();
             if l.is_empty() || l.starts_with('#') {
@@ -189,7 +219,11 @@ impl Scenario {
             match nums {
                 None if distance.is_empty() && i == 0 => continue, // header
                 None => return Err(bad(i + 1, format!("{l:?}"))),
-                Some(v) if v.len() != 2 || !v.iter().all(|x| x.is_finite()) => {
+                Some(v)
+                    if !tracks.contains(&(v.len().max(1) - 1))
+                        || (!heights.is_empty() && v.len() - 1 != heights.len())
+                        || !v.iter().all(|x| x.is_finite()) =>
+                {
                     return Err(bad(i + 1, format!("{l:?}")));
                 }
                 Some(v) => {
@@ -199,8 +233,13 @@ impl Scenario {
                             format!("distance {} after {}", v[0], distance.last().unwrap()),
                         ));
                     }
+                    if heights.is_empty() {
+                        heights = vec![Vec::new(); v.len() - 1];
+                    }
                     distance.push(v[0]);
-                    height.push(v[1]);
+                    for (h, x) in heights.iter_mut().zip(&v[1..]) {
+                        h.push(*x);
+                    }
                 }
             }
         }
@@ -211,13 +250,22 @@ impl Scenario {
                 allowed: "at least two points".into(),
             });
         }
-        Ok(Self::Profile {
-            name: name.into(),
-            distance,
-            height,
-            speed,
-            delay,
-        })
+        let k = heights.len();
+        Ok(heights
+            .into_iter()
+            .enumerate()
+            .map(|(j, height)| Self::Profile {
+                name: if k == 1 {
+                    name.into()
+                } else {
+                    format!("{name} track {}", j + 1)
+                },
+                distance: distance.clone(),
+                height,
+                speed,
+                delay,
+            })
+            .collect())
     }
 }
 

@@ -432,6 +432,7 @@ pub fn write_tradeoff(
         figures,
         empty,
         files: &files,
+        passive: "the cross is the passive car (where it has a stationary value on both axes).",
     });
     out.write("tradeoff.html", &html)
         .map_err(|e| io(&out.path("tradeoff.html"), e))?;
@@ -439,13 +440,16 @@ pub fn write_tradeoff(
     Ok(d.join("tradeoff.html"))
 }
 
+/// The trade-off page (either car's).
 #[derive(Template)]
 #[template(path = "tradeoff.html")]
-struct TradeoffPage<'a> {
-    car: &'a str,
-    road: &'a str,
-    figures: Vec<Figure>,
+pub(crate) struct TradeoffPage<'a> {
+    pub(crate) car: &'a str,
+    pub(crate) road: &'a str,
+    pub(crate) figures: Vec<Figure>,
     /// `(plot title, why it has no point)`.
-    empty: Vec<(String, String)>,
-    files: &'a [FileLink],
+    pub(crate) empty: Vec<(String, String)>,
+    pub(crate) files: &'a [FileLink],
+    /// What the page says of the passive car.
+    pub(crate) passive: &'a str,
 }

@@ -56,7 +56,8 @@ fn a_symmetric_full_car_moves_as_its_half_car() {
     let rho = 1e6;
     let d = full_design(&full, &road, rho);
     let hsys = rideheight_vehicle::model(&half);
-    let mut hreg = design_lqr_feedforward(&hsys, &rideheight_vehicle::road_filter(&half), &Weights::rho(rho, 2, 2)).unwrap();
+    let mut hreg =
+        design_lqr_feedforward(&hsys, &rideheight_vehicle::road_filter(&half), &Weights::rho(rho, 2, 2)).unwrap();
     // The full car's deterministic roads are fed back alone: compare with the half-car's
     // feedback alone.
     hreg.f2 = Mat::zeros(hreg.f2.nrows(), hreg.f2.ncols());
@@ -103,7 +104,10 @@ fn a_symmetric_full_car_moves_as_its_half_car() {
             assert!(y[out(&d, "roll")].abs() <= 1e-14, "no roll");
         }
         assert!(worst <= 1e-10, "{}: worst relative difference {worst:e}", fs.label());
-        eprintln!("{}: full car vs half-car, worst relative difference {worst:.2e}", fs.label());
+        eprintln!(
+            "{}: full car vs half-car, worst relative difference {worst:.2e}",
+            fs.label()
+        );
     }
 }
 
@@ -163,7 +167,11 @@ fn the_random_road_run_is_reproducible_and_agrees_with_the_stationary_analysis()
     let deg = std::f64::consts::PI / 180.0;
     let w = weights_by_name(
         &sys,
-        &[("CPDP", 1.0 / 0.002f64.powi(2)), ("pitch", 1.0 / (0.1 * deg).powi(2)), ("roll", 1.0 / (0.1 * deg).powi(2))],
+        &[
+            ("CPDP", 1.0 / 0.002f64.powi(2)),
+            ("pitch", 1.0 / (0.1 * deg).powi(2)),
+            ("roll", 1.0 / (0.1 * deg).powi(2)),
+        ],
         1.0 / 1500f64.powi(2),
     )
     .unwrap();
@@ -182,7 +190,10 @@ fn the_random_road_run_is_reproducible_and_agrees_with_the_stationary_analysis()
         let rms = (xs.iter().map(|v| v * v).sum::<f64>() / xs.len() as f64).sqrt();
         let exact = an.value(&format!("rms_{name}")).unwrap();
         let rel = (rms / exact - 1.0).abs();
-        eprintln!("{name}: simulated RMS {rms:.4e}, exact {exact:.4e} ({:+.1} %)", 100.0 * (rms / exact - 1.0));
+        eprintln!(
+            "{name}: simulated RMS {rms:.4e}, exact {exact:.4e} ({:+.1} %)",
+            100.0 * (rms / exact - 1.0)
+        );
         assert!(rel < 0.15, "{name}: simulated {rms:e} vs exact {exact:e}");
     }
 }

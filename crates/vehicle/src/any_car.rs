@@ -7,13 +7,14 @@ use crate::VehicleError;
 use crate::car::HalfCarParams;
 use crate::fullcar::FullCarParams;
 
-/// A car of either kind.
+/// A car of either kind (read once per command: the size of a variant does not matter).
 #[derive(Clone, Debug)]
+#[allow(clippy::large_enum_variant)]
 pub enum AnyCar {
     /// The half-car (front and rear axle, heave and pitch).
     Half(HalfCarParams),
     /// The full car (four corners, heave, pitch and roll).
-    Full(Box<FullCarParams>),
+    Full(FullCarParams),
 }
 
 /// The keys that make a car file a full car's.
@@ -32,7 +33,7 @@ impl AnyCar {
     /// A built-in car of either kind by name (without `builtin:`).
     pub fn builtin(name: &str) -> Result<Self, VehicleError> {
         if FullCarParams::BUILTIN.contains(&name) {
-            return Ok(Self::Full(Box::new(FullCarParams::builtin(name)?)));
+            return Ok(Self::Full(FullCarParams::builtin(name)?));
         }
         if HalfCarParams::BUILTIN.contains(&name) {
             return Ok(Self::Half(HalfCarParams::builtin(name)?));
@@ -57,7 +58,7 @@ impl AnyCar {
             .parse()
             .map_err(|e: toml::de::Error| VehicleError::Syntax(e.message().to_string()))?;
         if FULL_CAR_MARKERS.iter().any(|k| table.contains_key(*k)) {
-            Ok(Self::Full(Box::new(FullCarParams::from_toml(text)?)))
+            Ok(Self::Full(FullCarParams::from_toml(text)?))
         } else {
             Ok(Self::Half(HalfCarParams::from_toml(text)?))
         }
@@ -75,7 +76,7 @@ impl AnyCar {
     pub fn at_speed(&self, v: f64) -> Result<Self, VehicleError> {
         Ok(match self {
             Self::Half(p) => Self::Half(p.at_speed(v)?),
-            Self::Full(p) => Self::Full(Box::new(p.at_speed(v)?)),
+            Self::Full(p) => Self::Full(p.at_speed(v)?),
         })
     }
 }
@@ -90,7 +91,7 @@ mod tests {
         assert!(matches!(AnyCar::from_toml(&half), Ok(AnyCar::Half(p)) if p == HalfCarParams::march_83c()));
         let full = FullCarParams::builtin("march-83c-full").unwrap().to_toml_commented();
         assert!(
-            matches!(AnyCar::from_toml(&full), Ok(AnyCar::Full(p)) if *p == FullCarParams::builtin("march-83c-full").unwrap())
+            matches!(AnyCar::from_toml(&full), Ok(AnyCar::Full(p)) if p == FullCarParams::builtin("march-83c-full").unwrap())
         );
         for n in AnyCar::builtin_names() {
             let c = AnyCar::builtin(n).unwrap();

@@ -185,3 +185,46 @@ impl FourTracks {
         }
     }
 }
+
+/// The four tracks of a road written as on the command line, for a full car: `paper` (the
+/// paper's filtered white noise at the car's `road_pole`, `paper_rms` m RMS) or `iso:A` …
+/// `iso:H` (also `A` … `H`: ISO 8608 at the car's speed, cutoff 0.01 cycles/m), the rear
+/// wheels on the front's tracks wheelbase/speed later through the Padé approximant of
+/// [`crate::road::DEFAULT_PADE_ORDER`]. The half-car's `+independent` and `+delay` have no
+/// meaning here (the full car's rear always follows the front's tracks) and are refused.
+pub fn for_full_car(
+    spec: &str,
+    car: &crate::fullcar::FullCarParams,
+    paper_rms: f64,
+) -> Result<FourTracks, VehicleError> {
+    let bad = |allowed: &str| VehicleError::BadValue {
+        key: "road".into(),
+        value: format!("{spec:?}"),
+        allowed: allowed.into(),
+    };
+    if spec.contains('+') {
+        return Err(bad(
+            "paper or iso:A … iso:H without a suffix: the full car's rear wheels always follow the front's tracks, wheelbase/speed later",
+        ));
+    }
+    let road = if spec == "paper" {
+        if !(paper_rms > 0.0 && paper_rms.is_finite()) {
+            return Err(VehicleError::BadValue {
+                key: "road rms".into(),
+                value: format!("{paper_rms} m"),
+                allowed: "a finite RMS height greater than zero".into(),
+            });
+        }
+        RoadModel::paper(car.road_pole, paper_rms)
+    } else {
+        let class = crate::road::IsoClass::parse(spec.trim_start_matches("iso:"))
+            .map_err(|_| bad("paper, or an ISO 8608 class iso:A … iso:H"))?;
+        RoadModel::iso(class, car.speed, 0.01)
+    };
+    FourTracks::new(
+        road,
+        car.track[0],
+        car.speed,
+        Some((car.wheelbase() / car.speed, crate::road::DEFAULT_PADE_ORDER)),
+    )
+}

@@ -88,9 +88,25 @@ pub struct DelayStudy {
     pub naive_limits: Vec<NaiveLimit>,
 }
 
-pub(super) fn naive_radius(plant: &DigitalPlant, f: &Mat, h: f64, tau: f64) -> Result<f64, StudyError> {
-    let dp = DelayedPlant::new(&plant.a, &plant.b, h, tau)?;
+pub(super) fn naive_radius(a: &Mat, b: &Mat, f: &Mat, h: f64, tau: f64) -> Result<f64, StudyError> {
+    let dp = DelayedPlant::new(a, b, h, tau)?;
     Ok(spectral_radius(&dp.closed_loop(&dp.naive_gain(f)))?)
+}
+
+/// A continuous design problem for the delay study, of any car: `x' = A·x + B·u`, the cost
+/// `∫ xᵀ·Q·x + uᵀ·R·u dt` and the initial state of the cost's response.
+#[derive(Clone, Debug)]
+pub struct DelayProblem {
+    /// `A`.
+    pub a: Mat,
+    /// `B`.
+    pub b: Mat,
+    /// `Q` on the states.
+    pub q: Mat,
+    /// `R`.
+    pub r: Mat,
+    /// The initial state of the cost's response.
+    pub x0: Vec<f64>,
 }
 
 /// The delay-aware regulator at one `(h, τ)` on the cost's design model of `p`, with the
@@ -119,18 +135,33 @@ pub fn delay_study(
 ) -> Result<DelayStudy, StudyError> {
     let plant = digital_plant(p, &Mat::zeros(0, 8), &Disturbances::default_for(p));
     let (q, r) = weights_matrices(&plant, w);
-    let cont = care(&plant.a, &plant.b, &q, &r, None, &RiccatiOptions::default())?;
     let x0 = initial_pitch(&plant, theta0)?;
-    let x0m = Mat::from_column_slice(x0.len(), 1, &x0);
+    let problem = DelayProblem {
+        a: plant.a.clone(),
+        b: plant.b.clone(),
+        q,
+        r,
+        x0,
+    };
+    delay_study_of(&problem, hs, fracs, theta0)
+}
+
+/// The delay study of any car's design problem `pr` (as [`delay_study`]); `theta0` is only
+/// recorded (the response starts from `pr.x0`).
+pub fn delay_study_of(pr: &DelayProblem, hs: &[f64], fracs: &[f64], theta0: f64) -> Result<DelayStudy, StudyError> {
+    let (q, r) = (&pr.q, &pr.r);
+    let cont = care(&pr.a, &pr.b, q, r, None, &RiccatiOptions::default())?;
+    let x0m = Mat::from_column_slice(pr.x0.len(), 1, &pr.x0);
+    let x0 = &pr.x0;
     let j_cont = (x0m.transpose() * &cont.x * &x0m)[(0, 0)];
     let grid: Vec<(f64, f64)> = fracs.iter().flat_map(|&f| hs.iter().map(move |&h| (h, f))).collect();
     let points: Vec<DelayPoint> = grid
         .par_iter()
         .map(|&(h, frac)| -> Result<DelayPoint, StudyError> {
             let tau = h * frac;
-            let reg = delay_aware_lqr(&plant.a, &plant.b, &q, &r, h, tau)?;
-            let naive = evaluate(&reg.plant, &reg.cost, &reg.plant.naive_gain(&cont.k), &x0)?;
-            let aware = evaluate(&reg.plant, &reg.cost, &reg.riccati.k, &x0)?;
+            let reg = delay_aware_lqr(&pr.a, &pr.b, q, r, h, tau)?;
+            let naive = evaluate(&reg.plant, &reg.cost, &reg.plant.naive_gain(&cont.k), x0)?;
+            let aware = evaluate(&reg.plant, &reg.cost, &reg.riccati.k, x0)?;
             Ok(DelayPoint {
                 h,
                 tau_fraction: frac,
@@ -150,7 +181,7 @@ pub fn delay_study(
                 let (mut lo, mut hi) = (row[i - 1].h, row[i].h);
                 for _ in 0..40 {
                     let mid = 0.5 * (lo + hi);
-                    if naive_radius(&plant, &cont.k, mid, mid * frac)? < 1.0 {
+                    if naive_radius(&pr.a, &pr.b, &cont.k, mid, mid * frac)? < 1.0 {
                         lo = mid;
                     } else {
                         hi = mid;
@@ -174,7 +205,7 @@ pub fn delay_study(
     Ok(DelayStudy {
         continuous_cost: j_cont,
         theta0,
-        states: plant.a.nrows(),
+        states: pr.a.nrows(),
         points,
         naive_limits,
     })
