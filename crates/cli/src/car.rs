@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 pub enum CarCommand {
     /// Print the car (the built-in 1983 March 83C, builtin:NAME, or --car FILE) with units.
     Show {
-        /// A car file (TOML) or builtin:march-83c, builtin:march-83c-active; default: the
-        /// built-in March 83C.
+        /// A car file (TOML, half-car or full car) or builtin:march-83c,
+        /// builtin:march-83c-active, builtin:march-83c-full, builtin:march-83c-active-full;
+        /// default: the built-in March 83C.
         #[arg(long)]
         car: Option<PathBuf>,
     },
@@ -67,8 +68,15 @@ fn builtin(name: &str) -> Result<HalfCarParams, Failure> {
 pub fn run(c: CarCommand) -> Result<(), Failure> {
     match c {
         CarCommand::Show { car } => {
-            print!("{}", load(car.as_deref())?.show());
-            Ok(())
+            let args = crate::design::CarArgs {
+                car: car.clone(),
+                matrices: crate::design::Matrices::Derived,
+                speed: None,
+            };
+            match crate::anycar::load_any(&args)? {
+                rideheight_vehicle::AnyCar::Full(f) => crate::fullcar::print(&f.to_toml_commented()),
+                rideheight_vehicle::AnyCar::Half(_) => crate::fullcar::print(&load(car.as_deref())?.show()),
+            }
         }
         CarCommand::Init { file, force, car, full } => {
             let text = if full {

@@ -177,6 +177,12 @@ pub struct PaperArgs {
 
 /// Runs `rideheight paper`.
 pub fn paper(a: PaperArgs) -> Result<(), Failure> {
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return Err(Failure::input(format!(
+            "--car: the paper's study is of its half-car (Metz & Maddock's model, every claim checked on it); {} is a full car: run `rideheight fullcar`, `lap`, `design`, `simulate`, `analyze`, `tradeoff`, `sweep`, `digital`, `lqg` or `export` on it",
+            car.name
+        )));
+    }
     let car = load_car(&a.car)?;
     let step = time("step", &a.step)?;
     if !(PAPER_STEP.0..=PAPER_STEP.1).contains(&step) {
@@ -713,6 +719,9 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         MAX_SWEEP,
         "about a minute of designs on two cores",
     )?;
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::sweep_full(&car, &a);
+    }
     let p = load_car(&a.car)?;
     if let Some(out) = &a.out {
         check_out_file(out, a.force, &[("--car", a.car.car.as_deref())])?;

@@ -36,6 +36,18 @@ const PAGES: &[(&[&str], &str)] = &[
         &["tradeoff", "--car", "builtin:march-83c-active", "--points", "12"],
         "tradeoff.html",
     ),
+    (
+        &["tradeoff", "--car", "builtin:march-83c-active-full", "--points", "12"],
+        "tradeoff.html",
+    ),
+    (
+        &["digital", "--car", "builtin:march-83c-full", "--points", "8"],
+        "digital.html",
+    ),
+    (
+        &["analyze", "--car", "builtin:march-83c-active-full", "--road", "iso:C"],
+        "fullcar.html",
+    ),
 ];
 
 /// Writes every page into `root` and returns their paths.

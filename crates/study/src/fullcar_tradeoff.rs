@@ -24,6 +24,8 @@ pub struct FullTradeoffPoint {
     pub rho: Option<f64>,
     /// Every stationary RMS value of the design (named, with units).
     pub quantities: Vec<FullCarQuantity>,
+    /// The largest RMS actuator force of the four corners (N), if every one is bounded.
+    pub rms_force: Option<f64>,
 }
 
 impl FullTradeoffPoint {
@@ -31,13 +33,22 @@ impl FullTradeoffPoint {
     pub fn value(&self, name: &str) -> Option<f64> {
         self.quantities.iter().find(|q| q.name == name).and_then(|q| q.value)
     }
+}
 
-    /// The largest RMS force of the four corners (N), if every one is bounded.
-    pub fn rms_force(&self) -> Option<f64> {
-        ["fl", "fr", "rl", "rr"]
+/// The point of a design: its RMS values and the largest RMS force of its actuators (the
+/// model's inputs, by name).
+fn point(rho: Option<f64>, d: &FullCarDesign, quantities: Vec<FullCarQuantity>) -> FullTradeoffPoint {
+    let rms_force = d.sys.inputs.iter().try_fold(0.0f64, |m, u| {
+        quantities
             .iter()
-            .map(|c| self.value(&format!("rms_F_{c}")))
-            .try_fold(0.0f64, |m, v| v.map(|v| m.max(v)))
+            .find(|q| q.name == format!("rms_{}", u.name))
+            .and_then(|q| q.value)
+            .map(|v| m.max(v))
+    });
+    FullTradeoffPoint {
+        rho,
+        quantities,
+        rms_force,
     }
 }
 
@@ -85,10 +96,7 @@ pub fn tradeoff(
             let d = design(car, road, &w)?;
             let quantities = stationary(car, &d, road)?;
             progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-            Ok(FullTradeoffPoint {
-                rho: Some(r),
-                quantities,
-            })
+            Ok(point(Some(r), &d, quantities))
         })
         .collect::<Result<Vec<_>, _>>()?;
     // The passive car: the same model with no force.
@@ -106,10 +114,7 @@ pub fn tradeoff(
         .iter()
         .all(|e| e.0 < 0.0);
     let passive = if stable {
-        Some(FullTradeoffPoint {
-            rho: None,
-            quantities: stationary(car, &passive, road)?,
-        })
+        Some(point(None, &passive, stationary(car, &passive, road)?))
     } else {
         None
     };
@@ -186,12 +191,12 @@ pub fn write_tradeoff(
         let xl = "largest RMS actuator force of the four corners (N)";
         let pts_xy: Vec<(f64, f64, f64)> = pts
             .iter()
-            .filter_map(|p| Some((p.rms_force()?, p.value(q)?, p.rho?)))
+            .filter_map(|p| Some((p.rms_force?, p.value(q)?, p.rho?)))
             .collect();
         if pts_xy.is_empty() {
             empty.push((
                 format!("{yl} against {xl}"),
-                "no design has both values bounded".to_string(),
+                "Each design sees a mode that is not asymptotically stable (tradeoff.csv has NaN where a value is unbounded).".to_string(),
             ));
             continue;
         }
@@ -201,7 +206,7 @@ pub fn write_tradeoff(
         let (l0, l1) = (lo.log10(), hi.log10());
         let pos = |v: f64| (v.log10() - l0) / (l1 - l0).max(1e-12);
         let marked = passive
-            .and_then(|p| Some((p.rms_force()?, p.value(q)?)))
+            .and_then(|p| Some((p.rms_force?, p.value(q)?)))
             .map(|xy| vec![("passive car".to_string(), vec![xy])])
             .unwrap_or_default();
         let chart = ScatterChart {

@@ -20,6 +20,7 @@ pub mod fullcar;
 pub mod fullcar_digital;
 pub mod fullcar_report;
 pub mod fullcar_sim;
+pub mod fullcar_sweep;
 pub mod fullcar_tradeoff;
 pub(crate) mod html;
 pub mod lap;
