@@ -273,36 +273,42 @@ pub fn design(a: DesignArgs) -> Result<(), Failure> {
             "riccati": reg.riccati,
             "sylvester_relative_residual": reg.sylvester_residual,
         });
-        println!("{}", serde_json::to_string_pretty(&v).expect("serializable"));
-        return Ok(());
+        return crate::fullcar::print(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&v).expect("serializable")
+        ));
     }
-    println!("weights: Q = diag({:?}), R = diag({:?})", w.q, w.r);
-    print!("F1      ");
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let _ = writeln!(o, "weights: Q = diag({:?}), R = diag({:?})", w.q, w.r);
+    let _ = write!(o, "F1      ");
     for s in &sys.states {
-        print!("{:>14}", s.name);
+        let _ = write!(o, "{:>14}", s.name);
     }
-    println!();
+    let _ = writeln!(o);
     for (i, u) in sys.inputs.iter().enumerate() {
-        print!("{:8}", u.name);
+        let _ = write!(o, "{:8}", u.name);
         for j in 0..sys.n() {
-            print!("{:>14.6e}", reg.f1[(i, j)]);
+            let _ = write!(o, "{:>14.6e}", reg.f1[(i, j)]);
         }
-        println!();
+        let _ = writeln!(o);
     }
-    println!("F2 (on w_f, w_r): {:?}", rows(&reg.f2));
-    println!("closed-loop poles:");
+    let _ = writeln!(o, "F2 (on w_f, w_r): {:?}", rows(&reg.f2));
+    let _ = writeln!(o, "closed-loop poles:");
     for e in &reg.closed_loop_poles {
         let m = rideheight_equations::Mode::from_eigenvalue(e.0, e.1);
-        println!(
+        let _ = writeln!(
+            o,
             "  {:>14.6e} {:+14.6e}i   {:9.4} Hz  damping {:.4}",
             e.0, e.1, m.frequency_hz, m.damping_ratio
         );
     }
     if let Some(ric) = &reg.riccati {
-        println!("{}", ric.statement);
+        let _ = writeln!(o, "{}", ric.statement);
         for m in &ric.mirrored_modes {
             let states: Vec<String> = m.states.iter().map(|(i, _)| sys.states[*i].name.clone()).collect();
-            println!(
+            let _ = writeln!(
+                o,
                 "  moved (unstable, unseen by the cost): {:.6e}{:+.6e}i ({:.3} Hz) in {}",
                 m.re,
                 m.im,
@@ -313,7 +319,8 @@ pub fn design(a: DesignArgs) -> Result<(), Failure> {
     }
     for m in reg.unmoved_modes() {
         let states: Vec<String> = m.states.iter().map(|(i, _)| sys.states[*i].name.clone()).collect();
-        println!(
+        let _ = writeln!(
+            o,
             "  left alone: {:.6e}{:+.6e}i ({:.3} Hz) in {}",
             m.re,
             m.im,
@@ -321,12 +328,13 @@ pub fn design(a: DesignArgs) -> Result<(), Failure> {
             states.join(", ")
         );
     }
-    println!(
+    let _ = writeln!(
+        o,
         "CARE relative residual {:.2e}; Sylvester relative residual {:.2e}",
         reg.riccati.as_ref().map_or(0.0, |r| r.relative_residual),
         reg.sylvester_residual
     );
-    Ok(())
+    crate::fullcar::print(&o)
 }
 
 /// Scenario kinds for `simulate`.

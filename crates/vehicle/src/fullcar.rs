@@ -28,12 +28,17 @@
 //!
 //! ```text
 //! m_u,i·z̈_u,i = k_t,i·(w_i − z_u,i) + c_t,i·(ẇ_i − ż_u,i) + F_tot,i + F_geo,i
-//! m_s·z̈       =  k_a·z_cp − Σ F_tot,i
-//! I_θ·θ̈       = −k_a·d·z_cp − Σ x_i·F_tot,i + m_s·h·a_x
+//! m_s·z̈       =  Σ_j k_a,j·z_j − Σ F_tot,i
+//! I_θ·θ̈       =  Σ_j x_j·k_a,j·z_j − Σ x_i·F_tot,i + m_s·h·a_x
 //! I_φ·φ̈       =             − Σ y_i·F_tot,i + m_s·(h − h_rc)·a_y
 //! ```
 //!
-//! with `z_cp = z − d·θ` the c.p. displacement (`d = p_f − l_f`, the c.p. on the centreline),
+//! with the aero springs `k_a,j` (magnitudes of negative springs) at the body points `x_j` on
+//! the centreline, displaced by `z_j = z + x_j·θ`: the paper's one spring `k_a` at the c.p.
+//! (`x = −d`, `z_cp = z − d·θ`, `d = p_f − l_f`), or, where the car gives them, one per axle
+//! (`k_a,f` at `x = l_f`, `k_a,r` at `x = −l_r`: a downforce that changes with the ride
+//! height at each axle, the paper's c.p. spring being the special case of rank one;
+//! [`FullCarParams::aero_springs`]),
 //! `h` the c.g. height, `h_rc = h_rc,f + (h_rc,r − h_rc,f)·l_f/l` the roll axis under the
 //! c.g. The accelerations are the car's (braking `a_x < 0`, a left turn `a_y > 0`): the
 //! inertial forces at the c.g. pitch the nose down under braking and roll the car onto its
@@ -117,8 +122,12 @@ pub struct FullCarParams {
     pub k_arb: [f64; 2],
     /// Heave (third) spring per axle: the force per metre of the axle's mean stroke (N/m).
     pub k_heave: [f64; 2],
-    /// Magnitude of the aerodynamic negative spring at the c.p. (N/m).
+    /// Magnitude of the aerodynamic negative spring at the c.p. (N/m); with [`Self::k_a_axle`]
+    /// the sum of the two.
     pub k_a: f64,
+    /// The aerodynamic negative spring per axle `[front, rear]` (N/m, magnitudes), acting at
+    /// the axles instead of `k_a` at the c.p., where the car gives them.
+    pub k_a_axle: Option<[f64; 2]>,
     /// Road shaping-filter pole (rad/s): each wheel track `ẇ = −road_pole·w + r`.
     pub road_pole: f64,
     /// Pole of the measured accelerations' disturbance model (rad/s): `ȧ = −accel_pole·a + r`.
@@ -207,6 +216,7 @@ impl FullCarParams {
             k_arb: g.k_arb,
             k_heave: g.k_heave,
             k_a: p.k_a,
+            k_a_axle: None,
             road_pole: p.road_pole,
             accel_pole: g.accel_pole,
             actuator_bandwidth: p.actuator_bandwidth,
@@ -231,9 +241,70 @@ impl FullCarParams {
             });
         }
         let mut p = self.clone();
-        p.k_a = self.k_a * (v / self.speed).powi(2);
+        let scale = (v / self.speed).powi(2);
+        p.k_a = self.k_a * scale;
+        p.k_a_axle = self.k_a_axle.map(|k| [k[0] * scale, k[1] * scale]);
         p.speed = v;
         Ok(p)
+    }
+
+    /// The aero springs `(k_a,j, x_j)`: magnitude (N/m) and body position ahead of the c.g.
+    /// (m) on the centreline (module docs).
+    pub fn aero_springs(&self) -> Vec<(f64, f64)> {
+        match self.k_a_axle {
+            Some([f, r]) => vec![(f, self.l_f), (r, -self.l_r)],
+            None => vec![(self.k_a, -self.d())],
+        }
+    }
+
+    /// Values far beyond any road vehicle's are refused by name before they reach a solver
+    /// (where `m_s = 1e300` or `i_roll = 1e-12` would fail as an ill-conditioned equation,
+    /// naming no key). The ranges are wide: every race or road car lies well inside them.
+    fn check_plausible(&self) -> Result<(), VehicleError> {
+        let mut checks: Vec<(String, f64, f64, f64, &str)> = vec![
+            ("speed".into(), self.speed, 0.0, 200.0, "m/s"),
+            ("m_s".into(), self.m_s, 1.0, 1e5, "kg"),
+            ("i_pitch".into(), self.i_pitch, 1e-2, 1e7, "kg·m²"),
+            ("i_roll".into(), self.i_roll, 1e-2, 1e7, "kg·m²"),
+            ("l_f".into(), self.l_f, 0.0, 50.0, "m"),
+            ("l_r".into(), self.l_r, 0.0, 50.0, "m"),
+            ("p_f".into(), self.p_f, 0.0, 50.0, "m"),
+            ("p_r".into(), self.p_r, 0.0, 50.0, "m"),
+            ("track_front".into(), self.track[0], 0.0, 10.0, "m"),
+            ("track_rear".into(), self.track[1], 0.0, 10.0, "m"),
+            ("h_cg".into(), self.h_cg, 0.0, 10.0, "m"),
+            ("k_a".into(), self.k_a, 0.0, 1e10, "N/m"),
+            ("road_pole".into(), self.road_pole, 0.0, 1e6, "rad/s"),
+            ("accel_pole".into(), self.accel_pole, 0.0, 1e6, "rad/s"),
+        ];
+        for (a, axle) in ["front", "rear"].iter().enumerate() {
+            checks.push((format!("h_rc_{axle}"), self.h_rc[a], 0.0, 10.0, "m"));
+            checks.push((format!("k_arb_{axle}"), self.k_arb[a], 0.0, 1e10, "N/m"));
+            checks.push((format!("k_heave_{axle}"), self.k_heave[a], 0.0, 1e10, "N/m"));
+            if let Some(k) = self.k_a_axle {
+                checks.push((format!("k_a_{axle}"), k[a], 0.0, 1e10, "N/m"));
+            }
+        }
+        for (i, c) in CORNERS.iter().enumerate() {
+            checks.push((format!("m_u_{c}"), self.m_u[i], 0.1, 1e4, "kg"));
+            checks.push((format!("k_t_{c}"), self.k_t[i], 1.0, 1e10, "N/m"));
+            checks.push((format!("k_s_{c}"), self.k_s[i], 0.0, 1e10, "N/m"));
+            checks.push((format!("c_t_{c}"), self.c_t[i], 0.0, 1e8, "N·s/m"));
+            checks.push((format!("c_s_{c}"), self.c_s[i], 0.0, 1e8, "N·s/m"));
+        }
+        if let Some(bw) = self.actuator_bandwidth {
+            checks.push(("actuator_bandwidth".into(), bw, 0.0, 1e6, "rad/s"));
+        }
+        for (key, v, lo, hi, unit) in checks {
+            if !(v >= lo && v <= hi) {
+                return Err(VehicleError::BadValue {
+                    key,
+                    value: format!("{v:e} {unit}"),
+                    allowed: format!("a value from {lo:e} to {hi:e} {unit} (far beyond any road vehicle otherwise)"),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The built-in full cars by name: `march-83c-full` (the paper's car on four corners) and
@@ -352,11 +423,23 @@ impl FullCarParams {
                 "a finite stiffness, zero or more (the magnitude of the negative spring)",
             );
         }
+        if let Some(k) = self.k_a_axle {
+            for (v, key) in k.iter().zip(["k_a_front", "k_a_rear"]) {
+                if !(*v >= 0.0 && v.is_finite()) {
+                    return bad(
+                        key,
+                        *v,
+                        "a finite stiffness, zero or more (the magnitude of the negative spring)",
+                    );
+                }
+            }
+        }
         if let Some(bw) = self.actuator_bandwidth
             && !(bw > 0.0 && bw.is_finite())
         {
             return bad("actuator_bandwidth", bw, "a finite bandwidth greater than zero");
         }
+        self.check_plausible()?;
         let (wb1, wb2) = (self.p_f + self.p_r, self.wheelbase());
         if (wb1 - wb2).abs() > 1e-6 * wb2.max(wb1) {
             return Err(VehicleError::Inconsistent {
@@ -502,13 +585,16 @@ pub fn model(p: &FullCarParams) -> Result<StateSpace, VehicleError> {
             }
             b[(row, i)] = -arm(i) / inertia[k];
         }
-        let aero_arm = match k {
-            0 => 1.0,
-            1 => -d,
-            _ => 0.0,
-        };
-        for j in 0..n {
-            a[(row, j)] += p.k_a * aero_arm * cp[(0, j)] / inertia[k];
+        for (ka, x) in p.aero_springs() {
+            let arm = match k {
+                0 => 1.0,
+                1 => x,
+                _ => 0.0,
+            };
+            let at = body_point(x, 0.0);
+            for j in 0..n {
+                a[(row, j)] += ka * arm * at[(0, j)] / inertia[k];
+            }
         }
     }
     e[(PITCH + 1, 4)] = p.m_s * p.h_cg / p.i_pitch;

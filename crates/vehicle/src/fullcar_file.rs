@@ -76,12 +76,24 @@ pub const FULL_KEYS: &[Key] = &[
         "k_a",
         Dimension::Stiffness,
         "lbf/in",
-        "aerodynamic stiffness at the centre of pressure: the magnitude of a NEGATIVE spring",
+        "aerodynamic stiffness at the centre of pressure: the magnitude of a NEGATIVE spring (or give k_a_front and k_a_rear instead)",
     ),
 ];
 
 /// The optional keys (absent: 0, or the default named).
 pub const FULL_OPTIONAL_KEYS: &[Key] = &[
+    key(
+        "k_a_front",
+        Dimension::Stiffness,
+        "lbf/in",
+        "aerodynamic stiffness at the front axle (a NEGATIVE spring's magnitude), with k_a_rear instead of k_a at the c.p.",
+    ),
+    key(
+        "k_a_rear",
+        Dimension::Stiffness,
+        "lbf/in",
+        "aerodynamic stiffness at the rear axle, with k_a_front instead of k_a",
+    ),
     key(
         "c_t_front",
         Dimension::Damping,
@@ -392,6 +404,30 @@ impl FullCarParams {
             }
         };
         let anti = [fraction("anti_front")?, fraction("anti_rear")?];
+        // The aero spring at the c.p. (k_a) or per axle (k_a_front and k_a_rear), not both.
+        let k_a_axle = match (opt("k_a_front")?, opt("k_a_rear")?) {
+            (None, None) => None,
+            (Some(f), Some(r)) => {
+                if table.contains_key("k_a") {
+                    return Err(VehicleError::Inconsistent {
+                        detail: "the file gives k_a and k_a_front/k_a_rear: give the aero spring either at the centre of pressure (k_a) or per axle (k_a_front and k_a_rear)".into(),
+                    });
+                }
+                Some([f, r])
+            }
+            (Some(_), None) => {
+                return Err(VehicleError::MissingKey {
+                    key: "k_a_rear".into(),
+                    what: "the rear axle's aero stiffness beside k_a_front (or leave both out and give k_a)".into(),
+                });
+            }
+            (None, Some(_)) => {
+                return Err(VehicleError::MissingKey {
+                    key: "k_a_front".into(),
+                    what: "the front axle's aero stiffness beside k_a_rear (or leave both out and give k_a)".into(),
+                });
+            }
+        };
         let car = Self {
             name,
             anti,
@@ -416,7 +452,11 @@ impl FullCarParams {
                 opt("k_heave_front")?.unwrap_or(0.0),
                 opt("k_heave_rear")?.unwrap_or(0.0),
             ],
-            k_a: need("k_a")?,
+            k_a: match k_a_axle {
+                Some([f, r]) => f + r,
+                None => need("k_a")?,
+            },
+            k_a_axle,
             road_pole: opt("road_pole")?.unwrap_or(10.0),
             accel_pole: opt("accel_pole")?.unwrap_or(1.0),
             actuator_bandwidth: opt("actuator_bandwidth")?,
@@ -456,7 +496,10 @@ impl FullCarParams {
             "k_heave_rear" => self.k_heave[1],
             "h_rc_front" => self.h_rc[0],
             "h_rc_rear" => self.h_rc[1],
+            "k_a" if self.k_a_axle.is_some() => return None,
             "k_a" => self.k_a,
+            "k_a_front" => return self.k_a_axle.map(|k| k[0]),
+            "k_a_rear" => return self.k_a_axle.map(|k| k[1]),
             "road_pole" => self.road_pole,
             "accel_pole" => self.accel_pole,
             "actuator_bandwidth" => return self.actuator_bandwidth,

@@ -56,6 +56,12 @@ fn random_car(g: &mut Lcg) -> FullCarParams {
         k_arb: [g.in_range(0.0, 5e4), g.in_range(0.0, 5e4)],
         k_heave: [g.in_range(0.0, 1e5), g.in_range(0.0, 1e5)],
         k_a: g.in_range(0.0, 1e5),
+        // Half the random cars carry their aero spring per axle.
+        k_a_axle: if g.in_range(0.0, 1.0) < 0.5 {
+            Some([g.in_range(0.0, 6e4), g.in_range(0.0, 6e4)])
+        } else {
+            None
+        },
         road_pole: 10.0,
         accel_pole: 1.0,
         actuator_bandwidth: None,
@@ -98,8 +104,17 @@ impl Energies<'_> {
             let (l, r) = (s[2 * a], s[2 * a + 1]);
             v += 0.5 * p.k_arb[a] * (l - r).powi(2) + 0.5 * p.k_heave[a] * (0.5 * (l + r)).powi(2);
         }
-        let z_cp = q[4] - (p.p_f - p.l_f) * q[5];
-        v - 0.5 * p.k_a * z_cp * z_cp
+        // The aero springs: at the c.p., or at each axle where the car gives them.
+        match p.k_a_axle {
+            None => {
+                let z_cp = q[4] - (p.p_f - p.l_f) * q[5];
+                v - 0.5 * p.k_a * z_cp * z_cp
+            }
+            Some([kf, kr]) => {
+                let (zf, zr) = (q[4] + p.l_f * q[5], q[4] - p.l_r * q[5]);
+                v - 0.5 * kf * zf * zf - 0.5 * kr * zr * zr
+            }
+        }
     }
     /// Rayleigh's dissipation function: tyre and suspension dampers.
     fn dissipation(&self, qd: &[f64], wd: &[f64]) -> f64 {
@@ -230,8 +245,10 @@ fn assert_close(what: &str, x: &Mat, y: &Mat, tol: f64) {
 #[test]
 fn the_model_is_lagranges_equations_on_random_cars() {
     let mut g = Lcg(0x5eed_1983);
-    for _ in 0..6 {
+    let mut kinds = [0, 0];
+    for _ in 0..8 {
         let p = random_car(&mut g);
+        kinds[usize::from(p.k_a_axle.is_some())] += 1;
         let sys = fullcar::model(&p).unwrap();
         let (a, b, e, er) = lagrange_model(&p);
         // Polarization computes each entry from energies of the largest coefficients' size.
@@ -241,6 +258,80 @@ fn the_model_is_lagranges_equations_on_random_cars() {
         assert_close("E", &sys.e, &e, tol);
         assert_close("E_rate", &sys.e_rate, &er, tol);
     }
+    assert!(
+        kinds[0] > 0 && kinds[1] > 0,
+        "cars with the aero spring at the c.p. and per axle: {kinds:?}"
+    );
+}
+
+/// The aero spring per axle against the closed form: heave stiffness `k_f + k_r`, pitch
+/// stiffness `k_f·l_f² + k_r·l_r²`, coupling `k_f·l_f − k_r·l_r` (negative springs); the
+/// per-axle split of the c.p. spring (`k_f = k_a·p_r/l`, `k_r = k_a·p_f/l`) has the c.p.
+/// spring's heave stiffness and coupling but a pitch stiffness larger by `k_a·p_f·p_r`.
+#[test]
+fn the_aero_spring_per_axle_is_the_closed_form() {
+    let (_, mut f) = symmetric_car();
+    let (lf, lr, l) = (f.l_f, f.l_r, f.wheelbase());
+    let (kf, kr) = (f.k_a * f.p_r / l, f.k_a * f.p_f / l);
+    let cp = fullcar::model(&f).unwrap();
+    f.k_a_axle = Some([kf, kr]);
+    let ax = fullcar::model(&f).unwrap();
+    let heave = cp.state_index("heave").unwrap();
+    let pitch = cp.state_index("pitch").unwrap();
+    let (hr, pr) = (heave + 1, pitch + 1);
+    // Rows of the chassis accelerations: the aero part is what differs from the car without it.
+    let mut none = f.clone();
+    none.k_a_axle = Some([0.0, 0.0]);
+    let bare = fullcar::model(&none).unwrap();
+    let aero = |s: &rideheight_control::StateSpace, r: usize, c: usize| s.a[(r, c)] - bare.a[(r, c)];
+    let (m, ip) = (f.m_s, f.i_pitch);
+    let close = |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{what}: {a} vs {b}");
+    close(aero(&ax, hr, heave), (kf + kr) / m, "heave stiffness per axle");
+    close(
+        aero(&ax, hr, pitch),
+        (kf * lf - kr * lr) / m,
+        "heave–pitch coupling per axle",
+    );
+    close(
+        aero(&ax, pr, pitch),
+        (kf * lf * lf + kr * lr * lr) / ip,
+        "pitch stiffness per axle",
+    );
+    close(
+        aero(&ax, pr, heave),
+        (kf * lf - kr * lr) / ip,
+        "pitch–heave coupling per axle",
+    );
+    let d = f.p_f - f.l_f;
+    close(aero(&cp, hr, heave), f.k_a / m, "heave stiffness at the c.p.");
+    close(aero(&cp, pr, pitch), f.k_a * d * d / ip, "pitch stiffness at the c.p.");
+    close(
+        aero(&ax, hr, heave),
+        aero(&cp, hr, heave),
+        "the split keeps the heave stiffness",
+    );
+    close(aero(&ax, hr, pitch), aero(&cp, hr, pitch), "and the coupling");
+    close(
+        aero(&ax, pr, pitch) - aero(&cp, pr, pitch),
+        f.k_a * f.p_f * f.p_r / ip,
+        "its pitch stiffness exceeds the c.p. spring's by k_a·p_f·p_r",
+    );
+    // A file gives it per axle, not beside k_a.
+    let text = f.to_toml_commented();
+    assert!(
+        text.contains("k_a_front =") && !text.lines().any(|l| l.starts_with("k_a =")),
+        "{text}"
+    );
+    let back = FullCarParams::from_toml(&text).unwrap();
+    let [bf, br] = back.k_a_axle.expect("per axle read back");
+    // Written in lbf/in to the shortest decimal: the same to 1e-9.
+    assert!(
+        (bf - kf).abs() <= 1e-9 * kf && (br - kr).abs() <= 1e-9 * kr,
+        "{bf} {br} vs {kf} {kr}"
+    );
+    let both = format!("{text}\nk_a = \"300 lbf/in\"\n");
+    let e = FullCarParams::from_toml(&both).unwrap_err().to_string();
+    assert!(e.contains("k_a_front") && e.contains("either"), "{e}");
 }
 
 fn symmetric_car() -> (HalfCarParams, FullCarParams) {
