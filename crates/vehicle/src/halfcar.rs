@@ -120,18 +120,7 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
         a += &bf * &row_f + &br * &row_r;
     }
     let (inputs, disturbances, outputs) = signals();
-    let s = StateSpace {
-        a,
-        b,
-        e,
-        e_rate,
-        c,
-        states: states(),
-        inputs,
-        disturbances,
-        outputs,
-    };
-    s.assert_consistent();
+    let s = built(StateSpace::new(a, b, e, e_rate, c, states(), inputs, disturbances, outputs));
     match p.actuator_bandwidth {
         Some(bw) => with_actuator_lag(&s, bw),
         None => s,
@@ -174,7 +163,7 @@ pub fn with_actuator_lag(s: &StateSpace, omega: f64) -> StateSpace {
             )
         })
         .collect();
-    let out = StateSpace {
+    built(StateSpace::new(
         a,
         b,
         e,
@@ -182,11 +171,9 @@ pub fn with_actuator_lag(s: &StateSpace, omega: f64) -> StateSpace {
         c,
         states,
         inputs,
-        disturbances: s.disturbances.clone(),
-        outputs: s.outputs.clone(),
-    };
-    out.assert_consistent();
-    out
+        s.disturbances.clone(),
+        s.outputs.clone(),
+    ))
 }
 
 /// Suspension travel (actuator stroke) at the front and rear axle as rows over the 8 states:
@@ -251,17 +238,17 @@ pub fn printed_model() -> StateSpace {
     c[(0, 6)] = -0.18;
     c[(1, 6)] = 1.0;
     let (inputs, disturbances, outputs) = signals();
-    StateSpace {
+    built(StateSpace::new(
         a,
         b,
         e,
-        e_rate: Mat::zeros(8, 2),
+        Mat::zeros(8, 2),
         c,
-        states: states(),
+        states(),
         inputs,
         disturbances,
         outputs,
-    }
+    ))
 }
 
 /// The model from the chosen source.
@@ -305,15 +292,22 @@ pub fn augmented(sys: &StateSpace, a_d: &Mat) -> StateSpace {
     let disturbances = (0..q)
         .map(|i| Signal::new(&format!("r{}", i + 1), "m/s", "white noise driving the road filter"))
         .collect();
-    StateSpace {
+    built(StateSpace::new(
         a,
         b,
         e,
-        e_rate: Mat::zeros(n + q, q),
+        Mat::zeros(n + q, q),
         c,
         states,
-        inputs: sys.inputs.clone(),
+        sys.inputs.clone(),
         disturbances,
-        outputs: sys.outputs.clone(),
-    }
+        sys.outputs.clone(),
+    ))
+}
+
+/// A model this module builds: [`StateSpace::new`] validates it; its sizes follow from the
+/// equations (and, for [`with_actuator_lag`] and [`augmented`], from a model that was
+/// validated itself), so a failure is a defect of this module, not of the user's car.
+fn built(s: Result<StateSpace, rideheight_control::ModelError>) -> StateSpace {
+    s.unwrap_or_else(|e| panic!("the half-car module built an inconsistent model: {e}"))
 }
