@@ -172,7 +172,7 @@ impl Scenario {
 
     /// A measured profile from CSV text with columns distance (m) and height (m), an optional
     /// header line, distances strictly increasing.
-    pub fn profile_from_csv(name: &str, text: &str, speed: f64, delay: f64) -> Result<Self, ControlError> {
+    pub fn profile_from_csv(name: &str, text: &str, speed: f64, delay: f64) -> Result<Self, ProfileError> {
         let mut v = Self::profiles_from_csv(name, text, speed, delay, 1..=1)?;
         Ok(v.remove(0))
     }
@@ -187,7 +187,7 @@ impl Scenario {
         speed: f64,
         delay: f64,
         tracks: std::ops::RangeInclusive<usize>,
-    ) -> Result<Vec<Self>, ControlError> {
+    ) -> Result<Vec<Self>, ProfileError> {
         let per_line = if tracks.start() == tracks.end() {
             format!("{} numbers per line", tracks.start() + 1)
         } else {
@@ -202,8 +202,8 @@ impl Scenario {
         } else {
             format!("{per_line}, distance (m) and a height (m) per track, distances strictly increasing")
         };
-        let bad = |line: usize, what: String| ControlError::Invalid {
-            what: format!("{name} line {line}"),
+        let bad = |line: usize, what: String| ProfileError {
+            place: format!("{name} line {line}"),
             value: what,
             allowed: allowed.clone(),
         };
@@ -244,8 +244,8 @@ impl Scenario {
             }
         }
         if distance.len() < 2 {
-            return Err(ControlError::Invalid {
-                what: name.into(),
+            return Err(ProfileError {
+                place: name.into(),
                 value: format!("{} points", distance.len()),
                 allowed: "at least two points".into(),
             });
@@ -267,6 +267,19 @@ impl Scenario {
             })
             .collect())
     }
+}
+
+/// A measured road profile (CSV) that cannot be read: where (the file and line), what it
+/// holds there, and what is allowed.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{place} = {value} is not allowed: {allowed}")]
+pub struct ProfileError {
+    /// The file, and the line where there is one.
+    pub place: String,
+    /// What it holds there.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
 }
 
 /// Sampled closed-loop response.
