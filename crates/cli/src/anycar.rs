@@ -10,7 +10,7 @@ use crate::Failure;
 use crate::args::{count, length, out_dir, positive, quantity, time, write_dir, write_failure};
 use crate::design::{AnalyzeArgs, CarArgs, DesignArgs, Matrices, ScenarioKind, SimulateArgs, TradeoffArgs, WeightArgs};
 use crate::digital::{DigitalArgs, ExportArgs, LqgArgs, LqgCommand};
-use crate::fullcar::{bryson, named_q, print};
+use crate::fullcar::print;
 use crate::progress::Progress;
 use rideheight_control::{StateSpace, Weights};
 use rideheight_study::fullcar::{FullCarDesign, analyze, closed_loop_modes, design, weights_by_name};
@@ -64,61 +64,10 @@ fn half_car_only(flag: &str, why: &str) -> Failure {
     ))
 }
 
-/// The full car's weights from the shared weight flags (`--rho`: ρ on CPDP, pitch and roll;
-/// `--q` by name; `--r` one value per corner or four; `--bryson` "CPDP,pitch,roll,force").
+/// The full car's weights from the shared weight flags ([`rideheight_study::weights::full_car`]).
 pub(crate) fn full_weights(sys: &StateSpace, w: &WeightArgs) -> Result<Weights, Failure> {
-    let corners = sys.m();
-    let r = match &w.r {
-        None => vec![2.0; corners],
-        Some(v) if v.len() == 1 || v.len() == corners => {
-            if let Some(x) = v.iter().find(|x| !(**x > 0.0 && x.is_finite())) {
-                return Err(Failure::input(format!(
-                    "--r {x}: an input weight must be a finite number greater than zero"
-                )));
-            }
-            if v.len() == 1 { vec![v[0]; corners] } else { v.clone() }
-        }
-        Some(v) => {
-            return Err(Failure::input(format!(
-                "--r gives {} weights; a full car takes one for every corner force or {corners}, in the order fl, fr, rl, rr",
-                v.len()
-            )));
-        }
-    };
-    let (q, r) = if let Some(text) = &w.bryson {
-        let (q, r) = bryson(text)?;
-        (q, vec![r; corners])
-    } else if let Some(text) = &w.q {
-        if !text.contains('=') {
-            return Err(Failure::input(format!(
-                "--q {text}: a full car's output weights are given by name, e.g. --q CPDP=1e6,pitch=1e6,roll=1e6 (outputs: {})",
-                sys.outputs
-                    .iter()
-                    .map(|s| s.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
-        }
-        (named_q(text)?, r)
-    } else {
-        if !(w.rho >= 0.0 && w.rho.is_finite()) {
-            return Err(Failure::input(format!(
-                "--rho {} must be a finite weight ratio ≥ 0 (full car: Q = ρ on CPDP, pitch and roll)",
-                w.rho
-            )));
-        }
-        (
-            ["CPDP", "pitch", "roll"]
-                .iter()
-                .map(|n| (n.to_string(), w.rho))
-                .collect(),
-            r,
-        )
-    };
-    let named: Vec<(&str, f64)> = q.iter().map(|(k, v)| (k.as_str(), *v)).collect();
-    let mut weights = weights_by_name(sys, &named, 1.0)?;
-    weights.r = r;
-    Ok(weights)
+    rideheight_study::weights::full_car(sys, w.rho, w.q.as_deref(), w.r.as_deref(), w.bryson.as_deref())
+        .map_err(crate::args::weights_failure)
 }
 
 /// The road `spec` (`paper` with `rms`, or `iso:A` … `iso:H`) as the full car's four tracks.

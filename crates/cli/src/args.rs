@@ -45,51 +45,14 @@ pub(crate) fn length(flag: &str, s: &str) -> Result<f64, Failure> {
     quantity(flag, s, Dimension::Length)
 }
 
-fn list(v: &[f64]) -> String {
-    v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
+/// Checks the weights of `--rho`, `--q`, `--r` ([`rideheight_study::weights::checked`]).
+pub(crate) fn check_weights(rho: f64, q: Option<&[f64]>, r: Option<&[f64]>) -> Result<Weights, Failure> {
+    rideheight_study::weights::checked(rho, q, r).map_err(weights_failure)
 }
 
-/// Checks the weights of `--rho`, `--q`, `--r`.
-pub(crate) fn check_weights(rho: f64, q: Option<&[f64]>, r: Option<&[f64]>) -> Result<Weights, Failure> {
-    // ρ = 0 (or --q 0,0) is a real design: no cost on the outputs, so the regulator only
-    // stabilizes, at the least control effort (the unstable aero mode mirrored).
-    if q.is_none() && !(rho >= 0.0 && rho.is_finite()) {
-        return Err(Failure::input(format!(
-            "--rho {rho} must be a finite weight ratio ≥ 0 (Q = ρ·I, R = I)"
-        )));
-    }
-    if let Some(q) = q {
-        if q.len() != 2 {
-            return Err(Failure::input(format!(
-                "--q {}: give two output weights, CPDP and pitch, e.g. --q 1e6,1e6",
-                list(q)
-            )));
-        }
-        if let Some(v) = q.iter().find(|v| !(**v >= 0.0 && v.is_finite())) {
-            return Err(Failure::input(format!(
-                "--q {}: output weight {v} must be a finite number ≥ 0",
-                list(q)
-            )));
-        }
-    }
-    if let Some(r) = r {
-        if r.len() != 2 {
-            return Err(Failure::input(format!(
-                "--r {}: give two input weights, front and rear, e.g. --r 1,1",
-                list(r)
-            )));
-        }
-        if let Some(v) = r.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
-            return Err(Failure::input(format!(
-                "--r {}: input weight {v} must be a finite number > 0",
-                list(r)
-            )));
-        }
-    }
-    Ok(Weights {
-        q: q.map_or_else(|| vec![rho; 2], <[f64]>::to_vec),
-        r: r.map_or_else(|| vec![1.0; 2], <[f64]>::to_vec),
-    })
+/// A weight error as the command line's: the field as its flag.
+pub(crate) fn weights_failure(e: rideheight_study::weights::WeightsError) -> Failure {
+    Failure::input(format!("--{e}"))
 }
 
 /// A count within `lo..=hi`.

@@ -97,45 +97,21 @@ impl WeightArgs {
         let q = match &self.q {
             None => None,
             Some(text) => Some(
-                text.split(',')
-                    .map(|p| {
-                        p.trim().parse::<f64>().map_err(|_| {
-                            Failure::input(format!(
-                                "--q {text}: {:?} is not a number; give two output weights, CPDP and pitch, e.g. --q 1e6,1e6 (named weights are the full car's)",
-                                p.trim()
-                            ))
-                        })
-                    })
-                    .collect::<Result<Vec<f64>, Failure>>()?,
+                rideheight_study::weights::numbers(
+                    "q",
+                    text,
+                    "give two output weights, CPDP and pitch, e.g. --q 1e6,1e6 (named weights are the full car's)",
+                )
+                .map_err(crate::args::weights_failure)?,
             ),
         };
         check_weights(self.rho, q.as_deref(), self.r.as_deref())
     }
 }
 
-/// `--bryson "2 mm,0.1 deg,1 kN[,1 kN]"` as weights ([`Weights::bryson`]).
+/// `--bryson "2 mm,0.1 deg,1 kN[,1 kN]"` as weights ([`rideheight_study::weights::bryson_half`]).
 fn bryson(text: &str) -> Result<Weights, Failure> {
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    if !(parts.len() == 3 || parts.len() == 4) {
-        return Err(Failure::input(format!(
-            "--bryson {text:?}: give acceptable RMS \"CPDP,pitch,force\" or \"CPDP,pitch,front force,rear force\", e.g. \"2 mm,0.1 deg,1 kN\""
-        )));
-    }
-    let q = |i: usize, dim: Dimension, what: &str, eg: &str| {
-        rideheight_vehicle::units::parse_quantity(parts[i], dim)
-            .map_err(|e| Failure::input(format!("--bryson: {:?} is not {what} ({e}); write e.g. {eg}", parts[i])))
-    };
-    let y = [
-        q(0, Dimension::Length, "a length", "\"2 mm\"")?,
-        q(1, Dimension::Angle, "an angle", "\"0.1 deg\" or \"2 mrad\"")?,
-    ];
-    let f0 = q(2, Dimension::Force, "a force", "\"1 kN\"")?;
-    let f1 = if parts.len() == 4 {
-        q(3, Dimension::Force, "a force", "\"1 kN\"")?
-    } else {
-        f0
-    };
-    Weights::bryson(&y, &[f0, f1]).map_err(|e| Failure::input(format!("--bryson {text:?}: {e}")))
+    rideheight_study::weights::bryson_half(text).map_err(crate::args::weights_failure)
 }
 
 /// The paper study's step: its claims compare settling times (to 2 %, printed to 0.01 s),

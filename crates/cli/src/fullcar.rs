@@ -93,68 +93,14 @@ fn options(a: FullCarArgs) -> Result<Options, Failure> {
     })
 }
 
-/// Output weights by name from "NAME=WEIGHT,…" (`--q`): each finite and ≥ 0, none twice, at
-/// least one positive.
+/// Output weights by name from "NAME=WEIGHT,…" ([`rideheight_study::weights::named`]).
 pub(crate) fn named_q(text: &str) -> Result<Vec<(String, f64)>, Failure> {
-    let mut q = Vec::new();
-    for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-        let (k, v) = part
-            .split_once('=')
-            .ok_or_else(|| Failure::input(format!("--q {part:?}: write NAME=WEIGHT, e.g. pitch=1e6")))?;
-        let v: f64 = v
-            .trim()
-            .parse()
-            .ok()
-            .filter(|v: &f64| *v >= 0.0 && v.is_finite())
-            .ok_or_else(|| {
-                Failure::input(format!(
-                    "--q {part:?}: the weight must be a finite number, zero or more"
-                ))
-            })?;
-        if q.iter().any(|(n, _): &(String, f64)| n == k.trim()) {
-            return Err(Failure::input(format!(
-                "--q {text:?}: {:?} is weighted twice",
-                k.trim()
-            )));
-        }
-        q.push((k.trim().to_string(), v));
-    }
-    if q.iter().all(|(_, v)| *v == 0.0) {
-        return Err(Failure::input(format!(
-            "--q {text:?}: at least one output weight must be positive"
-        )));
-    }
-    Ok(q)
+    rideheight_study::weights::named(text).map_err(crate::args::weights_failure)
 }
 
-/// Bryson's rule from "CPDP,pitch,roll,force": the output weights `1/y²` by name and the
-/// input weight `1/F²`.
+/// Bryson's rule from "CPDP,pitch,roll,force" ([`rideheight_study::weights::bryson_full`]).
 pub(crate) fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
-    use rideheight_vehicle::units::{Dimension, parse_quantity};
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let dims = [
-        ("CPDP", Dimension::Length),
-        ("pitch", Dimension::Angle),
-        ("roll", Dimension::Angle),
-        ("force", Dimension::Force),
-    ];
-    if parts.len() != dims.len() {
-        return Err(Failure::input(format!(
-            "--bryson {text:?}: give four acceptable RMS values, CPDP, pitch, roll and force per corner, e.g. \"2 mm,0.1 deg,0.1 deg,1.5 kN\""
-        )));
-    }
-    let mut v = Vec::new();
-    for (part, (name, dim)) in parts.iter().zip(dims) {
-        let x = parse_quantity(part, dim).map_err(|e| Failure::input(format!("--bryson {name} {part:?}: {e}")))?;
-        if !(x > 0.0 && x.is_finite()) {
-            return Err(Failure::input(format!(
-                "--bryson {name} {part:?}: an acceptable RMS value must be greater than zero"
-            )));
-        }
-        v.push((name.to_string(), 1.0 / (x * x)));
-    }
-    let r = v.pop().expect("four values").1;
-    Ok((v, r))
+    rideheight_study::weights::bryson_full(text).map_err(crate::args::weights_failure)
 }
 
 /// Runs `rideheight fullcar`.

@@ -32,6 +32,7 @@ pub mod report;
 pub mod scenario;
 pub mod sweep;
 pub mod tradeoff;
+pub mod weights;
 
 /// The error for a file or directory that could not be written.
 pub(crate) fn io_error(path: &std::path::Path, e: std::io::Error) -> StudyError {

@@ -120,7 +120,17 @@ pub fn model(p: &HalfCarParams) -> StateSpace {
         a += &bf * &row_f + &br * &row_r;
     }
     let (inputs, disturbances, outputs) = signals();
-    let s = built(StateSpace::new(a, b, e, e_rate, c, states(), inputs, disturbances, outputs));
+    let s = built(StateSpace::new(
+        a,
+        b,
+        e,
+        e_rate,
+        c,
+        states(),
+        inputs,
+        disturbances,
+        outputs,
+    ));
     match p.actuator_bandwidth {
         Some(bw) => with_actuator_lag(&s, bw),
         None => s,
