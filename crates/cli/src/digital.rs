@@ -13,24 +13,10 @@ use rideheight_vehicle::sensors::parse_set;
 use rideheight_vehicle::units::Dimension;
 use std::path::PathBuf;
 
-/// The fastest open-loop mode a design must control: the largest |λ| (rad/s) among the
-/// open-loop eigenvalues of the continuous car model that the continuous LQR with these
-/// weights acts on (the modes it leaves alone, such as the paper's undamped tyre modes that
-/// the cost cannot see, are not counted), with the eigenvalue.
+/// The fastest open-loop mode the half-car design must control
+/// ([`rideheight_study::digital::fastest_controlled_mode`]).
 pub(crate) fn fastest_controlled_mode(p: &HalfCarParams, w: &Weights) -> Result<(f64, (f64, f64)), Failure> {
-    let sys = rideheight_vehicle::model(p);
-    let reg = rideheight_control::design_lqr_feedforward(&sys, &rideheight_vehicle::road_filter(p), w)?;
-    let eig = rideheight_equations::eig::eigenvalues(&sys.a).map_err(crate::solve::eq_err)?;
-    let left = reg.unmoved_modes();
-    let mut best = (0.0, (0.0, 0.0));
-    for &(re, im) in &eig {
-        let mag = re.hypot(im);
-        let alone = left.iter().any(|m| (m.re - re).hypot(m.im - im) <= 1e-6 * mag.max(1.0));
-        if !alone && mag > best.0 {
-            best = (mag, (re, im));
-        }
-    }
-    Ok(best)
+    Ok(rideheight_study::digital::fastest_controlled_mode(p, w)?)
 }
 
 /// The rule for a sample period `h` of a design: the sampling must be faster than twice the

@@ -176,3 +176,24 @@ pub fn z_states(plant: &DigitalPlant) -> Vec<Signal> {
     s.push(Signal::new("u_prev_r", "N", "rear force held from the last sample"));
     s
 }
+
+/// The fastest open-loop mode a design of `p` with weights `w` must control: the largest `|λ|`
+/// (rad/s) among the eigenvalues of the car's continuous model that the continuous LQR with
+/// these weights acts on (the modes it leaves alone, such as the paper's undamped tyre modes
+/// that the cost cannot see, are not counted), with the eigenvalue. The sampling rule
+/// `h·|λ| < π` (its Nyquist rate) is judged on it.
+pub fn fastest_controlled_mode(p: &HalfCarParams, w: &Weights) -> Result<(f64, (f64, f64)), crate::StudyError> {
+    let sys = model(p);
+    let reg = rideheight_control::design_lqr_feedforward(&sys, &rideheight_vehicle::road_filter(p), w)?;
+    let eig = rideheight_equations::eig::eigenvalues(&sys.a).map_err(rideheight_control::ControlError::from)?;
+    let left = reg.unmoved_modes();
+    let mut best = (0.0, (0.0, 0.0));
+    for &(re, im) in &eig {
+        let mag = re.hypot(im);
+        let alone = left.iter().any(|m| (m.re - re).hypot(m.im - im) <= 1e-6 * mag.max(1.0));
+        if !alone && mag > best.0 {
+            best = (mag, (re, im));
+        }
+    }
+    Ok(best)
+}
