@@ -432,12 +432,7 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
     let mut row = Vec::with_capacity(header.len());
     sink.write_all(line.as_bytes()).map_err(io_fail)?;
     let result = stream::<Failure>(&d, &road, &sc, duration, step, |s| {
-        row.clear();
-        row.push(s.t);
-        row.extend_from_slice(s.x);
-        row.extend_from_slice(s.y);
-        row.extend_from_slice(s.u);
-        row.extend_from_slice(s.w);
+        s.csv_row(&mut row);
         line.clear();
         rideheight_study::output::csv_line(&row, &mut line);
         sink.write_all(line.as_bytes()).map_err(io_fail)?;

@@ -562,17 +562,7 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             sc
         }
     };
-    let mut header: Vec<String> = vec!["t_s".into()];
-    header.extend(
-        sys.states
-            .iter()
-            .map(|s| format!("{}_{}", s.name, s.unit.replace('/', "per"))),
-    );
-    header.extend(
-        ["cpdp_m", "pitch_rad", "F_f_N", "F_r_N", "w_f_m", "w_r_m"]
-            .iter()
-            .map(|s| s.to_string()),
-    );
+    let header = rideheight_study::scenario::csv_header(&sys);
     let samples = (duration / step).round() as u64 + 1;
     // The sink: a file written under the ownership rules, or standard output.
     let mut file = match &a.out {
@@ -608,12 +598,7 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
         if let Err(e) = std::mem::replace(&mut pending, Ok(())) {
             return Err(io_fail(e));
         }
-        row.clear();
-        row.push(s.t);
-        row.extend_from_slice(s.x);
-        row.extend_from_slice(&s.y[..2]);
-        row.extend_from_slice(&s.u[..2]);
-        row.extend_from_slice(&s.w[..2]);
+        s.csv_row(&mut row);
         line.clear();
         rideheight_study::output::csv_line(&row, &mut line);
         sink.write_all(line.as_bytes()).map_err(io_fail)?;

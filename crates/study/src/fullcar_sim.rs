@@ -80,6 +80,18 @@ pub struct FullSample<'a> {
     pub w: &'a [f64],
 }
 
+impl FullSample<'_> {
+    /// The sample as a row of [`csv_header`]'s columns.
+    pub fn csv_row(&self, row: &mut Vec<f64>) {
+        row.clear();
+        row.push(self.t);
+        row.extend_from_slice(self.x);
+        row.extend_from_slice(self.y);
+        row.extend_from_slice(self.u);
+        row.extend_from_slice(self.w);
+    }
+}
+
 /// Number of road tracks (`w_fl, w_fr, w_rl, w_rr`: the first columns of the model's `E`).
 const TRACKS: usize = 4;
 

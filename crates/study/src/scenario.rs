@@ -481,6 +481,36 @@ pub struct Sample<'a> {
     pub w: &'a [f64],
 }
 
+impl Sample<'_> {
+    /// The sample as a row of [`csv_header`]'s columns: `t`, the states, CPDP and pitch, the
+    /// two forces, the road under the two axles.
+    pub fn csv_row(&self, row: &mut Vec<f64>) {
+        row.clear();
+        row.push(self.t);
+        row.extend_from_slice(self.x);
+        row.extend_from_slice(&self.y[..2]);
+        row.extend_from_slice(&self.u[..2]);
+        row.extend_from_slice(&self.w[..2]);
+    }
+}
+
+/// The columns of a streamed half-car response (`rideheight simulate`): `t_s`, each state as
+/// `name_unit` (`/` written `per`), then `cpdp_m, pitch_rad, F_f_N, F_r_N, w_f_m, w_r_m`.
+pub fn csv_header(sys: &StateSpace) -> Vec<String> {
+    let mut header: Vec<String> = vec!["t_s".into()];
+    header.extend(
+        sys.states
+            .iter()
+            .map(|s| format!("{}_{}", s.name, s.unit.replace('/', "per"))),
+    );
+    header.extend(
+        ["cpdp_m", "pitch_rad", "F_f_N", "F_r_N", "w_f_m", "w_r_m"]
+            .iter()
+            .map(|s| s.to_string()),
+    );
+    header
+}
+
 /// Rows of a matrix, contiguous (for the per-sample products, summed in the order
 /// [`apply_columns`] uses).
 fn row_major(m: &Mat) -> Vec<f64> {
