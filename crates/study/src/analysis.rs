@@ -161,12 +161,33 @@ fn rows(
     };
     let (sf, sr) = suspension_travel_rows(p);
     let (vf, vr) = suspension_velocity_rows(p);
+    use rideheight_vehicle::halfcar::{
+        FRONT_UNSPRUNG_STATE, HEAVE_RATE_STATE, PITCH_RATE_STATE, REAR_UNSPRUNG_STATE, UNSPRUNG_RATE_STATES,
+        actuator_state,
+    };
+    let unsprung = [
+        sys.state_index(FRONT_UNSPRUNG_STATE)?,
+        sys.state_index(REAR_UNSPRUNG_STATE)?,
+    ];
+    let unsprung_rate = [
+        sys.state_index(UNSPRUNG_RATE_STATES[0])?,
+        sys.state_index(UNSPRUNG_RATE_STATES[1])?,
+    ];
+    let lag = if p.actuator_bandwidth.is_some() {
+        Some([
+            sys.state_index(&actuator_state(0))?,
+            sys.state_index(&actuator_state(1))?,
+        ])
+    } else {
+        None
+    };
+    let (heave_rate, pitch_rate) = (sys.state_index(HEAVE_RATE_STATE)?, sys.state_index(PITCH_RATE_STATE)?);
     // Tyre load, spring part k·(w − x_u), and with the damper c·(ẇ − ẋ_u), ẇ = R·(A_r·x_r + G_r·r).
     let tyre = |axle: usize, with_damper: bool| {
         let (k, c, xu, vu) = if axle == 0 {
-            (p.k_f, p.c_tf, 0, 1)
+            (p.k_f, p.c_tf, unsprung[0], unsprung_rate[0])
         } else {
-            (p.k_r, p.c_tr, 4, 5)
+            (p.k_r, p.c_tr, unsprung[1], unsprung_rate[1])
         };
         let mut m = Mat::zeros(1, n + nr);
         m[(0, xu)] = -k;
@@ -189,18 +210,17 @@ fn rows(
         m.view_mut((0, n), (1, nr)).copy_from(&(-ff.rows(i, 1)));
         m
     };
-    let force = |i: usize| {
-        if p.actuator_bandwidth.is_some() {
+    let force = |i: usize| match lag {
+        Some(states) => {
             let mut m = Mat::zeros(1, n + nr);
-            m[(0, 8 + i)] = 1.0;
+            m[(0, states[i])] = 1.0;
             m
-        } else {
-            command(i)
         }
+        None => command(i),
     };
     let mut cpdp_rate = Mat::zeros(1, n + nr);
-    cpdp_rate[(0, 3)] = 1.0;
-    cpdp_rate[(0, 7)] = -p.d();
+    cpdp_rate[(0, heave_rate)] = 1.0;
+    cpdp_rate[(0, pitch_rate)] = -p.d();
     let mut out = vec![
         row(
             "cpdp",

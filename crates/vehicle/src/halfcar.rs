@@ -39,6 +39,18 @@ pub const REAR_UNSPRUNG_STATE: &str = "x5";
 /// The name of the centre-of-pressure displacement output (`y1`), looked up with
 /// [`StateSpace::output_index`].
 pub const CPDP_OUTPUT: &str = "CPDP";
+/// The name of the chassis heave-rate state (`x4`).
+pub const HEAVE_RATE_STATE: &str = "x4";
+/// The name of the chassis pitch-rate state (`x8`).
+pub const PITCH_RATE_STATE: &str = "x8";
+/// The names of the front and rear unsprung velocity states (`x2`, `x6`).
+pub const UNSPRUNG_RATE_STATES: [&str; 2] = ["x2", "x6"];
+
+/// The name of the state holding actuator `i`'s applied force behind its first-order lag
+/// ([`with_actuator_lag`]: `x9`, `x10` on the 8-state car).
+pub fn actuator_state(i: usize) -> String {
+    format!("x{}", 9 + i)
+}
 /// The name of the pitch output (`y2`).
 pub const PITCH_OUTPUT: &str = "pitch";
 
