@@ -733,11 +733,22 @@ pub(crate) fn export_full(car: &FullCarParams, a: &ExportArgs) -> Result<(), Fai
     ))
 }
 
+/// The most designs of one full-car sweep: each an 18-state CARE and a 10 001-sample
+/// simulation, a few ms (about half a minute for the lot on two cores).
+const MAX_FULL_SWEEP: usize = 10_000;
+
 /// `rideheight sweep` on a full car: the same columns as the half-car's, one `F1` column per
 /// corner force and state, the forces of the metrics summed per axle.
 pub(crate) fn sweep_full(car: &FullCarParams, a: &crate::design::SweepArgs) -> Result<(), Failure> {
     use rideheight_study::fullcar_sweep::sweep;
     use rideheight_study::sweep::{InitialPitch, logspace};
+    count(
+        "points",
+        a.points,
+        1,
+        MAX_FULL_SWEEP,
+        "each is a full-car design and a 10 s initial-pitch simulation",
+    )?;
     if let Some(out) = &a.out {
         crate::args::check_out_file(out, a.force, &[("--car", a.car.car.as_deref())])?;
     }
