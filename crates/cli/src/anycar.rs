@@ -620,8 +620,16 @@ fn lqg_full_design(
 pub(crate) fn lqg_full(car: &FullCarParams, a: &LqgCommand) -> Result<(), Failure> {
     let dest = out_dir(&a.out, a.force)?;
     let (d, l, warning) = lqg_full_design(car, &a.lqg)?;
+    if !(a.ka_percent > 0.0 && a.ka_percent < 100.0) {
+        return Err(Failure::input(format!(
+            "--ka-percent {} must be in (0, 100)",
+            a.ka_percent
+        )));
+    }
+    let scan = rideheight_study::fullcar_digital::ka_scan(car, &l, a.ka_percent, 41)?;
     let e = rideheight_study::fullcar_digital::export(&l, &d, 1e4, String::new());
     let json = json!({
+        "ka_scan": scan,
         "car": car,
         "h_s": l.h,
         "delay_s": l.tau,
@@ -671,9 +679,21 @@ pub(crate) fn lqg_full(car: &FullCarParams, a: &LqgCommand) -> Result<(), Failur
         l.estimator_radius,
         if stable { "asymptotically stable" } else { "NOT stable" }
     );
+    let worst = scan
+        .points
+        .iter()
+        .fold((0.0, 0.0f64), |w, p| if p.1 > w.1 { *p } else { w });
     let _ = writeln!(
         o,
-        "  (the half-car's margins, k_a scan and seeded simulation are not computed for the full car)"
+        "  aero stiffness off by up to ±{} %: {} (largest spectral radius {:.6} at {:+.1} %)",
+        scan.percent,
+        if scan.stable_over_range { "stable" } else { "NOT stable" },
+        worst.1,
+        worst.0
+    );
+    let _ = writeln!(
+        o,
+        "  (the half-car's loop margins and seeded simulation are not computed for the full car)"
     );
     let _ = writeln!(o, "wrote {}", dir.join("lqg.json").display());
     print(&o)?;

@@ -161,3 +161,59 @@ pub fn export<'a>(l: &'a FullCarLqg, d: &FullCarDesign, limit: f64, description:
         description,
     }
 }
+
+/// The aero-stiffness robustness of a full-car LQG: the nominal controller (regulator and
+/// estimator, fixed) on the car with every aero spring scaled by `1 + pct/100`, sampled
+/// exactly with its delay, for `points` values of `pct` evenly from `−percent` to `+percent`.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct KaScan {
+    /// `(pct, spectral radius of the closed loop)`.
+    pub points: Vec<(f64, f64)>,
+    /// The scanned range (± %).
+    pub percent: f64,
+    /// Whether every scanned loop is asymptotically stable.
+    pub stable_over_range: bool,
+}
+
+/// [`KaScan`] of the LQG `l` of `car` (sensors [`LQG_SENSORS`], whose rows do not depend on
+/// `k_a`: the controller's `C_z` is the perturbed car's too).
+pub fn ka_scan(
+    car: &rideheight_vehicle::fullcar::FullCarParams,
+    l: &FullCarLqg,
+    percent: f64,
+    points: usize,
+) -> Result<KaScan, StudyError> {
+    use rayon::prelude::*;
+    use rideheight_control::delay::DelayedPlant;
+    use rideheight_control::margins::{DiscreteController, closed_loop};
+    if !(percent > 0.0 && percent < 100.0) || points < 2 {
+        return Err(StudyError::Vehicle(rideheight_vehicle::VehicleError::BadValue {
+            key: "k_a scan".into(),
+            value: format!("±{percent} % at {points} points"),
+            allowed: "a range in (0, 100) % and at least 2 points".into(),
+        }));
+    }
+    let g = &l.design;
+    let ctrl = DiscreteController::lqg(&g.phi, &g.gamma, &g.c, &g.k, &g.l);
+    let pts = (0..points)
+        .into_par_iter()
+        .map(|i| -> Result<(f64, f64), StudyError> {
+            let pct = -percent + 2.0 * percent * i as f64 / (points - 1) as f64;
+            let mut c2 = car.clone();
+            let f = 1.0 + pct / 100.0;
+            c2.k_a *= f;
+            c2.k_a_axle = car.k_a_axle.map(|k| [k[0] * f, k[1] * f]);
+            let sys = rideheight_vehicle::fullcar::model(&c2)?;
+            let dp = DelayedPlant::new(&sys.a, &sys.b, l.h, l.tau)?;
+            let acl = closed_loop(&dp.phi_z(), &dp.gamma_z(), &g.c, &ctrl);
+            let r = rideheight_equations::spectral_radius(&acl).map_err(rideheight_control::ControlError::from)?;
+            Ok((pct, r))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let stable_over_range = pts.iter().all(|p| p.1 < 1.0);
+    Ok(KaScan {
+        points: pts,
+        percent,
+        stable_over_range,
+    })
+}

@@ -153,3 +153,27 @@ fn repeated_tyre_modes_are_named_once_and_extreme_weights_are_refused() {
     let e = design(&car, &road, &w).unwrap_err().to_string();
     assert!(e.contains("weights"), "{e}");
 }
+
+/// The k_a scan of the full car's LQG at the nominal k_a is the separation principle's loop:
+/// its spectral radius is the larger of the regulator's and the estimator's (to 1e-6: the
+/// combined loop's matrix over `[z; ẑ]` mixes metres and newtons, and its eigenvalues are
+/// computed to about their condition number times ε; measured 4.5e-7 on the regulator's
+/// slowest pair, which the separated form gives exactly).
+#[test]
+fn the_ka_scan_at_the_nominal_car_is_the_separated_loop() {
+    let (car, road) = setup();
+    let sys = fullcar::model(&car).unwrap();
+    let q = bryson();
+    let w = weights_by_name(&sys, &q, 1.0 / 1500f64.powi(2)).unwrap();
+    let l = rideheight_study::fullcar::lqg(&car, &road, &w, 1e-3, 5e-4).unwrap();
+    let scan = rideheight_study::fullcar_digital::ka_scan(&car, &l, 30.0, 3).unwrap();
+    assert_eq!(scan.points[1].0, 0.0);
+    let nominal = l.regulator_radius.max(l.estimator_radius);
+    assert!(
+        (scan.points[1].1 - nominal).abs() <= 1e-6,
+        "{} vs {nominal}",
+        scan.points[1].1
+    );
+    assert!(scan.stable_over_range, "{:?}", scan.points);
+    assert!(rideheight_study::fullcar_digital::ka_scan(&car, &l, 100.0, 3).is_err());
+}
