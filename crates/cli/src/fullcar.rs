@@ -207,7 +207,7 @@ pub(crate) fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis
 #[derive(clap::Args)]
 #[command(after_long_help = concat!(
     "The full car over a lap: the lap's measured accelerations (braking, traction, cornering) drive the car on a smooth road, and three runs are compared: the passive car, the active car with feedback alone, and with the optimal feedforward of the measured accelerations as well. The design is `rideheight fullcar`'s (same --car, --bryson, --q, --r; the road's design on ISO --road).\n\n",
-    "A lap file (--lap) is CSV with the header `time (s), a_x (g), a_y (g)` (any time and acceleration units, in brackets), times increasing; without it the built-in synthetic lap runs (straight, braking at 2.5 g, a corner at 3 g, exit at 0.8 g; 12 s). Writes lap.html, lap.csv, lap.json and the figures (SVG, PNG) into --out.\n\n",
+    "A lap file (--lap) is CSV with the header `time (s), a_x (g), a_y (g)` or `time (s), speed (km/h), a_x (g), a_y (g)` (any units, in brackets), times increasing; with a speed column the aero stiffness follows the speed (the gains stay those of the design speed); without it the built-in synthetic lap runs (straight, braking at 2.5 g, a corner at 3 g, exit at 0.8 g; 12 s). Writes lap.html, lap.csv, lap.json and the figures (SVG, PNG) into --out.\n\n",
     "Limits: at most 2e5 steps over the lap (200 s at 1 ms), a step of at most 1/100 of the lap and a tenth of the period of the car's fastest mode, accelerations up to 20 g, lap files up to 50 MB.\n\n",
     out_dir_help!()
 ))]
@@ -267,11 +267,11 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
     let w = weights_by_name(&sys, &q, o.r)?;
     let d = design(&o.car, &o.road, &w)?;
     let mut controls = vec![LapControl::Feedback, LapControl::FeedbackAndFeedforward];
-    if rideheight_study::lap::lap_run_is_stable(&d, LapControl::Passive)? {
+    if rideheight_study::lap::lap_run_is_stable(&d, &lap, LapControl::Passive)? {
         controls.insert(0, LapControl::Passive);
     } else {
         eprintln!(
-            "note: the passive car is unstable (its negative aero spring has no spring against it); it is left out of the lap"
+            "note: the passive car is unstable on this lap (its negative aero spring has too little spring against it); it is left out of the lap"
         );
     }
     let runs = controls

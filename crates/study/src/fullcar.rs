@@ -32,6 +32,12 @@ pub struct FullCarDesign {
     pub a_d: Mat,
     /// Number of road states (the first columns of `F2`).
     pub road_states: usize,
+    /// The part of `A` the aero springs make (`A` less that of the car without them): the car
+    /// at speed `V` has `A + ((V/V_ref)² − 1)·A_aero` (the aero stiffness grows with dynamic
+    /// pressure), `V_ref` = [`Self::speed`].
+    pub a_aero: Mat,
+    /// The speed the car (and the design) is at (m/s).
+    pub speed: f64,
 }
 
 impl FullCarDesign {
@@ -127,12 +133,18 @@ pub fn design(car: &FullCarParams, road: &FourTracks, w: &Weights) -> Result<Ful
             ),
         }));
     }
+    let mut no_aero = car.clone();
+    no_aero.k_a = 0.0;
+    no_aero.k_a_axle = car.k_a_axle.map(|_| [0.0, 0.0]);
+    let a_aero = &sys.a - fullcar::model(&no_aero)?.a;
     Ok(FullCarDesign {
         sys,
         weights: w.clone(),
         regulator,
         a_d,
         road_states: nr,
+        a_aero,
+        speed: car.speed,
     })
 }
 

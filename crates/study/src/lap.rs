@@ -4,9 +4,11 @@
 //! with the optimal feedforward of the measured accelerations as well (the `a_x`, `a_y`
 //! columns of `F2` from (28) with their first-order disturbance model).
 //!
-//! Model: the full car linearized at its one speed ([`rideheight_vehicle::fullcar`]; the
-//! aero spring does not change with the lap's speed), on a smooth road (the lap's load
-//! transfer alone), from rest in its static equilibrium. The accelerations are held over each
+//! Model: the full car linearized at its speed ([`rideheight_vehicle::fullcar`]), on a smooth
+//! road (the lap's load transfer alone), from rest in its static equilibrium. Where the lap
+//! gives a speed trace, the aero stiffness follows it (`k_a·(V/V_ref)²`, speed bins of
+//! [`SPEED_BIN`]) with the gains of the design speed; the change of the mean downforce with
+//! speed (the car's trim) is the aero platform's (`rideheight aero trim`), not modelled here. The accelerations are held over each
 //! step of `h` (exact zero-order-hold sampling, [`rideheight_control::Discretized`]).
 
 use crate::StudyError;
@@ -22,6 +24,13 @@ pub const G: f64 = 9.80665;
 /// The largest acceleration a lap file may give (m/s²): 20 g, beyond any car's.
 pub const MAX_ACCELERATION: f64 = 20.0 * G;
 
+/// The largest speed a lap file may give (m/s): 720 km/h.
+pub const MAX_SPEED: f64 = 200.0;
+
+/// The speed bins of a lap with a speed trace (m/s): the aero stiffness is that of the bin's
+/// centre, within `(δV/V)·2 ≈ 0.6 %` of the exact `(V/V_ref)²` at 40 m/s.
+pub const SPEED_BIN: f64 = 0.125;
+
 /// The largest lap file read (bytes).
 pub const MAX_LAP_FILE_BYTES: u64 = 50_000_000;
 
@@ -36,6 +45,9 @@ pub struct Lap {
     pub a_x: Vec<f64>,
     /// Lateral acceleration (m/s², to the left positive).
     pub a_y: Vec<f64>,
+    /// Forward speed (m/s), where the lap gives it: the aero stiffness follows it
+    /// ([`run_lap`]); without it the car runs at its own speed throughout.
+    pub speed: Option<Vec<f64>>,
 }
 
 impl Lap {
@@ -62,59 +74,84 @@ impl Lap {
             t: pts.iter().map(|p| p.0).collect(),
             a_x: pts.iter().map(|p| p.1 * G).collect(),
             a_y: pts.iter().map(|p| p.2 * G).collect(),
+            speed: None,
         }
     }
 
-    /// A lap from CSV text with a header naming three columns and their units in brackets,
-    /// `time (s), a_x (g), a_y (g)` (or `m/s^2`; any unit of time and acceleration the car
-    /// files know), one sample per line, times increasing.
+    /// A lap from CSV text with a header naming its columns and their units in brackets,
+    /// `time (s), a_x (g), a_y (g)` or `time (s), speed (km/h), a_x (g), a_y (g)` (any unit of
+    /// time, speed and acceleration the car files know), one sample per line, times
+    /// increasing; speeds greater than zero and at most 200 m/s.
     pub fn from_csv(name: &str, text: &str) -> Result<Self, VehicleError> {
         let bad = |line: usize, what: String| {
             VehicleError::BadValue {
             key: format!("{name} line {line}"),
             value: what,
-            allowed: "a CSV with the header `time (s), a_x (g), a_y (g)` (units in brackets) and then one line of three numbers per sample, times increasing".into(),
+            allowed: "a CSV with the header `time (s), a_x (g), a_y (g)` or `time (s), speed (km/h), a_x (g), a_y (g)` (units in brackets) and then one line of numbers per sample, times increasing".into(),
         }
         };
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
         let (_, header) = lines.next().ok_or_else(|| bad(1, "an empty file".into()))?;
         let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-        if cols.len() != 3 {
-            return Err(bad(1, format!("{header:?}")));
-        }
+        let (names, dims): (&[&str], &[Dimension]) = match cols.len() {
+            3 => (
+                &["time", "a_x", "a_y"],
+                &[Dimension::Time, Dimension::Acceleration, Dimension::Acceleration],
+            ),
+            4 => (
+                &["time", "speed", "a_x", "a_y"],
+                &[
+                    Dimension::Time,
+                    Dimension::Speed,
+                    Dimension::Acceleration,
+                    Dimension::Acceleration,
+                ],
+            ),
+            _ => return Err(bad(1, format!("{header:?}"))),
+        };
         let unit = |c: &str| -> Option<String> {
             let (a, b) = (c.find('(')?, c.rfind(')')?);
             Some(c[a + 1..b].trim().to_string())
         };
-        let dims = [Dimension::Time, Dimension::Acceleration, Dimension::Acceleration];
-        for (c, want) in cols.iter().zip(["time", "a_x", "a_y"]) {
+        for (c, want) in cols.iter().zip(names) {
             let name = c.split('(').next().unwrap_or("").trim();
             if !name.eq_ignore_ascii_case(want) {
                 return Err(bad(
                     1,
-                    format!("column {c:?} where {want:?} belongs (the columns are time, a_x, a_y, in that order)"),
+                    format!(
+                        "column {c:?} where {want:?} belongs (the columns are {}, in that order)",
+                        names.join(", ")
+                    ),
                 ));
             }
         }
         let mut units = Vec::new();
         for (c, d) in cols.iter().zip(dims) {
             let u = unit(c).ok_or_else(|| bad(1, format!("column {c:?} has no unit in brackets")))?;
-            parse_quantity(&format!("1 {u}"), d).map_err(|e| bad(1, format!("column {c:?}: {e}")))?;
-            units.push((u, d));
+            parse_quantity(&format!("1 {u}"), *d).map_err(|e| bad(1, format!("column {c:?}: {e}")))?;
+            units.push((u, *d));
         }
-        let (mut t, mut ax, mut ay) = (Vec::new(), Vec::new(), Vec::new());
+        let has_speed = cols.len() == 4;
+        let (mut t, mut v_s, mut ax, mut ay) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for (i, l) in lines {
             let v: Vec<&str> = l.split(',').map(str::trim).collect();
-            if v.len() != 3 {
+            if v.len() != cols.len() {
                 return Err(bad(i + 1, format!("{l:?}")));
             }
-            let mut row = [0.0; 3];
+            let mut row = [0.0; 4];
             for (k, ((u, d), s)) in units.iter().zip(&v).enumerate() {
                 let x = parse_quantity(&format!("{s} {u}"), *d).map_err(|e| bad(i + 1, format!("{s:?}: {e}")))?;
-                if !x.is_finite() || (k > 0 && x.abs() > MAX_ACCELERATION) {
+                let is_speed = has_speed && k == 1;
+                if !x.is_finite() || (k > 0 && !is_speed && x.abs() > MAX_ACCELERATION) {
                     return Err(bad(
                         i + 1,
                         format!("{s:?} (an acceleration is at most {} g here)", MAX_ACCELERATION / G),
+                    ));
+                }
+                if is_speed && !(x > 0.0 && x <= MAX_SPEED) {
+                    return Err(bad(
+                        i + 1,
+                        format!("speed {s:?} (a speed is greater than zero and at most {MAX_SPEED} m/s here)"),
                     ));
                 }
                 row[k] = x;
@@ -123,8 +160,14 @@ impl Lap {
                 return Err(bad(i + 1, format!("time {} s after {} s", row[0], t.last().unwrap())));
             }
             t.push(row[0]);
-            ax.push(row[1]);
-            ay.push(row[2]);
+            if has_speed {
+                v_s.push(row[1]);
+                ax.push(row[2]);
+                ay.push(row[3]);
+            } else {
+                ax.push(row[1]);
+                ay.push(row[2]);
+            }
         }
         if t.len() < 2 {
             return Err(bad(1, "fewer than two samples".into()));
@@ -134,6 +177,23 @@ impl Lap {
             t,
             a_x: ax,
             a_y: ay,
+            speed: has_speed.then_some(v_s),
+        })
+    }
+
+    /// The speed at time `s` from the lap's start (linear between samples, held after), if
+    /// the lap gives it.
+    pub fn speed_at(&self, s: f64) -> Option<f64> {
+        let v = self.speed.as_ref()?;
+        let t = self.t[0] + s;
+        let k = self.t.partition_point(|&x| x <= t);
+        Some(if k == 0 {
+            v[0]
+        } else if k >= self.t.len() {
+            v[v.len() - 1]
+        } else {
+            let f = (t - self.t[k - 1]) / (self.t[k] - self.t[k - 1]);
+            v[k - 1] + f * (v[k] - v[k - 1])
         })
     }
 
@@ -228,14 +288,28 @@ fn growing_modes(a: &Mat) -> Result<Option<String>, StudyError> {
     Ok((!list.is_empty()).then(|| list.join(", ")))
 }
 
-/// Whether the car run with `control` is stable (no growing mode): the passive car on the
-/// paper's ideal actuators is not (its negative aero spring has nothing to resist it).
-pub fn lap_run_is_stable(d: &FullCarDesign, control: LapControl) -> Result<bool, StudyError> {
+/// Whether the car run with `control` over `lap` is stable (no growing mode) at every speed
+/// the lap gives (the car's own without a speed trace): the passive car on the paper's ideal
+/// actuators is not (its negative aero spring has nothing to resist it).
+pub fn lap_run_is_stable(d: &FullCarDesign, lap: &Lap, control: LapControl) -> Result<bool, StudyError> {
     let f1 = match control {
         LapControl::Passive => Mat::zeros(d.sys.m(), d.sys.n()),
         _ => d.regulator.f1.clone(),
     };
-    Ok(growing_modes(&(&d.sys.a - &d.sys.b * &f1))?.is_none())
+    let acl = &d.sys.a - &d.sys.b * &f1;
+    let mut bins: Vec<i64> = match &lap.speed {
+        None => return Ok(growing_modes(&acl)?.is_none()),
+        Some(v) => v.iter().map(|v| (v / SPEED_BIN).round() as i64).collect(),
+    };
+    bins.sort_unstable();
+    bins.dedup();
+    for b in bins {
+        let vb = b as f64 * SPEED_BIN;
+        if growing_modes(&(&acl + &d.a_aero * ((vb / d.speed).powi(2) - 1.0)))?.is_some() {
+            return Ok(false);
+        }
+    }
+    Ok(true)
 }
 
 /// Runs the design `d` over `lap` at step `h` (s) with `control`; a loop with a growing
@@ -290,8 +364,57 @@ pub fn run_lap(d: &FullCarDesign, lap: &Lap, control: LapControl, h: f64) -> Res
         }));
     }
     let ea = sys.e.columns(4, 2).into_owned() - &sys.b * &f2a;
-    let disc = Discretized::new(&acl, &ea, h, None)?;
-    let tr = rideheight_control::sim::simulate(&disc, &vec![0.0; n], steps, |_, t, v| v.copy_from_slice(&lap.at(t)), 0);
+    let x = match &lap.speed {
+        None => {
+            let disc = Discretized::new(&acl, &ea, h, None)?;
+            rideheight_control::sim::simulate(&disc, &vec![0.0; n], steps, |_, t, v| v.copy_from_slice(&lap.at(t)), 0).x
+        }
+        Some(_) => {
+            // The aero stiffness follows the lap's speed, `A(V) = A + ((V/V_ref)² − 1)·A_aero`,
+            // held over each step at the speed of its bin (each bin sampled exactly once).
+            let mut cache: std::collections::HashMap<i64, Discretized> = std::collections::HashMap::new();
+            let mut x = Mat::zeros(n, steps + 1);
+            let mut cur = vec![0.0; n];
+            let mut next = vec![0.0; n];
+            for k in 0..steps {
+                let tk = k as f64 * h;
+                let v = lap.speed_at(tk).expect("a speed trace");
+                let bin = (v / SPEED_BIN).round() as i64;
+                if let std::collections::hash_map::Entry::Vacant(e) = cache.entry(bin) {
+                    let vb = bin as f64 * SPEED_BIN;
+                    let a_v = &acl + &d.a_aero * ((vb / d.speed).powi(2) - 1.0);
+                    if let Some(growing) = growing_modes(&a_v)? {
+                        return Err(StudyError::Vehicle(VehicleError::BadValue {
+                            key: "lap run".into(),
+                            value: format!("{} at {vb:.2} m/s", control.label()),
+                            allowed: format!(
+                                "a car that is stable this way at every speed of the lap: at {vb:.2} m/s this loop has growing modes ({growing}) (its gains are designed at {:.2} m/s)",
+                                d.speed
+                            ),
+                        }));
+                    }
+                    e.insert(Discretized::new(&a_v, &ea, h, None)?);
+                }
+                let disc = &cache[&bin];
+                let a = lap.at(tk);
+                for i in 0..n {
+                    let mut acc = 0.0;
+                    for j in 0..n {
+                        acc += disc.phi[(i, j)] * cur[j];
+                    }
+                    acc += disc.gamma[(i, 0)] * a[0] + disc.gamma[(i, 1)] * a[1];
+                    next[i] = acc;
+                }
+                std::mem::swap(&mut cur, &mut next);
+                x.column_mut(k + 1).copy_from_slice(&cur);
+            }
+            x
+        }
+    };
+    let tr = rideheight_control::Trajectory {
+        t: (0..=steps).map(|k| k as f64 * h).collect(),
+        x,
+    };
     let t: Vec<f64> = (0..=steps).map(|k| k as f64 * h).collect();
     let y = &sys.c * &tr.x;
     let mut u = -(&f1 * &tr.x);

@@ -110,8 +110,8 @@ fn an_unstable_passive_car_is_refused_not_run() {
     let sys = fullcar::model(&car).unwrap();
     let w = weights_by_name(&sys, &[("CPDP", 1e6), ("pitch", 1e6), ("roll", 1e6)], 2.0).unwrap();
     let d = design(&car, &road, &w).unwrap();
-    assert!(!rideheight_study::lap::lap_run_is_stable(&d, LapControl::Passive).unwrap());
-    assert!(rideheight_study::lap::lap_run_is_stable(&d, LapControl::Feedback).unwrap());
+    assert!(!rideheight_study::lap::lap_run_is_stable(&d, &Lap::synthetic(), LapControl::Passive).unwrap());
+    assert!(rideheight_study::lap::lap_run_is_stable(&d, &Lap::synthetic(), LapControl::Feedback).unwrap());
     let e = run_lap(&d, &Lap::synthetic(), LapControl::Passive, 1e-3)
         .unwrap_err()
         .to_string();
@@ -120,4 +120,83 @@ fn an_unstable_passive_car_is_refused_not_run() {
     // Its feedback (the paper's soft ρ = 1e6 design, pitch poles near 1.5 rad/s) is stable:
     // every sample finite.
     assert!(r.y.iter().all(|v| v.is_finite()), "finite");
+}
+
+/// A lap with a speed trace: the aero stiffness follows the speed (`k_a·(V/V_ref)²`) with the
+/// gains of the design speed. At a constant 40 m/s the run is the nominal gains on the car's
+/// model rebuilt at 40 m/s by the vehicle layer ([`FullCarParams::at_speed`], an independent
+/// route), to rounding; a speed column with a bad value is refused naming the line.
+#[test]
+fn a_speed_trace_moves_the_aero_stiffness_with_the_speed() {
+    use rideheight_control::Discretized;
+    let car = FullCarParams::builtin("march-83c-active-full").unwrap();
+    let road = FourTracks::new(
+        RoadModel::iso(IsoClass::A, car.speed, 0.01),
+        car.track[0],
+        car.speed,
+        Some((car.wheelbase() / car.speed, 6)),
+    )
+    .unwrap();
+    let sys = fullcar::model(&car).unwrap();
+    let w = weights_by_name(&sys, &[("CPDP", 1e6), ("pitch", 1e6), ("roll", 1e6)], 2.0).unwrap();
+    let d = design(&car, &road, &w).unwrap();
+    let text = "time (s), speed (m/s), a_x (g), a_y (g)\n0, 40, 0, 0\n0.5, 40, -1.5, 1\n2, 40, 0, 2\n3, 40, 0, 0\n";
+    let lap = Lap::from_csv("speed.csv", text).unwrap();
+    assert_eq!(lap.speed.as_deref(), Some(&[40.0, 40.0, 40.0, 40.0][..]));
+    let h = 1e-3;
+    let r = run_lap(&d, &lap, LapControl::FeedbackAndFeedforward, h).unwrap();
+    // Independently: the car at 40 m/s from the vehicle layer, the same gains.
+    let slow = fullcar::model(&car.at_speed(40.0).unwrap()).unwrap();
+    let acl = &slow.a - &slow.b * &d.regulator.f1;
+    let f2a = d.regulator.f2.columns(d.road_states, 2).into_owned();
+    let ea = slow.e.columns(4, 2).into_owned() - &slow.b * &f2a;
+    let disc = Discretized::new(&acl, &ea, h, None).unwrap();
+    let steps = r.t.len() - 1;
+    let tr = rideheight_control::sim::simulate(
+        &disc,
+        &vec![0.0; slow.n()],
+        steps,
+        |_, t, v| v.copy_from_slice(&lap.at(t)),
+        0,
+    );
+    let y = &slow.c * &tr.x;
+    let scale = y.amax();
+    let diff = (&y - &r.y).amax();
+    assert!(
+        diff <= 1e-9 * scale,
+        "speed-trace run vs the car rebuilt at 40 m/s: {diff:e} of {scale:e}"
+    );
+    // Not the run at the car's own speed: the aero stiffness did change.
+    let nominal = run_lap(
+        &d,
+        &Lap {
+            speed: None,
+            ..lap.clone()
+        },
+        LapControl::FeedbackAndFeedforward,
+        h,
+    )
+    .unwrap();
+    assert!((&nominal.y - &r.y).amax() > 1e-3 * scale);
+    for (bad, needle) in [
+        (
+            "time (s), speed (m/s), a_x (g), a_y (g)\n0, 0, 0, 0\n1, 40, 0, 0\n",
+            "line 2",
+        ),
+        (
+            "time (s), speed (m/s), a_x (g), a_y (g)\n0, 40, 0, 0\n1, 400, 0, 0\n",
+            "200 m/s",
+        ),
+        (
+            "time (s), speed (parsec), a_x (g), a_y (g)\n0, 40, 0, 0\n1, 40, 0, 0\n",
+            "speed",
+        ),
+        (
+            "time (s), a_x (g), speed (m/s), a_y (g)\n0, 40, 0, 0\n1, 40, 0, 0\n",
+            "speed",
+        ),
+    ] {
+        let e = Lap::from_csv("l.csv", bad).unwrap_err().to_string();
+        assert!(e.contains(needle), "{bad:?}: {e}");
+    }
 }
