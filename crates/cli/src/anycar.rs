@@ -589,7 +589,15 @@ pub(crate) fn digital_full(car: &FullCarParams, a: &DigitalArgs, grid: &crate::d
 fn lqg_full_design(
     car: &FullCarParams,
     a: &LqgArgs,
-) -> Result<(FullCarDesign, rideheight_study::fullcar::FullCarLqg, Option<String>), Failure> {
+) -> Result<
+    (
+        FullCarDesign,
+        rideheight_study::fullcar::FullCarLqg,
+        FourTracks,
+        Option<String>,
+    ),
+    Failure,
+> {
     if a.sensors != "lasers,gyro" {
         return Err(half_car_only(
             "--sensors",
@@ -612,24 +620,45 @@ fn lqg_full_design(
     let (h, tau) = crate::digital::timing(&a.sample_period, &a.delay)?;
     let warning = check_sample_period("sample-period", &a.sample_period, h, &d)?;
     let l = rideheight_study::fullcar::lqg(car, &road, &d.weights, h, tau)?;
-    Ok((d, l, warning))
+    Ok((d, l, road, warning))
 }
 
 /// `rideheight lqg` on a full car: the design, its loops' spectral radii, and lqg.json with
 /// every matrix named.
 pub(crate) fn lqg_full(car: &FullCarParams, a: &LqgCommand) -> Result<(), Failure> {
     let dest = out_dir(&a.out, a.force)?;
-    let (d, l, warning) = lqg_full_design(car, &a.lqg)?;
+    let (d, l, road, warning) = lqg_full_design(car, &a.lqg)?;
     if !(a.ka_percent > 0.0 && a.ka_percent < 100.0) {
         return Err(Failure::input(format!(
             "--ka-percent {} must be in (0, 100)",
             a.ka_percent
         )));
     }
+    let seconds = time("duration", &a.duration)?;
+    let periods = (seconds / l.h).round();
+    if !(1.0..=5e6).contains(&periods) {
+        return Err(Failure::input(format!(
+            "--duration \"{}\" is {periods} samples at --sample-period {} ms; give 1 to 5000000",
+            a.duration,
+            l.h * 1e3
+        )));
+    }
     let scan = rideheight_study::fullcar_digital::ka_scan(car, &l, a.ka_percent, 41)?;
+    let bar = Progress::new(
+        &format!("lqg: {periods:.0} samples of the full car's simulation"),
+        None,
+        periods > 2e5,
+    );
+    // From rest on the road (a 0.1 rad release with a zero initial estimate and no force limits
+    // would ask for hundreds of kN: the run is about the road).
+    let run = rideheight_study::fullcar::simulate_lqg(&d.sys, &l, &road, periods as usize, 0.0, a.seed)?;
+    bar.finish();
+    let exact = rideheight_study::fullcar::stationary(car, &d, &road)?;
     let e = rideheight_study::fullcar_digital::export(&l, &d, 1e4, String::new());
     let json = json!({
         "ka_scan": scan,
+        "simulation": run,
+        "full_state_exact": exact,
         "car": car,
         "h_s": l.h,
         "delay_s": l.tau,
@@ -691,9 +720,37 @@ pub(crate) fn lqg_full(car: &FullCarParams, a: &LqgCommand) -> Result<(), Failur
         worst.1,
         worst.0
     );
+    let pick = |n: &str| run.rms.iter().find(|r| r.0 == n).map_or(f64::NAN, |r| r.2);
+    let full = |n: &str| {
+        exact
+            .iter()
+            .find(|q| q.name == format!("rms_{n}"))
+            .and_then(|q| q.value)
+            .unwrap_or(f64::NAN)
+    };
     let _ = writeln!(
         o,
-        "  (the half-car's loop margins and seeded simulation are not computed for the full car)"
+        "  seeded run on {} ({:.1} s from rest, seed {}; RMS after the first second): CPDP {:.3} mm, pitch {:.4}°, roll {:.4}°, front-left ride height {:.3} mm; peak force {:.2} kN",
+        road.road.name,
+        run.periods as f64 * l.h,
+        run.seed,
+        pick("CPDP") * 1e3,
+        pick("pitch").to_degrees(),
+        pick("roll").to_degrees(),
+        pick("ride_height_fl") * 1e3,
+        run.peak_force / 1e3
+    );
+    let _ = writeln!(
+        o,
+        "  against full-state feedback with the road feedforward (exact, same road): CPDP {:.3} mm, pitch {:.4}°, roll {:.4}°, front-left ride height {:.3} mm",
+        full("CPDP") * 1e3,
+        full("pitch").to_degrees(),
+        full("roll").to_degrees(),
+        full("ride_height_fl") * 1e3
+    );
+    let _ = writeln!(
+        o,
+        "  (the estimator models the road heights as white noise, not the tracks' coloured spectrum; the half-car's loop margins are not computed for the full car)"
     );
     let _ = writeln!(o, "wrote {}", dir.join("lqg.json").display());
     print(&o)?;
@@ -716,7 +773,7 @@ pub(crate) fn export_full(car: &FullCarParams, a: &ExportArgs) -> Result<(), Fai
         None => 1e4,
     };
     let dest = out_dir(&a.out, a.force)?;
-    let (d, l, _) = lqg_full_design(car, &a.lqg)?;
+    let (d, l, _, _) = lqg_full_design(car, &a.lqg)?;
     if !(l.regulator_radius < 1.0 && l.estimator_radius < 1.0) {
         return Err(Failure::compute(format!(
             "the full car's sampled LQG is not stable (regulator {:.6}, estimator {:.6}); nothing exported",

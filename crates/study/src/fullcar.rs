@@ -452,6 +452,9 @@ pub struct FullCarLqg {
     pub h: f64,
     /// Computation delay (s).
     pub tau: f64,
+    /// The plant the design assumes, with its sensors and noise: the truth of
+    /// [`simulate_lqg`].
+    pub plant: rideheight_control::sampled::SensedPlant,
 }
 
 /// Designs the full car's sampled LQG at period `h` with delay `tau` for output weights
@@ -509,5 +512,104 @@ pub fn lqg(car: &FullCarParams, road: &FourTracks, w: &Weights, h: f64, tau: f64
         estimator_radius,
         h,
         tau,
+        plant: rideheight_control::sampled::SensedPlant {
+            a: sys.a.clone(),
+            b: sys.b.clone(),
+            noise: Some(gwg),
+            c: c.clone(),
+            d: Mat::zeros(10, m),
+            sigma,
+        },
+    })
+}
+
+/// A seeded run of the full car's sampled LQG `l` against the car on its road: the truth is
+/// the car with the four tracks' states (`z = [x; x_r]`, the road of [`stationary`], not the
+/// design model's white road heights), the estimator's force noise (100 N²·s per corner) and
+/// sensor noise, sampled exactly with the delay and no force limits, for `periods` samples
+/// from `pitch = theta0`: the RMS of every output over the run after its first second, and
+/// the largest force.
+#[derive(Clone, Debug, Serialize)]
+pub struct LqgRun {
+    /// Samples.
+    pub periods: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Initial pitch (rad).
+    pub theta0: f64,
+    /// `(output, unit, RMS after the first second)`.
+    pub rms: Vec<(String, String, f64)>,
+    /// The largest force command of the run (N).
+    pub peak_force: f64,
+}
+
+/// Runs [`LqgRun`] of `l` on `road`.
+pub fn simulate_lqg(
+    sys: &StateSpace,
+    l: &FullCarLqg,
+    road: &FourTracks,
+    periods: usize,
+    theta0: f64,
+    seed: u64,
+) -> Result<LqgRun, StudyError> {
+    use rideheight_control::sampled::{Policy, SampledOptions, SensedPlant, run_sampled};
+    let (n, m) = (sys.n(), sys.m());
+    let rd = road.dynamics();
+    let (nr, q) = (rd.a.nrows(), rd.g.ncols());
+    let (ew, erw) = (sys.e.columns(0, 4).into_owned(), sys.e_rate.columns(0, 4).into_owned());
+    let mut a = Mat::zeros(n + nr, n + nr);
+    a.view_mut((0, 0), (n, n)).copy_from(&sys.a);
+    a.view_mut((0, n), (n, nr))
+        .copy_from(&(&ew * &rd.r + &erw * &rd.r * &rd.a));
+    a.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
+    let mut b = Mat::zeros(n + nr, m);
+    b.view_mut((0, 0), (n, m)).copy_from(&sys.b);
+    let mut g = Mat::zeros(n + nr, q);
+    g.view_mut((0, 0), (n, q)).copy_from(&(&erw * &rd.r * &rd.g));
+    g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
+    let force = &b * b.transpose() * 100.0;
+    let noise = &g * &rd.w * g.transpose() + force;
+    let mut c = Mat::zeros(l.plant.c.nrows(), n + nr);
+    c.view_mut((0, 0), (l.plant.c.nrows(), n)).copy_from(&l.plant.c);
+    let truth = SensedPlant {
+        a,
+        b,
+        noise: Some((&noise + noise.transpose()) * 0.5),
+        c,
+        d: l.plant.d.clone(),
+        sigma: l.plant.sigma.clone(),
+    };
+    let mut x0 = vec![0.0; n + nr];
+    x0[sys.state_index("pitch")?] = theta0;
+    let run = run_sampled(
+        &truth,
+        Policy::Lqg(&l.design),
+        &SampledOptions {
+            h: l.h,
+            tau: l.tau,
+            periods,
+            u_min: vec![f64::NEG_INFINITY; m],
+            u_max: vec![f64::INFINITY; m],
+            seed,
+        },
+        &x0,
+    )?;
+    let skip = ((1.0 / l.h).round() as usize).min(periods.saturating_sub(1));
+    let y = &sys.c * run.x.rows(0, n);
+    let rms = sys
+        .outputs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let v: f64 = (skip..periods).map(|k| y[(i, k)].powi(2)).sum::<f64>() / (periods - skip) as f64;
+            (s.name.clone(), s.unit.clone(), v.sqrt())
+        })
+        .collect();
+    Ok(LqgRun {
+        periods,
+        seed,
+        theta0,
+        rms,
+        peak_force: run.u.amax(),
     })
 }
