@@ -1,0 +1,59 @@
+"""Shared data and helpers of the Python tests."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[3]
+CAREX = REPO / "crates" / "equations" / "tests" / "data" / "carex"
+
+
+def load_case(name: str) -> dict[str, Any]:
+    """A case of the repository's CAREX collection (matrices as float64 arrays)."""
+    d: dict[str, Any] = json.loads((CAREX / f"{name}.json").read_text())
+    for k in ("A", "B", "Q", "R", "C", "X_ref"):
+        if k in d and d[k] is not None:
+            d[k] = np.array(d[k], dtype=float)
+    return d
+
+
+@pytest.fixture(scope="session")
+def halfcar() -> dict[str, Any]:
+    """The paper's half-car at ρ = 1e6 with its 60-digit reference X_ref."""
+    return load_case("paper_halfcar_rho1e+06")
+
+
+def cli() -> str | None:
+    """The `rideheight` binary built by `cargo test`/`cargo build`, if there is one."""
+    env = os.environ.get("RIDEHEIGHT_CLI")
+    if env:
+        return env
+    for profile in ("release", "debug"):
+        p = REPO / "target" / profile / "rideheight"
+        if p.exists():
+            return str(p)
+    return shutil.which("rideheight")
+
+
+def rel(a: Any, b: Any) -> float:
+    """‖a − b‖_F / ‖b‖_F."""
+    a, b = np.asarray(a), np.asarray(b)
+    return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
+
+
+def random_system(rng: np.random.Generator, n: int, m: int) -> tuple[np.ndarray, ...]:
+    """A random (A, B, Q, R) with Q ≻ 0, R ≻ 0: stabilizing solutions exist almost surely."""
+    A = rng.standard_normal((n, n))
+    B = rng.standard_normal((n, m))
+    C = rng.standard_normal((n, n))
+    Q = C.T @ C / n + np.eye(n)
+    D = rng.standard_normal((m, m))
+    R = D.T @ D / m + np.eye(m)
+    return A, B, Q, R
