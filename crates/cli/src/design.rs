@@ -190,7 +190,9 @@ pub fn paper(a: PaperArgs) -> Result<(), Failure> {
     let study = run_study(&car, &opts, &|d, _| bar.set(d as u64))?;
     bar.finish();
     let elapsed = t0.elapsed().as_secs_f64();
-    let path = write_dir(&dest, |p| rideheight_study::report::write_study(&study, p, elapsed))?;
+    let path = write_dir(&dest, |p| {
+        rideheight_study::report::write_study_timed(&study, p, t0, elapsed)
+    })?;
     let passed = study.claims.iter().filter(|c| c.passed).count();
     println!(
         "report: {} ({passed} of {} claims supported; {:.2} s)",
@@ -567,7 +569,7 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
         line.clear();
         rideheight_study::output::csv_line(&row, &mut line);
         sink.write_all(line.as_bytes()).map_err(io_fail)?;
-        if s.k % 4096 == 0 {
+        if s.k.is_multiple_of(4096) {
             bar.set(s.k as u64);
         }
         Ok(())
@@ -593,10 +595,10 @@ pub fn simulate(a: SimulateArgs) -> Result<(), Failure> {
             eprintln!("wrote {} ({samples} samples of {})", path.display(), sc.label());
         }
         None => {
-            if let Err(e) = lock.flush() {
-                if e.kind() != std::io::ErrorKind::BrokenPipe {
-                    return Err(io_fail(e));
-                }
+            if let Err(e) = lock.flush()
+                && e.kind() != std::io::ErrorKind::BrokenPipe
+            {
+                return Err(io_fail(e));
             }
             bar.finish();
         }
@@ -712,9 +714,15 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     let mut text = String::new();
     // Chunks in order, each designed in parallel, written as it finishes: memory stays flat.
     for chunk in rhos.chunks(512) {
-        let pts = run_sweep(&sys, &ad, chunk, Some((0.1, 10.0, 1e-3)), &|| bar.inc(1))?;
+        let pts = run_sweep(
+            &sys,
+            &ad,
+            chunk,
+            Some(rideheight_study::sweep::InitialPitch::PAPER),
+            &|| bar.inc(1),
+        )?;
         text.clear();
-        for (pt, _) in &pts {
+        for (pt, reg) in &pts {
             if a.json {
                 let el = serde_json::to_string_pretty(pt).expect("serializable");
                 text.push_str(if first { "\n" } else { ",\n" });
@@ -729,11 +737,13 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 let m: &Metrics = pt.metrics.as_ref().expect("simulated");
                 let mut row = vec![pt.rho];
                 row.extend(pt.f1.iter().flatten());
+                let chassis = sys.chassis_flags(&(&sys.a - &sys.b * &reg.f1), &reg.closed_loop_poles);
                 let maxre = pt
                     .poles
                     .iter()
-                    .filter(|e| e[1].abs() < 100.0)
-                    .map(|e| e[0])
+                    .zip(&chassis)
+                    .filter(|(_, c)| **c)
+                    .map(|(e, _)| e[0])
                     .fold(f64::NEG_INFINITY, f64::max);
                 row.extend([
                     maxre,
@@ -904,7 +914,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     } else {
         (
             design_for_road(&sys, &road, &w)?,
-            format!("LQR, Q = diag({:?}), R = diag({:?})", w.q, w.r),
+            format!("LQR, Q = diag({}), R = diag({})", numbers(&w.q), numbers(&w.r)),
         )
     };
     let an = run_analysis(&p, &sys, &reg, &label, (!a.passive).then_some(&w), &road)?;
@@ -977,11 +987,18 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), Failure> {
     if let Some(mc) = mc {
         println!("Monte Carlo ({} seeded runs of {}):", a.monte_carlo, a.mc_duration);
         for (n, mean, se) in mc {
-            let exact = an
-                .value(&n)
-                .map(|v| format!("{v:.6e}"))
-                .unwrap_or_else(|| "unbounded".into());
-            println!("  {:32} {:>14.6e} ± {:.1e}   (Lyapunov {exact})", n, mean, se);
+            let exact = an.value(&n).map_or_else(
+                || "unbounded: the sample value grows with the run".into(),
+                |v| {
+                    if v == 0.0 {
+                        format!("{v:.6e}: exactly zero, the sample value is the simulation's rounding")
+                    } else {
+                        let z = if se > 0.0 { (mean - v) / se } else { 0.0 };
+                        format!("{v:.6e}, {z:+.1} standard errors")
+                    }
+                },
+            );
+            println!("  {:36} {:>14.6e} ± {:.1e}   (Lyapunov {exact})", n, mean, se);
         }
     }
     Ok(())
@@ -1063,4 +1080,18 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
         t0.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+/// Numbers for a label: `1e6, 1` (shortest form; a power of ten written as one).
+fn numbers(v: &[f64]) -> String {
+    v.iter()
+        .map(|&x| {
+            if x != 0.0 && !(1e-3..1e5).contains(&x.abs()) {
+                format!("{x:e}")
+            } else {
+                format!("{x}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
 }

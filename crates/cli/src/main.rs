@@ -32,6 +32,7 @@ mod args;
 mod car;
 mod design;
 mod digital;
+mod fullcar;
 mod progress;
 mod solve;
 
@@ -73,6 +74,12 @@ enum Command {
     Lqg(digital::LqgCommand),
     /// Export a sampled LQG design for the embedded controller: Rust constants, JSON, C header.
     Export(digital::ExportArgs),
+    /// The full car (heave, pitch, roll on four corners) on four wheel tracks: design, modes,
+    /// stationary RMS values.
+    Fullcar(fullcar::FullCarCommand),
+    /// The full car over a lap (braking, cornering): passive, feedback, feedback with the
+    /// feedforward of the measured accelerations; lap.html, lap.csv, figures.
+    Lap(fullcar::LapArgs),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -118,7 +125,9 @@ impl From<rideheight_vehicle::VehicleError> for Failure {
 impl From<rideheight_control::ControlError> for Failure {
     fn from(e: rideheight_control::ControlError) -> Self {
         match e {
-            rideheight_control::ControlError::Invalid { .. } => Failure::input(e.to_string()),
+            rideheight_control::ControlError::Invalid { .. }
+            | rideheight_control::ControlError::UnknownSignal(_)
+            | rideheight_control::ControlError::Model(_) => Failure::input(e.to_string()),
             rideheight_control::ControlError::Equation(eq) => solve::eq_err(eq),
         }
     }
@@ -128,6 +137,7 @@ impl From<rideheight_study::StudyError> for Failure {
     fn from(e: rideheight_study::StudyError) -> Self {
         match e {
             rideheight_study::StudyError::Control(c) => c.into(),
+            rideheight_study::StudyError::Vehicle(v) => v.into(),
             rideheight_study::StudyError::Io { ref path, ref source } => {
                 args::write_failure("out", std::path::Path::new(path), source)
             }
@@ -156,12 +166,19 @@ fn main() -> ExitCode {
             }
             // One line: clap's first line, with a pointer to the help.
             let text = e.to_string();
-            let first = text
-                .lines()
-                .map(str::trim)
-                .find(|l| !l.is_empty())
+            let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+            let mut first = lines
+                .next()
                 .unwrap_or("invalid arguments")
-                .trim_start_matches("error: ");
+                .trim_start_matches("error: ")
+                .to_string();
+            // "the following required arguments were not provided:" names them on the next lines.
+            if first.ends_with(':') {
+                let named: Vec<&str> = lines
+                    .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("tip:"))
+                    .collect();
+                first = format!("{} {}", first, named.join(", "));
+            }
             let tip = text
                 .lines()
                 .map(str::trim)
@@ -185,6 +202,8 @@ fn main() -> ExitCode {
         Command::Simulate(a) => design::simulate(a),
         Command::Sweep(a) => design::sweep(a),
         Command::Analyze(a) => design::analyze(a),
+        Command::Fullcar(a) => fullcar::fullcar(a),
+        Command::Lap(a) => fullcar::lap(a),
         Command::Tradeoff(a) => design::tradeoff(a),
         Command::Digital(a) => digital::digital(a),
         Command::Lqg(a) => digital::lqg(a),

@@ -573,3 +573,124 @@ fn lqg_reports_the_ka_search_honestly() {
         "{text}"
     );
 }
+
+#[test]
+fn fullcar_designs_and_analyses_the_full_car() {
+    let out = bin().args(["fullcar", "--road", "A", "--json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["F1"].as_array().unwrap().len(), 4);
+    let qs = v["analysis"]["quantities"].as_array().unwrap();
+    let roll = qs.iter().find(|q| q["name"] == "rms_roll").unwrap();
+    assert!(roll["value"].as_f64().unwrap() > 0.0);
+    let kinds: Vec<&str> = v["analysis"]["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["kind"].as_str().unwrap())
+        .collect();
+    assert!(kinds.iter().any(|k| k.starts_with("roll")), "{kinds:?}");
+    // Bad input: one line, exit 2, naming the value.
+    for (args, needle) in [
+        (&["fullcar", "--q", "yaw=1"][..], "yaw"),
+        (&["fullcar", "--bryson", "2 mm,0.1 deg"][..], "four"),
+        (&["fullcar", "--car", "no-such-car.toml"][..], "no-such-car.toml"),
+        (&["fullcar", "--road", "Z"][..], "Z"),
+    ] {
+        let out = bin().args(args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(needle) && err.trim().lines().count() == 1,
+            "{args:?}: {err}"
+        );
+    }
+}
+
+#[test]
+fn lap_writes_the_three_runs_and_refuses_a_bad_lap_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["lap", "--quiet", "--out"])
+        .arg(dir.path().join("l"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("passive") && text.contains("feedforward"), "{text}");
+    for f in [
+        "lap.html",
+        "lap.csv",
+        "lap.json",
+        "lap-ride-heights.svg",
+        "lap-pitch-roll.png",
+    ] {
+        assert!(dir.path().join("l").join(f).exists(), "{f}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("l/lap.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.starts_with("time (s),a_x (m/s^2),a_y (m/s^2),CPDP (m) [passive]"),
+        "{header}"
+    );
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, "t,ax,ay\n0,0,0\n").unwrap();
+    let out = bin()
+        .args(["lap", "--lap"])
+        .arg(&bad)
+        .arg("--out")
+        .arg(dir.path().join("m"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("bad.csv") && err.trim().lines().count() == 1, "{err}");
+    assert!(!dir.path().join("m").exists(), "a refused run writes nothing");
+}
+
+#[test]
+fn car_init_full_writes_a_full_car_file_that_fullcar_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("full.toml");
+    let out = bin()
+        .args(["car", "init", "--full", "--car", "builtin:march-83c-active"])
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = std::fs::read_to_string(&file).unwrap();
+    assert!(text.contains("track_front") && text.contains("ASSUMPTION"), "{text}");
+    let run = |f: &std::path::Path| {
+        bin()
+            .args(["fullcar", "--road", "A", "--json", "--car"])
+            .arg(f)
+            .output()
+            .unwrap()
+    };
+    let a = run(&file);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let b = bin().args(["fullcar", "--road", "A", "--json"]).output().unwrap();
+    let (va, vb): (serde_json::Value, serde_json::Value) = (
+        serde_json::from_slice(&a.stdout).unwrap(),
+        serde_json::from_slice(&b.stdout).unwrap(),
+    );
+    let roll = |v: &serde_json::Value| {
+        v["analysis"]["quantities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|q| q["name"] == "rms_roll")
+            .unwrap()["value"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        (roll(&va) - roll(&vb)).abs() <= 1e-9 * roll(&vb),
+        "the file is the built-in car"
+    );
+    std::fs::write(&file, text.replace("track_front = \"68 in\"", "track_front = \"0 in\"")).unwrap();
+    let e = run(&file);
+    let err = String::from_utf8_lossy(&e.stderr);
+    assert_eq!(e.status.code(), Some(2), "{err}");
+    assert!(err.contains("track_front") && err.trim().lines().count() == 1, "{err}");
+}

@@ -316,10 +316,167 @@ pub fn apply_columns(m: &Mat, x: &Mat) -> Mat {
     out
 }
 
+/// Streams the autonomous sampled system `x_{k+1} = Φ·x_k` (no input, no noise) from `x0`
+/// for `steps` steps and hands `sink(k, M·x_k)` the outputs at every sample `k = 0 ..= steps`,
+/// storing nothing and allocating nothing per step.
+///
+/// The numbers are those of [`simulate`] followed by [`apply_columns`]`(m, …)`: the same step
+/// (`Φ·x` summed over the columns of `Φ` in order) and each output the same dot product summed
+/// in the same order. Only the states the outputs depend on are stepped ([`output_states`]:
+/// on the half-car, the four chassis states, since neither the forces nor the outputs read the
+/// wheels and the wheels do not act back on the chassis through the closed loop): the terms
+/// left out are exact zeros, so the sums are the same bit for bit (but for the sign of a sum
+/// that is exactly zero, and a left-out state overflowing, which would turn the stored run's
+/// `0·∞` into NaN). Orders the half-car uses run through fixed-size kernels.
+pub fn stream_outputs(d: &Discretized, x0: &[f64], steps: usize, m: &Mat, mut sink: impl FnMut(usize, &[f64])) {
+    let n = d.phi.nrows();
+    assert_eq!(x0.len(), n, "initial state has the wrong length");
+    assert_eq!(m.ncols(), n, "stream_outputs: shapes");
+    assert!(
+        d.gamma.ncols() == 0 && d.noise_factor.is_none(),
+        "stream_outputs: the system must be autonomous"
+    );
+    let keep = output_states(&d.phi, m);
+    let ns = keep.len();
+    let p = m.nrows();
+    // The kept part, in the original order: Φ (column-major), M's columns and x0.
+    let phi: Vec<f64> = keep
+        .iter()
+        .flat_map(|&j| keep.iter().map(move |&i| (i, j)))
+        .map(|(i, j)| d.phi[(i, j)])
+        .collect();
+    let ms = Mat::from_fn(p, ns, |i, j| m[(i, keep[j])]);
+    let xs: Vec<f64> = keep.iter().map(|&i| x0[i]).collect();
+    match (ns, p) {
+        (4, 4) => return stream_fixed::<4, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (6, 4) => return stream_fixed::<6, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (8, 4) => return stream_fixed::<8, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (10, 4) => return stream_fixed::<10, 4>(&phi, &ms, &xs, steps, &mut sink),
+        (4, 2) => return stream_fixed::<4, 2>(&phi, &ms, &xs, steps, &mut sink),
+        (8, 2) => return stream_fixed::<8, 2>(&phi, &ms, &xs, steps, &mut sink),
+        _ => {}
+    }
+    let n = ns;
+    // Rows of M contiguous, each output one dot product, as in `apply_columns`.
+    let rows: Vec<f64> = (0..p)
+        .flat_map(|i| (0..n).map(move |j| (i, j)))
+        .map(|(i, j)| ms[(i, j)])
+        .collect();
+    let mut cur = xs;
+    let mut next = vec![0.0; n];
+    let mut out = vec![0.0; p];
+    for k in 0..=steps {
+        if n == 0 {
+            out.fill(0.0);
+        } else {
+            for (o, row) in out.iter_mut().zip(rows.chunks_exact(n)) {
+                *o = row.iter().zip(&cur).map(|(a, b)| a * b).sum();
+            }
+        }
+        sink(k, &out);
+        if k == steps {
+            break;
+        }
+        next.fill(0.0);
+        for (j, &xj) in cur.iter().enumerate() {
+            for (nv, pv) in next.iter_mut().zip(&phi[j * n..(j + 1) * n]) {
+                *nv += pv * xj;
+            }
+        }
+        std::mem::swap(&mut cur, &mut next);
+    }
+}
+
+/// The states `M·x_k` depends on, ascending: those `M` reads, and every state that `Φ` feeds
+/// into one of them (an entry that is not exactly zero), transitively. The others never reach
+/// the outputs.
+pub fn output_states(phi: &Mat, m: &Mat) -> Vec<usize> {
+    let n = phi.nrows();
+    let mut need: Vec<bool> = (0..n).map(|j| (0..m.nrows()).any(|i| m[(i, j)] != 0.0)).collect();
+    loop {
+        let mut grown = false;
+        for i in 0..n {
+            if need[i] {
+                for j in 0..n {
+                    if !need[j] && phi[(i, j)] != 0.0 {
+                        need[j] = true;
+                        grown = true;
+                    }
+                }
+            }
+        }
+        if !grown {
+            break;
+        }
+    }
+    (0..n).filter(|&j| need[j]).collect()
+}
+
+/// [`stream_outputs`] with the order `N` and the number of outputs `P` known at compile time.
+/// Each output is accumulated over the columns of `M` in order from −0 (the start of `f64`'s
+/// `Sum`, so `−0 + a = a` exactly): the same sums as the row dot products, computed for all
+/// outputs at once.
+fn stream_fixed<const N: usize, const P: usize>(
+    phi: &[f64],
+    m: &Mat,
+    x0: &[f64],
+    steps: usize,
+    sink: &mut impl FnMut(usize, &[f64]),
+) {
+    let p = columns::<N>(phi);
+    let mc: [[f64; P]; N] = std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]));
+    let mut cur = [0.0f64; N];
+    cur.copy_from_slice(x0);
+    for k in 0..=steps {
+        let mut out = [-0.0f64; P];
+        for j in 0..N {
+            let xj = cur[j];
+            for i in 0..P {
+                out[i] += mc[j][i] * xj;
+            }
+        }
+        sink(k, &out);
+        if k == steps {
+            break;
+        }
+        let mut next = [0.0f64; N];
+        for j in 0..N {
+            let xj = cur[j];
+            for i in 0..N {
+                next[i] += p[j][i] * xj;
+            }
+        }
+        cur = next;
+    }
+}
+
 /// Streams `burn_in + steps` noisy steps of an autonomous sampled system from `x0` and returns
 /// the mean square of each row of `c` over the last `steps` samples, storing no trajectory:
 /// what a Monte Carlo RMS estimate needs, at the cost of the step alone.
 pub fn mean_squares(d: &Discretized, x0: &[f64], burn_in: usize, steps: usize, c: &Mat, seed: u64) -> Vec<f64> {
+    let mut sums = vec![0.0; c.nrows()];
+    sample_outputs(d, x0, burn_in, steps, c, seed, |y| {
+        for (s, v) in sums.iter_mut().zip(y) {
+            *s += v * v;
+        }
+    });
+    sums.iter().map(|s| s / steps.max(1) as f64).collect()
+}
+
+/// Streams `burn_in + steps` noisy steps `x_{k+1} = Φ·x_k + L·ξ_k` (ξ_k standard normal,
+/// seeded) of an autonomous sampled system from `x0` and hands `y_k = C·x_k` to `f` at each of
+/// the last `steps` samples, storing no trajectory: any statistic of the outputs (mean
+/// squares, mean products, level crossings) in one pass at the cost of the step alone.
+/// Orders 10, 12 and 16 (the half-car with its road filters) run on fixed-size arrays.
+pub fn sample_outputs(
+    d: &Discretized,
+    x0: &[f64],
+    burn_in: usize,
+    steps: usize,
+    c: &Mat,
+    seed: u64,
+    mut f: impl FnMut(&[f64]),
+) {
     let n = d.phi.nrows();
     assert_eq!(x0.len(), n);
     assert_eq!(c.ncols(), n);
@@ -334,12 +491,12 @@ pub fn mean_squares(d: &Discretized, x0: &[f64], burn_in: usize, steps: usize, c
         .map(|(i, j)| c[(i, j)])
         .collect();
     match n {
-        10 => return mean_squares_fixed::<10>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
-        12 => return mean_squares_fixed::<12>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
-        16 => return mean_squares_fixed::<16>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng),
+        10 => return sample_fixed::<10>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng, f),
+        12 => return sample_fixed::<12>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng, f),
+        16 => return sample_fixed::<16>(phi, l, nr, x0, burn_in, steps, &rows, &mut rng, f),
         _ => {}
     }
-    let mut sums = vec![0.0; c.nrows()];
+    let mut y = vec![0.0; c.nrows()];
     let mut xi = vec![0.0; nr];
     let mut cur = x0.to_vec();
     let mut next = vec![0.0; n];
@@ -357,18 +514,18 @@ pub fn mean_squares(d: &Discretized, x0: &[f64], burn_in: usize, steps: usize, c
             }
         }
         if k >= burn_in {
-            for (s, row) in sums.iter_mut().zip(rows.chunks_exact(n)) {
-                let y: f64 = row.iter().zip(&next).map(|(a, b)| a * b).sum();
-                *s += y * y;
+            for (yi, row) in y.iter_mut().zip(rows.chunks_exact(n)) {
+                *yi = row.iter().zip(&next).map(|(a, b)| a * b).sum();
             }
+            f(&y);
         }
         std::mem::swap(&mut cur, &mut next);
     }
-    sums.iter().map(|s| s / steps.max(1) as f64).collect()
 }
 
-/// [`mean_squares`] with the order known at compile time.
-fn mean_squares_fixed<const N: usize>(
+/// [`sample_outputs`] with the order known at compile time.
+#[allow(clippy::too_many_arguments)]
+fn sample_fixed<const N: usize>(
     phi: &[f64],
     l: &[f64],
     nr: usize,
@@ -377,11 +534,12 @@ fn mean_squares_fixed<const N: usize>(
     steps: usize,
     rows: &[f64],
     rng: &mut ChaCha8Rng,
-) -> Vec<f64> {
+    mut f: impl FnMut(&[f64]),
+) {
     let p = columns::<N>(phi);
     let lc: Vec<[f64; N]> = (0..nr).map(|j| std::array::from_fn(|i| l[j * N + i])).collect();
     let rc: Vec<[f64; N]> = rows.chunks_exact(N).map(|r| std::array::from_fn(|i| r[i])).collect();
-    let mut sums = vec![0.0; rc.len()];
+    let mut y = vec![0.0; rc.len()];
     let mut xi = vec![0.0; nr];
     let mut cur = [0.0f64; N];
     cur.copy_from_slice(x0);
@@ -400,17 +558,17 @@ fn mean_squares_fixed<const N: usize>(
             }
         }
         if k >= burn_in {
-            for (s, r) in sums.iter_mut().zip(&rc) {
-                let mut y = 0.0;
+            for (yi, r) in y.iter_mut().zip(&rc) {
+                let mut v = 0.0;
                 for i in 0..N {
-                    y += r[i] * next[i];
+                    v += r[i] * next[i];
                 }
-                *s += y * y;
+                *yi = v;
             }
+            f(&y);
         }
         cur = next;
     }
-    sums.iter().map(|s| s / steps.max(1) as f64).collect()
 }
 
 /// A standard normal sample (ziggurat, see [`fill_gaussian`]).
@@ -461,6 +619,60 @@ mod tests {
                     assert_eq!(cur.as_slice(), tr.x.column(k + 1).as_slice(), "n = {n}, step {k}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn streamed_outputs_equal_the_stored_trajectory_bit_for_bit() {
+        // Dense, and with states the outputs do not see (every third one feeds nothing back
+        // and is read by nothing), so that the kept part is stepped alone.
+        for (n, p, hidden) in [
+            (3usize, 2usize, false),
+            (8, 4, false),
+            (8, 2, false),
+            (10, 4, false),
+            (8, 3, false),
+            (12, 4, true),
+            (6, 4, true),
+            (9, 2, true),
+        ] {
+            let seen_by_none = |j: usize| hidden && j % 3 == 1;
+            let a = Mat::from_fn(n, n, |i, j| {
+                if i == j {
+                    -1.0 - i as f64
+                } else if seen_by_none(j) {
+                    0.0
+                } else {
+                    0.3 * ((i + 2 * j) % 5) as f64 - 0.5
+                }
+            });
+            let m = Mat::from_fn(p, n, |i, j| {
+                if (i + j) % 3 == 0 || seen_by_none(j) {
+                    0.0
+                } else {
+                    (i as f64 + 1.0) * 0.7 - j as f64 * 0.3
+                }
+            });
+            let d = Discretized::new(&a, &Mat::zeros(n, 0), 0.01, None).unwrap();
+            let kept = output_states(&d.phi, &m).len();
+            assert_eq!(
+                kept,
+                if hidden {
+                    n - n.div_ceil(3) + usize::from(n % 3 == 1)
+                } else {
+                    n
+                },
+                "n = {n}"
+            );
+            let x0: Vec<f64> = (0..n).map(|i| (i as f64 - 2.5) * 0.1).collect();
+            let tr = simulate(&d, &x0, 300, |_, _, _| {}, 0);
+            let y = apply_columns(&m, &tr.x);
+            let mut seen = 0;
+            stream_outputs(&d, &x0, 300, &m, |k, out| {
+                assert_eq!(out, y.column(k).as_slice(), "n = {n}, p = {p}, sample {k}");
+                seen += 1;
+            });
+            assert_eq!(seen, 301);
         }
     }
 

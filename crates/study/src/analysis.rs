@@ -20,9 +20,11 @@
 use crate::StudyError;
 use rayon::prelude::*;
 use rideheight_control::stochastic::{Stationary, gaussian_tail, mean_abs_product, output_covariance};
-use rideheight_control::{ControlError, Mat, Regulator, StateSpace, Weights, design_lqr_feedforward_model};
+use rideheight_control::{
+    ControlError, Mat, Regulator, StateSpace, UnknownSignal, Weights, design_lqr_feedforward_model,
+};
 use rideheight_vehicle::HalfCarParams;
-use rideheight_vehicle::halfcar::{suspension_travel_rows, suspension_velocity_rows};
+use rideheight_vehicle::halfcar::{CPDP_OUTPUT, PITCH_OUTPUT, suspension_travel_rows, suspension_velocity_rows};
 use rideheight_vehicle::road::RoadModel;
 use serde::Serialize;
 
@@ -141,7 +143,7 @@ fn rows(
     reg: &Regulator,
     rd: &rideheight_vehicle::road::RoadDynamics,
     ff: &Mat,
-) -> Vec<Row> {
+) -> Result<Vec<Row>, UnknownSignal> {
     let n = sys.n();
     let nr = rd.a.nrows();
     let q = rd.g.ncols();
@@ -200,8 +202,16 @@ fn rows(
     cpdp_rate[(0, 3)] = 1.0;
     cpdp_rate[(0, 7)] = -p.d();
     let mut out = vec![
-        row("cpdp", "m", ext(sys.c.rows(0, 1).into_owned())),
-        row("pitch", "rad", ext(sys.c.rows(1, 1).into_owned())),
+        row(
+            "cpdp",
+            "m",
+            ext(sys.c.rows(sys.output_index(CPDP_OUTPUT)?, 1).into_owned()),
+        ),
+        row(
+            "pitch",
+            "rad",
+            ext(sys.c.rows(sys.output_index(PITCH_OUTPUT)?, 1).into_owned()),
+        ),
         row("suspension_travel_front", "m", ext(sf.clone())),
         row("suspension_travel_rear", "m", ext(sr.clone())),
     ];
@@ -235,7 +245,7 @@ fn rows(
         out.push(row("passive_force_front", "N", ext(-(&sf * p.k_sf) - &vf * p.c_sf)));
         out.push(row("passive_force_rear", "N", ext(-(&sr * p.k_sr) - &vr * p.c_sr)));
     }
-    out
+    Ok(out)
 }
 
 fn why(modes: &[rideheight_equations::Mode], states: &[String]) -> String {
@@ -248,12 +258,15 @@ fn why(modes: &[rideheight_equations::Mode], states: &[String]) -> String {
                 .iter()
                 .map(|(i, _)| states.get(*i).cloned().unwrap_or_else(|| format!("x{}", i + 1)))
                 .collect();
+            let value = if m.im == 0.0 {
+                format!("{:.4e}", m.re + 0.0)
+            } else {
+                format!("{:.4e} ± {:.4e}i", m.re + 0.0, m.im)
+            };
             format!(
-                "λ = {:.4e}{:+.4e}i ({:.2} Hz, damping {:.2e}) in {}",
-                m.re,
-                m.im,
+                "λ = {value} ({:.2} Hz, damping {:.2e}) in {}",
                 m.frequency_hz,
-                m.damping_ratio,
+                m.damping_ratio + 0.0,
                 st.join(", ")
             )
         })
@@ -289,9 +302,14 @@ pub fn analyze(
 ) -> Result<Analysis, StudyError> {
     let (az, g, wn, _, ff) = closed_loop_with_road(sys, reg, road)?;
     let rd = road.dynamics();
-    let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
+    // The states as the reasons name them: `x1 front unsprung mass displacement (m)`.
+    let mut names: Vec<String> = sys
+        .states
+        .iter()
+        .map(|s| format!("{} {} ({})", s.name, s.description, s.unit))
+        .collect();
     names.extend((0..rd.a.nrows()).map(|i| format!("road state {}", i + 1)));
-    let rs = rows(p, sys, reg, &rd, &ff);
+    let rs = rows(p, sys, reg, &rd, &ff)?;
     let mut qs = Vec::new();
     let mut var = std::collections::HashMap::new();
     // Fast path: a Hurwitz closed loop has one stationary covariance P for every output
@@ -299,9 +317,7 @@ pub fn analyze(
     let tol = 1e2 * (az.nrows() as f64) * f64::EPSILON * az.norm();
     let full = {
         let q = &g * &wn * g.transpose();
-        rideheight_equations::lyapunov_if_stable(&az, &((&q + q.transpose()) * 0.5), tol)
-            .map_err(rideheight_control::ControlError::from)?
-            .map(|s| s.x)
+        rideheight_equations::lyapunov_if_stable(&az, &((&q + q.transpose()) * 0.5), tol)?.map(|s| s.x)
     };
     let cov = |c: &Mat| -> Result<Stationary, StudyError> {
         Ok(match &full {
@@ -437,10 +453,10 @@ pub fn analyze(
         }
     }
     let mut warnings = Vec::new();
-    if w.is_some() {
-        if let Some(wn) = negligible_force_warning(&qs) {
-            warnings.push(wn);
-        }
+    if w.is_some()
+        && let Some(wn) = negligible_force_warning(&qs)
+    {
+        warnings.push(wn);
     }
     Ok(Analysis {
         design: label.into(),
@@ -505,13 +521,20 @@ pub fn monte_carlo(
     Ok(rows)
 }
 
-/// As [`monte_carlo`], and also the RMS actuator forces (applied) and commands, and — with
-/// weights `w` — the sample cost `J = q1·ȳ1² + q2·ȳ2² + r1·ū1² + r2·ū2²` of each run (mean
-/// squares over the run, `u` the command) as `expected_cost`, its mean and standard error
-/// over the runs. The simulation is the closed loop with the road sampled exactly (the
-/// transition matrix `e^{A_z·h}` and the noise by its exact covariance over a step, Van Loan:
-/// [`rideheight_control::Discretized`]), so the sample values converge to the stationary ones
-/// with no discretization error.
+/// As [`monte_carlo`], for every quantity [`analyze`] computes: the RMS of each output row
+/// with a finite variance (a tyre damper on a white-noise road velocity has none, and is
+/// left out), the mean actuator power per axle `E|F·ṡ|` and `E{F·ṡ}` (mean over the samples
+/// of the product), with a static `ride_height` the floor-contact probability (the fraction
+/// of samples with the c.p. displacement above it) and rate (up-crossings of that level per
+/// second), and — with weights `w` — the sample cost `J = q1·ȳ1² + q2·ȳ2² + r1·ū1² + r2·ū2²`
+/// (mean squares over the run, `u` the command) as `expected_cost`; for each, its mean and
+/// standard error over the runs. The simulation is the closed loop with the road sampled
+/// exactly (the transition matrix `e^{A_z·h}` and the noise by its exact covariance over a
+/// step, Van Loan: [`rideheight_control::Discretized`]), so the sample values converge to
+/// the stationary ones with no discretization error (the crossing rate alone counts only
+/// the crossings the samples see, a bias of order `h` times the level's mean crossing time).
+/// A quantity the exact analysis finds unbounded has no limit; its sample value grows with
+/// the run's length.
 pub fn monte_carlo_weighted(
     p: &HalfCarParams,
     sys: &StateSpace,
@@ -528,66 +551,100 @@ pub fn monte_carlo_weighted(
     let nz = az.nrows();
     let q = &g * &wn * g.transpose();
     let d = rideheight_control::Discretized::new(&az, &Mat::zeros(nz, 0), h, Some(&((&q + q.transpose()) * 0.5)))?;
-    let rs = rows(p, sys, reg, &rd, &ff);
-    let pick = |n: &str| {
-        rs.iter()
-            .find(|r| r.name == n)
-            .map(|r| r.c.clone())
-            .expect("row exists")
-    };
+    // The rows with a finite variance: the first three in [`monte_carlo`]'s order.
+    let rs: Vec<Row> = rows(p, sys, reg, &rd, &ff)?
+        .into_iter()
+        .filter(|r| r.white.iter().all(|v| *v == 0.0))
+        .collect();
+    let index = |n: &str| rs.iter().position(|r| r.name == n);
+    let mut c = Mat::zeros(rs.len(), nz);
+    for (i, r) in rs.iter().enumerate() {
+        c.row_mut(i).copy_from(&r.c.row(0));
+    }
     let cmd = |axle: &str| {
         if p.actuator_bandwidth.is_some() {
-            pick(&format!("actuator_command_{axle}"))
+            index(&format!("actuator_command_{axle}"))
         } else {
-            pick(&format!("actuator_force_{axle}"))
+            index(&format!("actuator_force_{axle}"))
         }
     };
-    let picked = [
-        pick("cpdp"),
-        pick("pitch"),
-        pick("suspension_travel_front"),
-        pick("actuator_force_front"),
-        pick("actuator_force_rear"),
-        cmd("front"),
-        cmd("rear"),
-    ];
-    let mut c = Mat::zeros(picked.len(), nz);
-    for (i, r) in picked.iter().enumerate() {
-        c.row_mut(i).copy_from(&r.row(0));
-    }
+    let power: Vec<(usize, usize)> = ["front", "rear"]
+        .iter()
+        .filter_map(|a| {
+            Some((
+                index(&format!("actuator_force_{a}"))?,
+                index(&format!("suspension_rate_{a}"))?,
+            ))
+        })
+        .collect();
+    let floor = p.ride_height.zip(index("cpdp"));
     let steps = crate::scenario::step_count(duration, h)?;
     let burn = (10.0 / h).round() as usize;
+    // Per run: the mean squares of every row, then the mean |F·ṡ| and F·ṡ of each axle, then
+    // the samples above the floor level and its up-crossings.
     let per: Vec<Vec<f64>> = (0..runs)
         .into_par_iter()
-        .map(|k| rideheight_control::sim::mean_squares(&d, &vec![0.0; nz], burn, steps, &c, seed + k as u64))
+        .map(|k| {
+            let mut sq = vec![0.0; rs.len()];
+            let mut pw = vec![0.0; 2 * power.len()];
+            let (mut above, mut up, mut was_above) = (0usize, 0usize, None::<bool>);
+            rideheight_control::sim::sample_outputs(&d, &vec![0.0; nz], burn, steps, &c, seed + k as u64, |y| {
+                for (s, v) in sq.iter_mut().zip(y) {
+                    *s += v * v;
+                }
+                for (j, &(fi, vi)) in power.iter().enumerate() {
+                    let pj = y[fi] * y[vi];
+                    pw[2 * j] += pj.abs();
+                    pw[2 * j + 1] += pj;
+                }
+                if let Some((level, ci)) = floor {
+                    let now = y[ci] > level;
+                    above += usize::from(now);
+                    up += usize::from(now && was_above == Some(false));
+                    was_above = Some(now);
+                }
+            });
+            let m = steps.max(1) as f64;
+            let mut v: Vec<f64> = sq.iter().chain(&pw).map(|s| s / m).collect();
+            v.push(above as f64 / m);
+            v.push(up as f64 / (m * h));
+            v
+        })
         .collect();
     let stats = |v: Vec<f64>| {
         let mean = v.iter().sum::<f64>() / v.len().max(1) as f64;
         let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (v.len().max(2) - 1) as f64;
         (mean, (var / v.len().max(1) as f64).sqrt())
     };
-    let mut names = vec![
-        "rms_cpdp",
-        "rms_pitch",
-        "rms_suspension_travel_front",
-        "rms_actuator_force_front",
-        "rms_actuator_force_rear",
-    ];
-    if p.actuator_bandwidth.is_some() {
-        names.extend(["rms_actuator_command_front", "rms_actuator_command_rear"]);
-    }
-    let mut out: Vec<(String, f64, f64)> = names
+    let column = |i: usize, f: &dyn Fn(f64) -> f64| stats(per.iter().map(|r| f(r[i])).collect());
+    let mut out: Vec<(String, f64, f64)> = rs
         .iter()
         .enumerate()
-        .map(|(i, n)| {
-            let (m, se) = stats(per.iter().map(|r| r[i].sqrt()).collect());
-            (n.to_string(), m, se)
+        .map(|(i, r)| {
+            let (m, se) = column(i, &f64::sqrt);
+            (format!("rms_{}", r.name), m, se)
         })
         .collect();
-    if let Some(w) = w {
+    for (j, &(fi, _)) in power.iter().enumerate() {
+        let axle = rs[fi].name.trim_start_matches("actuator_force_");
+        for (k, what) in ["abs", "net"].iter().enumerate() {
+            let (m, se) = column(rs.len() + 2 * j + k, &|x| x);
+            out.push((format!("mean_{what}_power_{axle}"), m, se));
+        }
+    }
+    if floor.is_some() {
+        let base = rs.len() + 2 * power.len();
+        for (k, name) in ["floor_contact_probability", "floor_contact_rate"].iter().enumerate() {
+            let (m, se) = column(base + k, &|x| x);
+            out.push((name.to_string(), m, se));
+        }
+    }
+    if let (Some(w), Some(ic), Some(ip), Some(cf), Some(cr)) =
+        (w, index("cpdp"), index("pitch"), cmd("front"), cmd("rear"))
+    {
         let (m, se) = stats(
             per.iter()
-                .map(|r| w.q[0] * r[0] + w.q[1] * r[1] + w.r[0] * r[5] + w.r[1] * r[6])
+                .map(|r| w.q[0] * r[ic] + w.q[1] * r[ip] + w.r[0] * r[cf] + w.r[1] * r[cr])
                 .collect(),
         );
         out.push(("expected_cost".into(), m, se));

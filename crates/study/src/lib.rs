@@ -12,12 +12,18 @@ pub mod analysis;
 pub mod analysis_report;
 pub mod claims;
 pub mod digital;
+pub mod digital_figures;
 pub mod digital_report;
 pub mod export;
 pub mod figures;
+pub mod fullcar;
+pub mod fullcar_report;
+pub(crate) mod html;
+pub mod lap;
 pub mod nonlinear;
 pub mod output;
 pub mod paper;
+pub mod paper_figures;
 pub mod report;
 pub mod scenario;
 pub mod sweep;
@@ -28,6 +34,20 @@ pub(crate) fn io_error(path: &std::path::Path, e: std::io::Error) -> StudyError 
     StudyError::Io {
         path: path.display().to_string(),
         source: e,
+    }
+}
+
+/// A failed matrix equation is a failed computation of the control layer (the CLI maps both
+/// the same way).
+impl From<rideheight_equations::EquationError> for StudyError {
+    fn from(e: rideheight_equations::EquationError) -> Self {
+        StudyError::Control(e.into())
+    }
+}
+
+impl From<rideheight_control::UnknownSignal> for StudyError {
+    fn from(e: rideheight_control::UnknownSignal) -> Self {
+        StudyError::Control(e.into())
     }
 }
 
@@ -53,6 +73,9 @@ pub enum StudyError {
         /// What they cannot see, and why it matters.
         detail: String,
     },
+    /// A car or road the vehicle layer refuses.
+    #[error(transparent)]
+    Vehicle(#[from] rideheight_vehicle::VehicleError),
     /// Drawing a figure failed.
     #[error("drawing {figure}: {reason}")]
     Figure {

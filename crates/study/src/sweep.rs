@@ -1,8 +1,9 @@
 //! Sweeps over the weight ratio ρ: for each ρ the design, its closed-loop poles and the 10 s
-//! initial-pitch response with its metrics. Designs run in parallel (rayon).
+//! initial-pitch response with its metrics, computed while simulating (no trajectory is
+//! stored). Designs run in parallel (rayon).
 
 use crate::StudyError;
-use crate::scenario::{Metrics, Scenario, run};
+use crate::scenario::{Metrics, initial_pitch_metrics};
 use rayon::prelude::*;
 use rideheight_control::{Mat, Regulator, StateSpace, Weights, design_lqr_feedforward};
 use serde::Serialize;
@@ -40,22 +41,40 @@ pub fn rows(m: &Mat) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The initial-pitch response a sweep simulates for each design's metrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitialPitch {
+    /// Initial pitch (rad).
+    pub theta0: f64,
+    /// Length of the response (s).
+    pub duration: f64,
+    /// Step (s).
+    pub h: f64,
+}
+
+impl InitialPitch {
+    /// The paper's: 0.1 rad, 10 s at 1 ms.
+    pub const PAPER: Self = Self {
+        theta0: 0.1,
+        duration: 10.0,
+        h: 1e-3,
+    };
+}
+
 /// Designs (and optionally simulates) every ρ; `progress` is called once per finished point.
 pub fn sweep(
     sys: &StateSpace,
     a_d: &Mat,
     rhos: &[f64],
-    simulate: Option<(f64, f64, f64)>,
+    simulate: Option<InitialPitch>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(SweepPoint, Regulator)>, StudyError> {
     rhos.par_iter()
         .map(|&rho| {
             let reg = design_lqr_feedforward(sys, a_d, &Weights::rho(rho, sys.c.nrows(), sys.m()))?;
             let metrics = match simulate {
-                Some((theta0, duration, h)) => {
-                    let r = run(sys, a_d, &reg, &Scenario::InitialPitch { theta0 }, duration, h)?;
-                    Some(Metrics::of(&r, theta0))
-                }
+                // Streamed: the metrics of `run` + `Metrics::of`, without the trajectory.
+                Some(ip) => Some(initial_pitch_metrics(sys, &reg, ip.theta0, ip.duration, ip.h)?),
                 None => None,
             };
             progress();

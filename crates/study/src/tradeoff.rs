@@ -5,8 +5,10 @@
 use crate::StudyError;
 use crate::analysis::{Analysis, analyze, design_for_road, passive};
 use crate::figures::{ScatterChart, write_scatter};
+use crate::html::{self, Figure, FileLink};
 use crate::output::{OutputDir, csv};
 use crate::sweep::logspace;
+use askama::Template;
 use rayon::prelude::*;
 use rideheight_control::{Mat, Regulator, StateSpace, Weights};
 use rideheight_vehicle::HalfCarParams;
@@ -30,19 +32,10 @@ pub struct TradeoffPoint {
 }
 
 /// Peak force of the initial-pitch response (both axles). The road is at rest in it
-/// (`x_r = 0`), so only `F1` acts; the scenario runs with the paper's filter `a_d`.
-fn peak_force(sys: &StateSpace, a_d: &Mat, reg: &Regulator) -> Result<f64, StudyError> {
-    let mut fb = reg.clone();
-    fb.f2 = Mat::zeros(reg.f2.nrows(), a_d.nrows());
-    let r = crate::scenario::run(
-        sys,
-        a_d,
-        &fb,
-        &crate::scenario::Scenario::InitialPitch { theta0: 0.1 },
-        10.0,
-        1e-3,
-    )?;
-    Ok(r.u.amax())
+/// (`x_r = 0`), so only `F1` acts and the road filter `a_d` plays no part.
+fn peak_force(sys: &StateSpace, _a_d: &Mat, reg: &Regulator) -> Result<f64, StudyError> {
+    // Streamed: `run(…).u.amax()` without the trajectory (F2 does not act: no road).
+    Ok(crate::scenario::initial_pitch_peak_force(sys, reg, 0.1, 10.0, 1e-3)?)
 }
 
 /// Designs and analyses `points` values of ρ in [1e0, 1e9], `points` pitch/CPDP weight
@@ -141,10 +134,6 @@ pub fn tradeoff_range(
     Ok((pts, pas))
 }
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
-}
-
 /// Why a Pareto plot has no point: the analysis' own reason for the first quantity of its
 /// axes that has no value, and what would change that on this car.
 fn empty_plot_cause(p: &HalfCarParams, pts: &[TradeoffPoint], pas: &Analysis, stem: &str) -> String {
@@ -199,6 +188,158 @@ fn tyre_load(a: &Analysis) -> Option<f64> {
     Some((a.value("rms_dynamic_tyre_load_front")?.powi(2) + a.value("rms_dynamic_tyre_load_rear")?.powi(2)).sqrt())
 }
 
+/// The swept parameter of a design: ρ, the pitch/CPDP weight ratio, or the actuator
+/// bandwidth (Hz), by family.
+fn swept(t: &TradeoffPoint) -> (usize, f64) {
+    match t.family.as_str() {
+        "rho" => (0, t.q[0]),
+        "pitch-weight" => (1, t.q[1] / t.q[0]),
+        f => (
+            2,
+            f.strip_prefix("bandwidth-")
+                .and_then(|s| s.strip_suffix("Hz"))
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(f64::NAN),
+        ),
+    }
+}
+
+/// A Pareto plot of `fy` against `fx` over the designs `pts`, with the passive car `pas`
+/// marked; `None` if no design has both values. Each sweep has its own marker and colour
+/// map, coloured by its swept parameter with a colour bar; the ρ sweep's points are labelled
+/// with ρ at each decade.
+pub fn pareto_chart(
+    pts: &[TradeoffPoint],
+    pas: &Analysis,
+    xl: &str,
+    yl: &str,
+    fx: fn(&Analysis) -> Option<f64>,
+    fy: fn(&Analysis) -> Option<f64>,
+) -> Option<ScatterChart> {
+    use crate::figures::{ColourBar, Marker, PointGroup, Ramp, decade_ticks};
+    let mut fams: [Vec<(f64, f64, f64)>; 3] = Default::default();
+    for t in pts {
+        if let (Some(x), Some(y)) = (fx(&t.analysis), fy(&t.analysis)) {
+            let (f, v) = swept(t);
+            fams[f].push((x, y, v));
+        }
+    }
+    if fams.iter().all(|f| f.is_empty()) {
+        return None;
+    }
+    let base = pts.iter().find(|t| t.family != "rho").map(|t| t.q[0]);
+    let at = base.map_or(String::new(), |b| format!(" at ρ = 1e{}", b.log10().round()));
+    let ranges = [
+        (
+            Ramp::Blues,
+            Marker::Circle,
+            "ρ sweep (Q = ρ·I, R = I)".to_string(),
+            "ρ".to_string(),
+        ),
+        (
+            Ramp::Oranges,
+            Marker::Triangle,
+            format!("pitch-weight sweep{at}"),
+            format!("pitch weight / CPDP weight{at}"),
+        ),
+        (
+            Ramp::Greens,
+            Marker::Square,
+            format!("actuator-bandwidth sweep{at}"),
+            format!("actuator bandwidth (Hz){at}"),
+        ),
+    ];
+    let mut groups = Vec::new();
+    let mut bars = Vec::new();
+    let n_all: usize = fams.iter().map(|f| f.len()).sum();
+    for (f, (ramp, marker, label, bar)) in ranges.into_iter().enumerate() {
+        let fam = &fams[f];
+        if fam.is_empty() {
+            continue;
+        }
+        let (lo, hi) = fam
+            .iter()
+            .filter(|p| p.2 > 0.0)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.2), b.max(p.2)));
+        let (l0, l1) = (lo.log10(), hi.log10());
+        let pos = |v: f64| (v.log10() - l0) / (l1 - l0).max(1e-12);
+        let points: Vec<(f64, f64, f64)> = fam.iter().map(|&(x, y, v)| (x, y, pos(v))).collect();
+        // The ρ sweep: the point nearest each decade of ρ, labelled with it.
+        let labels = if f == 0 {
+            (l0.ceil() as i32..=l1.floor() as i32)
+                .filter_map(|e| {
+                    let i = fam
+                        .iter()
+                        .enumerate()
+                        .min_by(|a, b| {
+                            (a.1.2.log10() - e as f64)
+                                .abs()
+                                .total_cmp(&(b.1.2.log10() - e as f64).abs())
+                        })?
+                        .0;
+                    ((fam[i].2.log10() - e as f64).abs() < 0.5 * (l1 - l0) / fam.len().max(1) as f64 + 1e-9)
+                        .then(|| (i, format!("1e{e}")))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let ticks = if f == 2 {
+            [1.0f64, 10.0, 100.0, 1000.0]
+                .iter()
+                .filter(|v| **v >= lo * (1.0 - 1e-9) && **v <= hi * (1.0 + 1e-9))
+                .map(|v| (pos(*v), format!("{v}")))
+                .collect()
+        } else {
+            decade_ticks(lo, hi, if l1 - l0 > 8.0 { 2 } else { 1 })
+        };
+        groups.push(PointGroup {
+            label: format!("{label}: {} designs", fam.len()),
+            points,
+            ramp,
+            marker,
+            labels,
+        });
+        bars.push(ColourBar {
+            label: bar,
+            ramp,
+            ticks,
+        });
+    }
+    let marked = match (fx(pas), fy(pas)) {
+        (Some(x), Some(y)) => vec![("passive car".to_string(), vec![(x, y)])],
+        _ => Vec::new(),
+    };
+    // Every design at one point: say so (the chart alone would show one dot).
+    let spread = |get: fn(&(f64, f64, f64)) -> f64| {
+        let (a, b) = fams
+            .iter()
+            .flatten()
+            .map(get)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        b - a <= 1e-12 * a.abs().max(b.abs())
+    };
+    let note = (spread(|p| p.0) && spread(|p| p.1)).then(|| {
+        let p0 = fams.iter().flatten().next().expect("a point");
+        format!(
+            "All {n_all} designs lie at one point ({:.3e}, {:.3e}): the swept weights change nothing either axis shows.",
+            p0.0, p0.1
+        )
+    });
+    Some(ScatterChart {
+        title: format!("{yl} against {xl}"),
+        x_label: xl.into(),
+        y_label: yl.into(),
+        groups,
+        marked,
+        colour_bars: bars,
+        insets: Vec::new(),
+        note,
+        colour_note: "each sweep has its own marker and colour map, coloured by its swept parameter (colour bars); the ρ sweep's points are labelled with ρ at each decade".into(),
+        size: (1150, 560),
+    })
+}
+
 /// A Pareto plot: file stem, x label, y label, x and y quantities.
 type Plot = (
     &'static str,
@@ -245,14 +386,6 @@ pub fn write_tradeoff(
         &serde_json::to_string_pretty(&json).expect("serializable"),
     )
     .map_err(|e| io(&out.path("tradeoff.json"), e))?;
-    let mut html = String::from(
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>rideheight trade-offs</title><style>body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;padding:0 1em}figcaption{color:#555;font-size:.9em}</style></head><body>",
-    );
-    let _ = write!(
-        html,
-        "<h1>Trade-offs on the random road</h1><p>Car: {}. Road: {}. Each dot is one LQR design, analysed exactly (Lyapunov); the cross is the passive car.</p>",
-        p.name, pas.road
-    );
     let plots: [Plot; 2] = [
         (
             "pareto-cpdp-power",
@@ -269,47 +402,50 @@ pub fn write_tradeoff(
             |a| a.value("rms_pitch"),
         ),
     ];
-    let mut unbounded_note = String::new();
+    let mut figures = Vec::new();
+    let mut empty = Vec::new();
     for (stem, xl, yl, fx, fy) in plots {
-        let mut points = Vec::new();
-        let n = pts.len().max(2) as f64;
-        for (i, t) in pts.iter().enumerate() {
-            if let (Some(x), Some(y)) = (fx(&t.analysis), fy(&t.analysis)) {
-                points.push((x, y, i as f64 / (n - 1.0)));
-            }
-        }
-        if points.is_empty() {
-            let _ = write!(
-                unbounded_note,
-                "<p><b>{stem}</b>: no design has a stationary value for both axes on this car. {}</p>",
-                esc(&empty_plot_cause(p, pts, pas, stem))
-            );
+        let Some(chart) = pareto_chart(pts, pas, xl, yl, fx, fy) else {
+            empty.push((format!("{yl} against {xl}"), empty_plot_cause(p, pts, pas, stem)));
             continue;
-        }
-        let marked = match (fx(pas), fy(pas)) {
-            (Some(x), Some(y)) => vec![("passive car".to_string(), vec![(x, y)])],
-            _ => Vec::new(),
-        };
-        let chart = ScatterChart {
-            title: format!("{yl} against {xl}"),
-            x_label: xl.into(),
-            y_label: yl.into(),
-            points,
-            marked,
-            colour_note: "colour: design index (ρ sweep, then pitch-weight sweep)".into(),
         };
         let svg = write_scatter(&out, stem, &chart)?;
-        let body = svg.find("<svg").map_or(svg.as_str(), |i| &svg[i..]);
-        let _ = write!(
-            html,
-            "<figure>{body}<figcaption>{} — <a href=\"{stem}.svg\">SVG</a>, <a href=\"{stem}.png\">PNG</a></figcaption></figure>",
-            chart.title
-        );
+        figures.push(Figure::new(
+            stem,
+            &svg,
+            format!("{} ({})", chart.title, chart.colour_note),
+        ));
     }
-    html.push_str(&unbounded_note);
-    html.push_str("<p>Data: tradeoff.csv, tradeoff.json.</p></body></html>");
+    let files = [
+        FileLink::new(
+            "tradeoff.csv",
+            "every design: its sweep, weights, RMS values, actuator power and initial-pitch peak force",
+        ),
+        FileLink::new(
+            "tradeoff.json",
+            "the same with the car, the passive car and every analysis in full",
+        ),
+    ];
+    let html = html::render(&TradeoffPage {
+        car: &p.name,
+        road: &pas.road,
+        figures,
+        empty,
+        files: &files,
+    });
     out.write("tradeoff.html", &html)
         .map_err(|e| io(&out.path("tradeoff.html"), e))?;
     let d = out.commit().map_err(|e| io(dest, e))?;
     Ok(d.join("tradeoff.html"))
+}
+
+#[derive(Template)]
+#[template(path = "tradeoff.html")]
+struct TradeoffPage<'a> {
+    car: &'a str,
+    road: &'a str,
+    figures: Vec<Figure>,
+    /// `(plot title, why it has no point)`.
+    empty: Vec<(String, String)>,
+    files: &'a [FileLink],
 }

@@ -610,7 +610,11 @@ impl HalfCarParams {
         s.push_str("# rideheight car file: the Metz & Maddock half-car (Automatica 22(5), 1986).\n");
         s.push_str("# A value is a number in SI units or a string with a unit, e.g. \"3500 lbf/in\",\n");
         s.push_str("# \"612.9 N/mm\", \"49.9 lbm\", \"22.6 kg\", \"2.7e6 lbm*in^2\", \"790 kg*m^2\", \"58 in\".\n");
-        s.push_str("# Every key is required; unknown keys are errors.\n\n");
+        let last = KEYS.last().map_or("", |k| k.key);
+        s.push_str(&format!(
+            "# The keys down to `{last}` are required; those under \"Optional keys\" may be\n"
+        ));
+        s.push_str("# left out (each says its default); unknown keys are errors.\n\n");
         if let Some(notes) = self.sources() {
             for line in notes.lines() {
                 s.push_str(&format!("# {line}\n"));
@@ -624,7 +628,7 @@ impl HalfCarParams {
             let v = to_unit_of(self.get(k.key), k.paper_unit, k.dim).expect("paper unit known");
             s.push_str(&format!("{} = \"{} {}\"\n\n", k.key, trim_float(v), k.paper_unit));
         }
-        s.push_str("# Optional keys (absent: the paper's model).\n");
+        s.push_str("# Optional keys: each may be left out (its default is given; absent, the paper's model).\n");
         for k in OPTIONAL_KEYS {
             let units = units_for(k.dim).join(", ");
             s.push_str(&format!("# {} [{}]\n", k.description, units));
@@ -684,6 +688,34 @@ impl HalfCarParams {
         (v > 0.0).then_some(v)
     }
 
+    /// The parameters as rows of a table: every key of the paper's model, then `d`, then the
+    /// optional keys this car sets (what [`HalfCarParams::show`] prints, one row each).
+    pub fn values(&self) -> Vec<CarValue> {
+        let row = |k: &Key, si: f64| CarValue {
+            key: k.key,
+            given: to_unit_of(si, k.paper_unit, k.dim).expect("paper unit known"),
+            given_unit: k.paper_unit,
+            si,
+            si_unit: k.dim.si(),
+            description: k.description,
+        };
+        let mut v: Vec<CarValue> = KEYS.iter().map(|k| row(k, self.get(k.key))).collect();
+        v.push(CarValue {
+            key: "d",
+            given: self.d() / 0.0254,
+            given_unit: "in",
+            si: self.d(),
+            si_unit: "m",
+            description: "c.p. behind the c.g.",
+        });
+        v.extend(
+            OPTIONAL_KEYS
+                .iter()
+                .filter_map(|k| self.optional(k.key).map(|si| row(k, si))),
+        );
+        v
+    }
+
     /// A table of the parameters with units, for `car show`.
     pub fn show(&self) -> String {
         let mut s = format!("{}\n", self.name);
@@ -691,43 +723,36 @@ impl HalfCarParams {
             s.push_str(notes);
             s.push('\n');
         }
-        for k in KEYS {
-            let si = self.get(k.key);
-            let paper = to_unit_of(si, k.paper_unit, k.dim).expect("paper unit known");
+        for v in self.values() {
             s.push_str(&format!(
                 "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
-                k.key,
-                trim_float(paper),
-                k.paper_unit,
-                format!("{:.6}", si),
-                k.dim.si(),
-                k.description
+                v.key,
+                trim_float(v.given),
+                v.given_unit,
+                format!("{:.6}", v.si),
+                v.si_unit,
+                v.description
             ));
-        }
-        s.push_str(&format!(
-            "  {:10} = {:>14} {:9} = {:>14} {:7}  c.p. behind the c.g.\n",
-            "d",
-            trim_float(self.d() / 0.0254),
-            "in",
-            format!("{:.6}", self.d()),
-            "m"
-        ));
-        for k in OPTIONAL_KEYS {
-            if let Some(si) = self.optional(k.key) {
-                let v = to_unit_of(si, k.paper_unit, k.dim).expect("known");
-                s.push_str(&format!(
-                    "  {:10} = {:>14} {:9} = {:>14} {:7}  {}\n",
-                    k.key,
-                    trim_float(v),
-                    k.paper_unit,
-                    format!("{si:.6}"),
-                    k.dim.si(),
-                    k.description
-                ));
-            }
         }
         s
     }
+}
+
+/// One parameter of a car as [`HalfCarParams::values`] lists it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CarValue {
+    /// The key as written in the car file (`d`: the derived c.p. offset).
+    pub key: &'static str,
+    /// The value in the paper's unit.
+    pub given: f64,
+    /// The paper's unit.
+    pub given_unit: &'static str,
+    /// The value in SI.
+    pub si: f64,
+    /// The SI unit.
+    pub si_unit: &'static str,
+    /// What it is.
+    pub description: &'static str,
 }
 
 fn example(k: &Key) -> String {
@@ -736,7 +761,7 @@ fn example(k: &Key) -> String {
 }
 
 /// The SI value of one key's TOML value: a number (SI) or a string with a unit.
-fn value_si(k: &Key, v: &toml::Value) -> Result<f64, VehicleError> {
+pub(crate) fn value_si(k: &Key, v: &toml::Value) -> Result<f64, VehicleError> {
     match v {
         toml::Value::Integer(i) => Ok(*i as f64),
         toml::Value::Float(f) if f.is_finite() => Ok(*f),
