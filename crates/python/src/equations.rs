@@ -594,13 +594,13 @@ fn riccati(
         equation,
         states: state_names(names)?,
     };
-    if let Some(s) = &names.states {
-        if s.len() != am.nrows() {
-            return Err(crate::convert::input_error(
-                py,
-                format!("state_names has {} names but A has {} rows", s.len(), am.nrows()),
-            ));
-        }
+    if let Some(s) = &names.states
+        && s.len() != am.nrows()
+    {
+        return Err(crate::convert::input_error(
+            py,
+            format!("state_names has {} names but A has {} rows", s.len(), am.nrows()),
+        ));
     }
     let opts = RiccatiOptions {
         allow_indefinite_q,

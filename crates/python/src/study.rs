@@ -651,10 +651,10 @@ fn road_for(
     road_rms: f64,
     contact_length: Option<f64>,
 ) -> PyResult<rideheight_vehicle::road::RoadModel> {
-    if let Some(l) = contact_length {
-        if !(l >= 0.0 && l.is_finite()) {
-            return Err(input_error(py, format!("contact_length = {l} m must be zero or more")));
-        }
+    if let Some(l) = contact_length
+        && !(l >= 0.0 && l.is_finite())
+    {
+        return Err(input_error(py, format!("contact_length = {l} m must be zero or more")));
     }
     rideheight_vehicle::road::road_for_car(road, p, road_rms, contact_length).map_err(|e| vehicle_error(py, e))
 }

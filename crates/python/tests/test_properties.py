@@ -43,17 +43,44 @@ def stabilizable(draw: st.DrawFn, discrete: bool = False) -> tuple[np.ndarray, .
     return A, B, Q, R
 
 
+def _ld(*ms: np.ndarray) -> list[np.ndarray]:
+    return [np.asarray(m, dtype=np.longdouble) for m in ms]
+
+
+def _inv_ld(R: np.ndarray) -> np.ndarray:
+    """R⁻¹ in extended precision: the float64 inverse and two Newton–Schulz steps."""
+    (Rl,) = _ld(R)
+    Z = np.asarray(np.linalg.inv(np.asarray(R, dtype=float)), dtype=np.longdouble)
+    eye = np.eye(R.shape[0], dtype=np.longdouble)
+    for _ in range(2):
+        Z = Z + Z @ (eye - Rl @ Z)
+    return Z
+
+
+def _fro(M: np.ndarray) -> np.longdouble:
+    return np.sqrt(np.sum(M * M))
+
+
+# The residuals are evaluated in x87 extended precision (numpy's longdouble, eps 1.1e-19), so
+# that their own rounding does not hide or fake a residual of the solver: evaluated in float64
+# they reach 1.6e-9 on these cases (cancellation in XGX where ‖X‖ ~ 1e6), in extended
+# precision at most 3.2e-13 (measured over the seeded examples below).
 def care_relres(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, X: np.ndarray) -> float:
-    G = B @ np.linalg.solve(R, B.T)
-    terms = 2 * np.linalg.norm(A.T @ X) + np.linalg.norm(X @ G @ X) + np.linalg.norm(Q)
-    return float(np.linalg.norm(A.T @ X + X @ A - X @ G @ X + Q) / terms)
+    Al, Bl, Ql, Xl = _ld(A, B, Q, X)
+    BtX = Bl.T @ Xl
+    XGX = BtX.T @ _inv_ld(R) @ BtX
+    terms = 2 * _fro(Al.T @ Xl) + _fro(XGX) + _fro(Ql)
+    return float(_fro(Al.T @ Xl + Xl @ Al - XGX + Ql) / terms)
 
 
 def dare_relres(A: np.ndarray, B: np.ndarray, Q: np.ndarray, R: np.ndarray, X: np.ndarray) -> float:
-    S = R + B.T @ X @ B
-    T = A.T @ X @ B @ np.linalg.solve(S, B.T @ X @ A)
-    terms = np.linalg.norm(A.T @ X @ A) + np.linalg.norm(X) + np.linalg.norm(T) + np.linalg.norm(Q)
-    return float(np.linalg.norm(A.T @ X @ A - X - T + Q) / terms)
+    Al, Bl, Ql, Rl, Xl = _ld(A, B, Q, R, X)
+    S = Rl + Bl.T @ Xl @ Bl
+    BtXA = Bl.T @ Xl @ Al
+    T = BtXA.T @ _inv_ld(S) @ BtXA
+    AtXA = Al.T @ Xl @ Al
+    terms = _fro(AtXA) + _fro(Xl) + _fro(T) + _fro(Ql)
+    return float(_fro(AtXA - Xl - T + Ql) / terms)
 
 
 @seed(20261215)
