@@ -12,8 +12,9 @@ rideheight-equations --example riccati_timing -- --write DIR` (the same matrices
 bench/riccati_peers.py and the README's Speed table).
 
 For each case and each of ROUNDS rounds (default 5), interleaved:
-  - rust:     rideheight._core._time_care, the Rust `care` alone called in a loop inside the
-              extension (no conversion, no Python objects), median per call;
+  - rust:     rideheight._core._care_loop(A, B, Q, R, reps): the Rust `care` alone called
+              `reps` times in a loop inside the extension (the matrices read once, no Python
+              objects made), timed from Python around the whole loop, per call;
   - binding:  rideheight.care(A, B, Q, R) from Python, float64 C-ordered arrays in, the
               RiccatiSolution (X, K, eigenvalues as numpy arrays, the report object) out;
   - unpacked: X, L, G = rideheight.care(...), the python-control idiom;
@@ -21,9 +22,9 @@ For each case and each of ROUNDS rounds (default 5), interleaved:
               default) and control.care(..., method="scipy");
 and the same for a 1x1 CARE, where the solve itself is cheapest. Each entry is the smallest of
 the per-round medians (the least disturbed round; the machine is shared). The binding's own
-cost is binding - rust. CLOCK=cpu uses the thread's CPU time on both sides (time.thread_time
-for the Python calls; the Rust loop uses the wall clock inside the extension, which runs on
-this thread without blocking) and pins OpenBLAS to one thread.
+cost is binding - rust, both timed by the same clock: CLOCK=cpu uses the thread's CPU time
+(time.thread_time; the Rust loop runs on the calling thread) and pins OpenBLAS to one thread,
+so that the other processes of a shared machine are not counted; otherwise the wall clock.
 """
 
 from __future__ import annotations
@@ -47,7 +48,7 @@ import rideheight  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ROUNDS = int(os.environ.get("ROUNDS", "5"))
-CASES = ["care_random_n004", "care_random_n010", "paper_halfcar_rho1e+06"]
+CASES = ["care_random_n004", "care_random_n010", "care_halfcar_rho1e6"]
 
 
 def median_time(fn: Callable[[], Any], reps: int) -> float:
@@ -110,7 +111,7 @@ def main() -> None:
             n = A.shape[0]
             reps = 200 if n <= 4 else 60
             row = {
-                "rust": rideheight._core._time_care(A, B, Q, R, reps=20 * reps, rounds=3),
+                "rust": median_time(lambda: rideheight._core._care_loop(A, B, Q, R, 20), reps) / 20,
                 "binding": batched(lambda: rideheight.care(A, B, Q, R), reps),
                 "unpacked": batched(lambda: tuple(rideheight.care(A, B, Q, R)), reps),
             }

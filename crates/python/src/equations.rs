@@ -869,37 +869,30 @@ pub fn sylvester<'py>(
     linear(py, "sylvester", r, full_output)
 }
 
-/// Seconds per call of the Rust CARE alone on these matrices (median of `rounds` rounds of
-/// `reps` calls, in this process, without any conversion): what `bench/python_overhead.py`
-/// subtracts to find the binding's own cost.
+/// Calls the Rust CARE `reps` times on these matrices, with nothing converted inside the loop
+/// (the matrices are read once, the results dropped): what `bench/python_overhead.py` times
+/// with the same clock as the Python calls, to find the binding's own cost. Raises as `care`
+/// where the equation cannot be solved.
 #[pyfunction]
-#[pyo3(signature = (A, B, Q, R, reps=1000, rounds=5))]
+#[pyo3(signature = (A, B, Q, R, reps=1000))]
 #[allow(non_snake_case)]
-pub fn _time_care(
+pub fn _care_loop(
     py: Python<'_>,
     A: &Bound<'_, PyAny>,
     B: &Bound<'_, PyAny>,
     Q: &Bound<'_, PyAny>,
     R: &Bound<'_, PyAny>,
     reps: usize,
-    rounds: usize,
-) -> PyResult<f64> {
+) -> PyResult<()> {
     let (a, b, q, r) = (matrix(A, "A")?, matrix(B, "B")?, matrix(Q, "Q")?, matrix(R, "R")?);
     let opts = RiccatiOptions::default();
     eq::care(&a, &b, &q, &r, None, &opts).map_err(|e| equation_error(py, e, &Names::plain("care")))?;
-    let mut per: Vec<f64> = py.detach(|| {
-        (0..rounds.max(1))
-            .map(|_| {
-                let t0 = std::time::Instant::now();
-                for _ in 0..reps.max(1) {
-                    std::hint::black_box(eq::care(&a, &b, &q, &r, None, &opts).ok());
-                }
-                t0.elapsed().as_secs_f64() / reps.max(1) as f64
-            })
-            .collect()
+    py.detach(|| {
+        for _ in 0..reps {
+            std::hint::black_box(eq::care(std::hint::black_box(&a), &b, &q, &r, None, &opts)).ok();
+        }
     });
-    per.sort_by(f64::total_cmp);
-    Ok(per[per.len() / 2])
+    Ok(())
 }
 
 /// `v` with `digits` significant digits, as Python's `%g` writes it.

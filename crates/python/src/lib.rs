@@ -25,7 +25,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(equations::lyap, m)?)?;
     m.add_function(wrap_pyfunction!(equations::dlyap, m)?)?;
     m.add_function(wrap_pyfunction!(equations::sylvester, m)?)?;
-    m.add_function(wrap_pyfunction!(equations::_time_care, m)?)?;
+    m.add_function(wrap_pyfunction!(equations::_care_loop, m)?)?;
     m.add_class::<equations::PyMode>()?;
     m.add_class::<equations::PyRiccatiReport>()?;
     m.add_class::<equations::PyRiccatiSolution>()?;

@@ -30,16 +30,38 @@ def halfcar() -> dict[str, Any]:
     return load_case("paper_halfcar_rho1e+06")
 
 
+# .ci/run sets RIDEHEIGHT_PY_STRICT=1: there, every comparison must run (the CLI binary of
+# `cargo test --workspace`, slycot for python-control's SLICOT path), none may skip.
+STRICT = os.environ.get("RIDEHEIGHT_PY_STRICT") == "1"
+
+
 def cli() -> str | None:
-    """The `rideheight` binary built by `cargo test`/`cargo build`, if there is one."""
+    """The `rideheight` binary (RIDEHEIGHT_CLI, or the one `cargo test`/`cargo build` left in
+    target/), if there is one."""
     env = os.environ.get("RIDEHEIGHT_CLI")
     if env:
+        if not Path(env).exists():
+            raise FileNotFoundError(f"RIDEHEIGHT_CLI={env} does not exist")
         return env
     for profile in ("release", "debug"):
         p = REPO / "target" / profile / "rideheight"
         if p.exists():
             return str(p)
-    return shutil.which("rideheight")
+    found = shutil.which("rideheight")
+    if found is None and STRICT:
+        raise FileNotFoundError("RIDEHEIGHT_PY_STRICT=1 but no rideheight binary: cargo build -p rideheight")
+    return found
+
+
+def have_slycot() -> bool:
+    """Whether python-control can use SLICOT (method="slycot")."""
+    try:
+        import slycot  # noqa: F401
+    except ImportError:
+        if STRICT:
+            raise
+        return False
+    return True
 
 
 def rel(a: Any, b: Any) -> float:

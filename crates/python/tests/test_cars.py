@@ -160,7 +160,8 @@ def test_analyze() -> None:
     a = rh.analyze(road="iso:C")
     assert a["rms_cpdp"] == 0.0 and a["rms_pitch"] == 0.0  # the road never reaches the chassis
     q = a.quantities["rms_suspension_travel_front"]
-    assert q["value"] is None and "unbounded" not in (q["unbounded_because"] or "x") or q["unbounded_because"]
+    # The undamped tyres on white-noise road velocity: unbounded, and the reason given.
+    assert q["value"] is None and q["unbounded_because"]
     active = rh.analyze("builtin:march-83c-active", road="iso:A", bryson=[2e-3, np.radians(0.1), 3e3])
     assert active.value("rms_cpdp") is not None and active.value("rms_cpdp") > 0
     assert active.F1.shape == (2, 10)

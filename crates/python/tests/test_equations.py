@@ -16,14 +16,7 @@ import scipy.linalg as sla
 
 import rideheight as rh
 
-from conftest import cli, rel, random_system
-
-try:
-    import slycot  # noqa: F401
-
-    HAVE_SLYCOT = True
-except ImportError:  # pragma: no cover - depends on the environment
-    HAVE_SLYCOT = False
+from conftest import cli, have_slycot, rel, random_system
 
 SIZES = [(1, 1), (2, 1), (4, 2), (6, 3)]
 
@@ -182,18 +175,24 @@ def test_halfcar_strong_solution_against_the_60_digit_reference(halfcar: dict[st
 
 
 def test_halfcar_where_the_peers_fail(halfcar: dict[str, Any]) -> None:
-    """python-control (SLICOT) refuses the problem; scipy returns a closed loop on the axis
-    with no word about it. rideheight returns the reference with the modes named."""
+    """python-control with SLICOT refuses the problem; python-control and scipy without it
+    return a closed loop on the imaginary axis with no word about it. rideheight returns the
+    60-digit reference's solution with the modes named."""
     A, B, Q, R, Xref = (halfcar[k] for k in ("A", "B", "Q", "R", "X_ref"))
-    if HAVE_SLYCOT:
-        with pytest.raises(Exception, match="(?i)ordered|schur"):
-            control.care(A, B, Q, R)
-        with pytest.raises(Exception):
-            control.lqr(A, B, Q, R)
+    if have_slycot():
+        with pytest.raises(Exception, match="(?i)cannot be appropriately ordered"):
+            control.care(A, B, Q, R, method="slycot")
+        with pytest.raises(Exception, match="(?i)cannot be appropriately ordered"):
+            control.lqr(A, B, Q, R, method="slycot")
+    Kc, Sc, Ec = control.lqr(A, B, Q, R, method="scipy")
     Xs = sla.solve_continuous_are(A, B, Q, R)
-    Ls = np.linalg.eigvals(A - B @ np.linalg.solve(R, B.T @ Xs))
-    assert np.max(Ls.real) > -1e-6  # not stabilizing, and nothing says so
-    assert rel(rh.care(A, B, Q, R).X, Xref) < 1e-12
+    for X, L in ((Sc, Ec), (Xs, np.linalg.eigvals(A - B @ np.linalg.solve(R, B.T @ Xs)))):
+        # Not stabilizing (the tyre modes at ±164.6i stay where they are), and nothing says so.
+        assert np.max(np.real(L)) > -1e-6
+        assert np.min(np.abs(np.abs(np.imag(L)) - 164.56)) < 0.01
+    K, S, E = rh.lqr(A, B, Q, R)
+    assert rel(S, Xref) < 1e-12
+    assert max(np.real(E)) == 0.0  # the tyre modes exactly on the axis, with exactly zero gain
 
 
 def test_report_fields_match_the_cli(halfcar: dict[str, Any]) -> None:

@@ -202,9 +202,9 @@ def sylvester(
 def sylvester(
     A: MatrixLike, B: MatrixLike, C: MatrixLike, *, full_output: Literal[True]
 ) -> tuple[FloatArray, LinearReport]: ...
-def _time_care(
-    A: MatrixLike, B: MatrixLike, Q: MatrixLike, R: MatrixLike, reps: int = 1000, rounds: int = 5
-) -> float: ...
+def _care_loop(
+    A: MatrixLike, B: MatrixLike, Q: MatrixLike, R: MatrixLike, reps: int = 1000
+) -> None: ...
 
 # ----------------------------------------------------------------------------- cars
 
