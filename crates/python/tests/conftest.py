@@ -66,8 +66,8 @@ def have_slycot() -> bool:
 
 def rel(a: Any, b: Any) -> float:
     """‖a − b‖_F / ‖b‖_F."""
-    a, b = np.asarray(a), np.asarray(b)
-    return float(np.linalg.norm(a - b) / max(np.linalg.norm(b), 1e-300))
+    x, y = np.asarray(a), np.asarray(b)
+    return float(np.linalg.norm(x - y) / max(float(np.linalg.norm(y)), 1e-300))
 
 
 def random_system(rng: np.random.Generator, n: int, m: int) -> tuple[np.ndarray, ...]:

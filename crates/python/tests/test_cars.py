@@ -163,7 +163,8 @@ def test_analyze() -> None:
     # The undamped tyres on white-noise road velocity: unbounded, and the reason given.
     assert q["value"] is None and q["unbounded_because"]
     active = rh.analyze("builtin:march-83c-active", road="iso:A", bryson=[2e-3, np.radians(0.1), 3e3])
-    assert active.value("rms_cpdp") is not None and active.value("rms_cpdp") > 0
+    cpdp = active.value("rms_cpdp")
+    assert cpdp is not None and cpdp > 0
     assert active.F1.shape == (2, 10)
     assert active.to_dict()["road"] == active.road
     mc = rh.analyze("builtin:march-83c-active", road="iso:A", bryson=[2e-3, np.radians(0.1), 3e3], monte_carlo=2, mc_duration=2.0)

@@ -292,7 +292,7 @@ def test_input_errors() -> None:
     with pytest.raises(rh.InputError, match="string"):
         rh.lyap("A", np.eye(2))
     with pytest.raises(rh.InputError, match="None"):
-        rh.sylvester(None, np.eye(2), np.eye(2))
+        rh.sylvester(None, np.eye(2), np.eye(2))  # type: ignore[call-overload]
     with pytest.raises(rh.InputError, match="cannot be read"):
         rh.dlyap([[1.0, 2.0], [3.0]], np.eye(2))
     with pytest.raises(rh.InputError, match="state_names"):
@@ -343,8 +343,8 @@ def test_not_certified_carries_the_solution_and_the_failed_checks() -> None:
     assert isinstance(err, rh.ComputationFailedError) and err.exit_code == 3
     assert "not certified" in str(err) and "residual" in str(err)
     assert err.solution is not None and not err.solution.certified
-    assert err.report is err.solution.report or err.report.statement == err.solution.report.statement
-    assert not err.report.certified
+    assert err.report is not None and err.report.statement == err.solution.report.statement
+    assert not err.report.certified and err.report.to_dict() == err.solution.report.to_dict()
     assert [f.check for f in err.failures][0] == "residual"
     f = err.failures[0]
     assert f.value is not None and f.bound is not None and f.value > f.bound

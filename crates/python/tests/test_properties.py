@@ -58,7 +58,7 @@ def _inv_ld(R: np.ndarray) -> np.ndarray:
 
 
 def _fro(M: np.ndarray) -> np.longdouble:
-    return np.sqrt(np.sum(M * M))
+    return np.longdouble(np.sqrt(np.sum(M * M)))
 
 
 # The residuals are evaluated in x87 extended precision (numpy's longdouble, eps 1.1e-19), so
