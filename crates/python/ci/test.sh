@@ -5,8 +5,11 @@
 # every comparison required (RIDEHEIGHT_PY_STRICT=1: the CLI binary that `cargo test
 # --workspace` built, slycot for python-control's SLICOT path).
 #
-# The wheel is built with cargo's `test` profile (opt-level 2), so that the library crates
-# compiled by `cargo test --workspace` are reused and only PyO3 and this crate are compiled.
+# The wheel is built with cargo's dev profile at opt-level 1 without debug information (set
+# here through the environment, so no other cargo command of the run sees it): the quickest
+# build whose tests still run in seconds. It cannot reuse what `cargo test --workspace`
+# compiled: maturin builds through `cargo rustc`, where `--profile test` means a test harness,
+# not a library. Measured on the 2-core CI machine: BUILD_TIME.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 python=${PYTHON:-python3}
@@ -16,7 +19,8 @@ trap 'rm -rf "$tmp"' EXIT
 py="$tmp/venv/bin/python"
 "$py" -m pip install -q --upgrade pip
 "$py" -m pip install -q maturin numpy scipy pytest hypothesis control slycot
-"$tmp/venv/bin/maturin" build -q --profile test --manifest-path crates/python/Cargo.toml \
+CARGO_PROFILE_DEV_OPT_LEVEL=1 CARGO_PROFILE_DEV_DEBUG=0 \
+  "$tmp/venv/bin/maturin" build -q --profile dev --manifest-path crates/python/Cargo.toml \
   --interpreter "$py" --out "$tmp/wheels"
 "$py" -m pip install -q --no-deps "$tmp"/wheels/rideheight-*.whl
 cli=${CARGO_TARGET_DIR:-target}/debug/rideheight

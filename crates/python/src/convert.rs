@@ -220,7 +220,9 @@ pub fn control_error(py: Python<'_>, e: rideheight_control::ControlError, names:
 pub fn study_error(py: Python<'_>, e: rideheight_study::StudyError, names: &crate::equations::Names) -> PyErr {
     match e {
         rideheight_study::StudyError::Control(c) => control_error(py, c, names),
-        rideheight_study::StudyError::Sensors { .. } => input_error(py, e.to_string()),
+        rideheight_study::StudyError::Sensors { .. } | rideheight_study::StudyError::Vehicle(_) => {
+            input_error(py, e.to_string())
+        }
         rideheight_study::StudyError::Io { .. } => raise(py, "RideheightError", e.to_string(), &[]),
         other => raise(py, "RideheightError", other.to_string(), &[]),
     }

@@ -10,6 +10,7 @@
 mod cars;
 mod convert;
 mod equations;
+mod fullcar;
 mod study;
 
 use pyo3::prelude::*;
@@ -33,5 +34,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<equations::PyLinearReport>()?;
     cars::register(m)?;
     study::register(m)?;
+    fullcar::register(m)?;
     Ok(())
 }

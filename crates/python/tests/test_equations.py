@@ -284,7 +284,8 @@ def test_input_errors() -> None:
         with pytest.raises(rh.InputError, match=text) as e:
             rh.care(data["A"], data["B"], data["Q"], data["R"])
         assert isinstance(e.value, ValueError) and e.value.exit_code == 2
-        check_same_as_cli(e.value, ["care"], {k: np.asarray(v).tolist() for k, v in data.items()})
+        if text != "finite":  # JSON, the CLI's input, cannot hold a NaN
+            check_same_as_cli(e.value, ["care"], {k: np.asarray(v).tolist() for k, v in data.items()})
     with pytest.raises(rh.InputError, match="2-D"):
         rh.care(np.ones(3), np.ones((3, 1)), np.eye(3))
     with pytest.raises(rh.InputError, match="complex"):

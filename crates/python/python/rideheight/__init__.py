@@ -18,6 +18,7 @@ Cars and studies::
     r = rideheight.simulate(d, "initial-pitch")  # r.t, r.y, r.output("pitch")
     a = rideheight.analyze(car, road="iso:C")
     study = rideheight.paper_study()
+    full = rideheight.fullcar("builtin:march-83c-active-full", road="C")  # four corners, roll
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from ._core import (
     CertificateFailure,
     Design,
     DigitalDesign,
+    FullCarDesign,
     LinearReport,
     LqgDesign,
     Mode,
@@ -47,6 +49,7 @@ from ._core import (
     design,
     digital,
     dlyap,
+    fullcar,
     lqg,
     lyap,
     paper_study,
@@ -91,12 +94,14 @@ __all__ = [
     "delay_study",
     "lqg",
     "paper_study",
+    "fullcar",
     "Design",
     "Response",
     "Analysis",
     "DigitalDesign",
     "LqgDesign",
     "PaperStudy",
+    "FullCarDesign",
     # errors
     "RideheightError",
     "InputError",
