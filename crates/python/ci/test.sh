@@ -3,7 +3,7 @@
 # virtual environment from the registries, the wheel built by maturin and installed into it
 # (not an editable install: the tests import what a user would), and the pytest suite, with
 # every comparison required (RIDEHEIGHT_PY_STRICT=1: the CLI binary that `cargo test
-# --workspace` built, slycot for python-control's SLICOT path).
+# --workspace` built, slycot for python-control's SLICOT path); then mypy's stubtest and mypy.
 #
 # The wheel is built with cargo's dev profile at opt-level 1 without debug information (set
 # here through the environment, so no other cargo command of the run sees it): the quickest
@@ -18,10 +18,13 @@ trap 'rm -rf "$tmp"' EXIT
 "$python" -m venv "$tmp/venv"
 py="$tmp/venv/bin/python"
 "$py" -m pip install -q --upgrade pip
-"$py" -m pip install -q maturin numpy scipy pytest hypothesis control slycot
+"$py" -m pip install -q maturin numpy scipy pytest hypothesis control slycot mypy
 CARGO_PROFILE_DEV_OPT_LEVEL=1 CARGO_PROFILE_DEV_DEBUG=0 \
   "$tmp/venv/bin/maturin" build -q --profile dev --manifest-path crates/python/Cargo.toml \
   --interpreter "$py" --out "$tmp/wheels"
 "$py" -m pip install -q --no-deps "$tmp"/wheels/rideheight-*.whl
 cli=${CARGO_TARGET_DIR:-target}/debug/rideheight
 RIDEHEIGHT_PY_STRICT=1 RIDEHEIGHT_CLI="$PWD/$cli" "$py" -m pytest -q -p no:cacheprovider crates/python/tests
+# The stubs against the native module as built (signatures, classes, defaults), then the
+# package, the tests and the example against the stubs (mypy --strict, pyproject.toml).
+(cd crates/python && "$py" -m mypy.stubtest rideheight._core --allowlist stubtest-allowlist.txt && "$py" -m mypy)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from os import PathLike
-from typing import Any, Literal, TypedDict, overload
+from typing import Any, Literal, TypedDict, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -23,6 +23,7 @@ CarLike = Car | str | PathLike[str] | None
 
 # ----------------------------------------------------------------------------- equations
 
+@final
 class Mode:
     """One mode (eigenvalue) of a system: frequency, damping, states by name, reason."""
 
@@ -46,6 +47,7 @@ class Mode:
     def reason(self) -> Literal["unseen-by-cost", "unreachable"] | None: ...
     def to_dict(self) -> dict[str, Any]: ...
 
+@final
 class RiccatiReport:
     """What the Riccati solver did and how good the answer is (the CLI's ``report``)."""
 
@@ -95,6 +97,7 @@ class RiccatiReport:
     def statement(self) -> str: ...
     def to_dict(self) -> dict[str, Any]: ...
 
+@final
 class CertificateFailure:
     """One failed check of a Riccati solution's certificate."""
 
@@ -107,6 +110,7 @@ class CertificateFailure:
     @property
     def message(self) -> str: ...
 
+@final
 class RiccatiSolution:
     """A Riccati solution; unpacks as ``(X, L, G)`` (care/dare) or ``(K, S, E)`` (lqr/dlqr)."""
 
@@ -123,9 +127,10 @@ class RiccatiSolution:
     @property
     def failures(self) -> tuple[CertificateFailure, ...]: ...
     def __len__(self) -> int: ...
-    def __getitem__(self, i: int) -> FloatArray | ComplexArray: ...
+    def __getitem__(self, i: int, /) -> FloatArray | ComplexArray: ...
     def __iter__(self) -> Iterator[Any]: ...
 
+@final
 class LinearReport:
     """How well a Lyapunov or Sylvester solution satisfies its equation."""
 
@@ -208,10 +213,11 @@ def _care_loop(
 
 # ----------------------------------------------------------------------------- cars
 
+@final
 class Signal:
     """A named signal: state, input, disturbance or output."""
 
-    def __init__(self, name: str, unit: str, description: str) -> None: ...
+    def __new__(cls, name: str, unit: str, description: str) -> Signal: ...
     @property
     def name(self) -> str: ...
     @property
@@ -219,6 +225,7 @@ class Signal:
     @property
     def description(self) -> str: ...
 
+@final
 class Car:
     """The half-car's parameters (SI units): a built-in car or a car file."""
 
@@ -292,6 +299,7 @@ class Car:
     def to_dict(self) -> dict[str, Any]: ...
     def model(self, matrices: Literal["derived", "printed"] = "derived") -> Model: ...
 
+@final
 class Model:
     """``x' = A·x + B·u + E·w + E_rate·ẇ``, ``y = C·x``, with named signals."""
 
@@ -350,6 +358,7 @@ class Quantity(TypedDict):
     value: float | None
     unbounded_because: str | None
 
+@final
 class Design:
     """An LQR design with road feedforward: ``u = −F1·x − F2·x_d``."""
 
@@ -382,6 +391,7 @@ class Design:
     def gain(self, input: str, state: str) -> float: ...
     def simulate(self, scenario: str = "initial-pitch", **kwargs: Any) -> Response: ...
 
+@final
 class Response:
     """A sampled closed-loop response; time along the last axis."""
 
@@ -415,6 +425,7 @@ class Response:
     @property
     def limits(self) -> dict[str, Any] | None: ...
 
+@final
 class Analysis:
     """Stationary statistics of one design on a random road."""
 
@@ -437,9 +448,10 @@ class Analysis:
     @property
     def F2(self) -> FloatArray: ...
     def value(self, name: str) -> float | None: ...
-    def __getitem__(self, name: str) -> float | None: ...
+    def __getitem__(self, name: str, /) -> float | None: ...
     def to_dict(self) -> dict[str, Any]: ...
 
+@final
 class DigitalDesign:
     """The delay-aware digital design at one (h, τ), with the naive design's numbers."""
 
@@ -464,6 +476,7 @@ class DigitalDesign:
     @property
     def naive_cost_ratio(self) -> float | None: ...
 
+@final
 class LqgDesign:
     """A sampled LQG design with a sensor set."""
 
@@ -492,6 +505,7 @@ class LqgDesign:
     ) -> dict[str, Any]: ...
     def export(self, force_limit: float | None = None) -> dict[str, str]: ...
 
+@final
 class PaperStudy:
     """The paper study: four designs, the sweep, the claims."""
 
@@ -615,6 +629,7 @@ class FullCarWeights(TypedDict):
     q: dict[str, float]
     r: float
 
+@final
 class FullCarDesign:
     """A full-car design (four corners, roll) on four ISO tracks, with its exact stationary
     analysis (``rideheight.fullcar``)."""
@@ -645,7 +660,7 @@ class FullCarDesign:
     @property
     def quantities(self) -> dict[str, Quantity]: ...
     def value(self, name: str) -> float | None: ...
-    def __getitem__(self, name: str) -> float | None: ...
+    def __getitem__(self, name: str, /) -> float | None: ...
     @property
     def modes(self) -> list[FullCarMode]: ...
     def to_dict(self) -> dict[str, Any]: ...
