@@ -423,3 +423,39 @@ def test_unpacking_and_indexing() -> None:
     assert np.array_equal(K, G) and np.array_equal(S, X) and np.array_equal(E, L)
     assert "unpacks as (K, S, E)" in repr(rh.lqr([[1.0]], [[1.0]], [[1.0]]))
     assert X[0, 0] == pytest.approx(1 + np.sqrt(2), rel=1e-15)
+
+
+# ------------------------------------------------------------------ the GIL
+
+
+def test_the_gil_is_released_during_a_long_solve() -> None:
+    """While one thread solves a CARE of order 60 (tens of ms), another keeps running Python:
+    its longest pause is far shorter than the solve. Were the GIL held, it would pause for the
+    whole solve."""
+    import threading
+    import time
+
+    rng = np.random.default_rng(2)
+    n = 60
+    A, B = rng.standard_normal((n, n)), rng.standard_normal((n, 3))
+    Q, R = np.eye(n), np.eye(3)
+    solve_times = []
+    for _ in range(2):
+        t0 = time.perf_counter()
+        rh.care(A, B, Q, R)
+        solve_times.append(time.perf_counter() - t0)
+    solve = min(solve_times)
+    done = threading.Event()
+
+    def work() -> None:
+        rh.care(A, B, Q, R)
+        done.set()
+
+    stamps: list[float] = []
+    worker = threading.Thread(target=work)
+    worker.start()
+    while not done.is_set():
+        stamps.append(time.perf_counter())
+    worker.join()
+    assert len(stamps) > 100
+    assert max(np.diff(stamps)) < 0.5 * solve, (max(np.diff(stamps)), solve)

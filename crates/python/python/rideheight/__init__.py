@@ -153,8 +153,9 @@ def lqr(*args: Any, N: Any = None, state_names: Any = None) -> RiccatiSolution:
     to the identity.
 
     Where modes the cost does not see sit on the imaginary axis (the half-car's undamped
-    tyres), python-control raises; rideheight returns the strong solution (zero gain on
-    those modes, every other mode stable) and names the modes in ``result.report``.
+    tyres), python-control on SLICOT raises and on scipy returns a closed loop that is not
+    stable without saying so; rideheight returns the strong solution (zero gain on those
+    modes, every other mode stable) and names the modes in ``result.report``.
     """
     a, b, q, r, n, names = _system(args, "lqr")
     if N is not None:
