@@ -125,19 +125,23 @@ def main() -> None:
                 row["control-scipy"] = float("nan")
             for k, v in row.items():
                 key = (name, k)
-                best[key] = min(best.get(key, float("inf")), v)
-            ratios.setdefault(name, []).append(row["control"] / row["binding"])
+                # A peer that fails stays NaN ("fails" below), whatever the other rounds did.
+                prev = best.get(key)
+                best[key] = v if prev is None else (float("nan") if v != v or prev != prev else min(prev, v))
+            if row["control"] == row["control"]:
+                ratios.setdefault(name, []).append(row["control"] / row["binding"])
     us = lambda v: "fails" if v != v else f"{v * 1e6:8.2f} us"  # noqa: E731
     print(f"{'case':24} {'rust':>11} {'binding':>11} {'X,L,G=':>11} {'overhead':>11} {'control':>11} {'ctl scipy':>11} {'control/binding':>18}")
     for name in cases:
         b = {k: best[(name, k)] for k in ("rust", "binding", "unpacked", "control", "control-scipy")}
-        r = ratios[name]
-        ratio = "-" if b["control"] != b["control"] else f"{b['control'] / b['binding']:.2f} [{min(r):.2f}, {max(r):.2f}]"
+        r = ratios.get(name, [])
+        ratio = "-" if not r else f"{b['control'] / b['binding']:.2f} [{min(r):.2f}, {max(r):.2f}]"
         print(
             f"{name:24} {us(b['rust']):>11} {us(b['binding']):>11} {us(b['unpacked']):>11} "
             f"{us(b['binding'] - b['rust']):>11} {us(b['control']):>11} {us(b['control-scipy']):>11} {ratio:>18}"
         )
     print("overhead = binding - rust: array conversion in and out, the report and solution objects, the call.")
+    print("control/binding: best of the rounds' medians, [range over rounds]; 'fails': python-control raised.")
     print("targets: binding adds at most ~10 us; rideheight.care >= 5x faster than control.care at n = 4, >= 2x at n = 10.")
 
 

@@ -19,7 +19,7 @@ trap 'rm -rf "$tmp"' EXIT
 py="$tmp/venv/bin/python"
 "$py" -m pip install -q --upgrade pip
 "$py" -m pip install -q maturin numpy scipy pytest hypothesis control slycot mypy
-CARGO_PROFILE_DEV_OPT_LEVEL=1 CARGO_PROFILE_DEV_DEBUG=0 \
+CARGO_PROFILE_DEV_OPT_LEVEL=1 CARGO_PROFILE_DEV_DEBUG=0 CARGO_INCREMENTAL=0 \
   "$tmp/venv/bin/maturin" build -q --profile dev --manifest-path crates/python/Cargo.toml \
   --interpreter "$py" --out "$tmp/wheels"
 "$py" -m pip install -q --no-deps "$tmp"/wheels/rideheight-*.whl
