@@ -74,41 +74,13 @@ fn options(a: FullCarArgs) -> Result<Options, Failure> {
     let road = FourTracks::new(base, car.track[0], car.speed, Some((tau, DEFAULT_PADE_ORDER)))?;
     let (q, r) = match &a.q {
         Some(text) => {
-            let mut q = Vec::new();
-            for part in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-                let (k, v) = part
-                    .split_once('=')
-                    .ok_or_else(|| Failure::input(format!("--q {part:?}: write NAME=WEIGHT, e.g. pitch=1e6")))?;
-                let v: f64 = v
-                    .trim()
-                    .parse()
-                    .ok()
-                    .filter(|v: &f64| *v >= 0.0 && v.is_finite())
-                    .ok_or_else(|| {
-                        Failure::input(format!(
-                            "--q {part:?}: the weight must be a finite number, zero or more"
-                        ))
-                    })?;
-                if q.iter().any(|(n, _): &(String, f64)| n == k.trim()) {
-                    return Err(Failure::input(format!(
-                        "--q {text:?}: {:?} is weighted twice",
-                        k.trim()
-                    )));
-                }
-                q.push((k.trim().to_string(), v));
-            }
-            if q.iter().all(|(_, v)| *v == 0.0) {
-                return Err(Failure::input(format!(
-                    "--q {text:?}: at least one output weight must be positive"
-                )));
-            }
             if !(a.r > 0.0 && a.r.is_finite()) {
                 return Err(Failure::input(format!(
                     "--r {}: the input weight must be a finite number greater than zero",
                     a.r
                 )));
             }
-            (q, a.r)
+            (named_q(text)?, a.r)
         }
         None => bryson(&a.bryson)?,
     };
@@ -121,34 +93,14 @@ fn options(a: FullCarArgs) -> Result<Options, Failure> {
     })
 }
 
-/// Bryson's rule from "CPDP,pitch,roll,force": the output weights `1/y²` by name and the
-/// input weight `1/F²`.
-fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
-    use rideheight_vehicle::units::{Dimension, parse_quantity};
-    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
-    let dims = [
-        ("CPDP", Dimension::Length),
-        ("pitch", Dimension::Angle),
-        ("roll", Dimension::Angle),
-        ("force", Dimension::Force),
-    ];
-    if parts.len() != dims.len() {
-        return Err(Failure::input(format!(
-            "--bryson {text:?}: give four acceptable RMS values, CPDP, pitch, roll and force per corner, e.g. \"2 mm,0.1 deg,0.1 deg,1.5 kN\""
-        )));
-    }
-    let mut v = Vec::new();
-    for (part, (name, dim)) in parts.iter().zip(dims) {
-        let x = parse_quantity(part, dim).map_err(|e| Failure::input(format!("--bryson {name} {part:?}: {e}")))?;
-        if !(x > 0.0 && x.is_finite()) {
-            return Err(Failure::input(format!(
-                "--bryson {name} {part:?}: an acceptable RMS value must be greater than zero"
-            )));
-        }
-        v.push((name.to_string(), 1.0 / (x * x)));
-    }
-    let r = v.pop().expect("four values").1;
-    Ok((v, r))
+/// Output weights by name from "NAME=WEIGHT,…" ([`rideheight_study::weights::named`]).
+pub(crate) fn named_q(text: &str) -> Result<Vec<(String, f64)>, Failure> {
+    rideheight_study::weights::named(text).map_err(crate::args::weights_failure)
+}
+
+/// Bryson's rule from "CPDP,pitch,roll,force" ([`rideheight_study::weights::bryson_full`]).
+pub(crate) fn bryson(text: &str) -> Result<(Vec<(String, f64)>, f64), Failure> {
+    rideheight_study::weights::bryson_full(text).map_err(crate::args::weights_failure)
 }
 
 /// Runs `rideheight fullcar`.
@@ -182,7 +134,7 @@ pub fn fullcar(c: FullCarCommand) -> Result<(), Failure> {
     Ok(())
 }
 
-fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serde_json::Value {
+pub(crate) fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serde_json::Value {
     let sys = &d.sys;
     let gains: Vec<serde_json::Value> = sys
         .inputs
@@ -206,7 +158,7 @@ fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> serd
     })
 }
 
-fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> String {
+pub(crate) fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> String {
     use std::fmt::Write as _;
     let mut o = String::new();
     let sys = &d.sys;
@@ -362,7 +314,7 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
 
 /// Writes `text` to standard output; a reader that stopped reading (a closed pipe, `| head`)
 /// is not an error.
-fn print(text: &str) -> Result<(), Failure> {
+pub(crate) fn print(text: &str) -> Result<(), Failure> {
     use std::io::Write as _;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {

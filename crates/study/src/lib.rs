@@ -17,7 +17,11 @@ pub mod digital_report;
 pub mod export;
 pub mod figures;
 pub mod fullcar;
+pub mod fullcar_digital;
 pub mod fullcar_report;
+pub mod fullcar_sim;
+pub mod fullcar_sweep;
+pub mod fullcar_tradeoff;
 pub(crate) mod html;
 pub mod lap;
 pub mod nonlinear;
@@ -28,6 +32,7 @@ pub mod report;
 pub mod scenario;
 pub mod sweep;
 pub mod tradeoff;
+pub mod weights;
 
 /// The error for a file or directory that could not be written.
 pub(crate) fn io_error(path: &std::path::Path, e: std::io::Error) -> StudyError {

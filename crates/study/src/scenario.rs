@@ -172,13 +172,43 @@ impl Scenario {
 
     /// A measured profile from CSV text with columns distance (m) and height (m), an optional
     /// header line, distances strictly increasing.
-    pub fn profile_from_csv(name: &str, text: &str, speed: f64, delay: f64) -> Result<Self, ControlError> {
-        let bad = |line: usize, what: String| ControlError::Invalid {
-            what: format!("{name} line {line}"),
-            value: what,
-            allowed: "two numbers per line, distance (m) and height (m), distances strictly increasing".into(),
+    pub fn profile_from_csv(name: &str, text: &str, speed: f64, delay: f64) -> Result<Self, ProfileError> {
+        let mut v = Self::profiles_from_csv(name, text, speed, delay, 1..=1)?;
+        Ok(v.remove(0))
+    }
+
+    /// Measured profiles of several wheel tracks from one CSV text: a distance (m) and one
+    /// height (m) per track on each line (as many tracks as `tracks` allows, the same on every
+    /// line), an optional header line, distances strictly increasing; one [`Scenario::Profile`]
+    /// per height column, in order (for the full car: left, right).
+    pub fn profiles_from_csv(
+        name: &str,
+        text: &str,
+        speed: f64,
+        delay: f64,
+        tracks: std::ops::RangeInclusive<usize>,
+    ) -> Result<Vec<Self>, ProfileError> {
+        let per_line = if tracks.start() == tracks.end() {
+            format!("{} numbers per line", tracks.start() + 1)
+        } else {
+            format!(
+                "{} to {} numbers per line (the same on every line)",
+                tracks.start() + 1,
+                tracks.end() + 1
+            )
         };
-        let (mut distance, mut height) = (Vec::new(), Vec::new());
+        let allowed = if *tracks.end() == 1 {
+            format!("{per_line}, distance (m) and height (m), distances strictly increasing")
+        } else {
+            format!("{per_line}, distance (m) and a height (m) per track, distances strictly increasing")
+        };
+        let bad = |line: usize, what: String| ProfileError {
+            place: format!("{name} line {line}"),
+            value: what,
+            allowed: allowed.clone(),
+        };
+        let mut distance = Vec::new();
+        let mut heights: Vec<Vec<f64>> = Vec::new();
         for (i, l) in text.lines().enumerate() {
             let l = l.trim();
             if l.is_empty() || l.starts_with('#') {
@@ -189,7 +219,11 @@ impl Scenario {
             match nums {
                 None if distance.is_empty() && i == 0 => continue, // header
                 None => return Err(bad(i + 1, format!("{l:?}"))),
-                Some(v) if v.len() != 2 || !v.iter().all(|x| x.is_finite()) => {
+                Some(v)
+                    if !tracks.contains(&(v.len().max(1) - 1))
+                        || (!heights.is_empty() && v.len() - 1 != heights.len())
+                        || !v.iter().all(|x| x.is_finite()) =>
+                {
                     return Err(bad(i + 1, format!("{l:?}")));
                 }
                 Some(v) => {
@@ -199,26 +233,53 @@ impl Scenario {
                             format!("distance {} after {}", v[0], distance.last().unwrap()),
                         ));
                     }
+                    if heights.is_empty() {
+                        heights = vec![Vec::new(); v.len() - 1];
+                    }
                     distance.push(v[0]);
-                    height.push(v[1]);
+                    for (h, x) in heights.iter_mut().zip(&v[1..]) {
+                        h.push(*x);
+                    }
                 }
             }
         }
         if distance.len() < 2 {
-            return Err(ControlError::Invalid {
-                what: name.into(),
+            return Err(ProfileError {
+                place: name.into(),
                 value: format!("{} points", distance.len()),
                 allowed: "at least two points".into(),
             });
         }
-        Ok(Self::Profile {
-            name: name.into(),
-            distance,
-            height,
-            speed,
-            delay,
-        })
+        let k = heights.len();
+        Ok(heights
+            .into_iter()
+            .enumerate()
+            .map(|(j, height)| Self::Profile {
+                name: if k == 1 {
+                    name.into()
+                } else {
+                    format!("{name} track {}", j + 1)
+                },
+                distance: distance.clone(),
+                height,
+                speed,
+                delay,
+            })
+            .collect())
     }
+}
+
+/// A measured road profile (CSV) that cannot be read: where (the file and line), what it
+/// holds there, and what is allowed.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{place} = {value} is not allowed: {allowed}")]
+pub struct ProfileError {
+    /// The file, and the line where there is one.
+    pub place: String,
+    /// What it holds there.
+    pub value: String,
+    /// What is allowed.
+    pub allowed: String,
 }
 
 /// Sampled closed-loop response.
@@ -296,8 +357,7 @@ pub fn run(
             })
         }
         _ => {
-            let ecl = &sys.e - &sys.b * &reg.f2;
-            let d = Discretized::new(&acl, &ecl, h, None)?;
+            let d = Discretized::new(&acl, &road_input_matrix(sys, reg, &acl), h, None)?;
             let tr = simulate(
                 &d,
                 &vec![0.0; n],
@@ -312,6 +372,10 @@ pub fn run(
                     w[(i, k)] = r[i];
                 }
             }
+            let mut tr = tr;
+            if sys.e_rate.iter().any(|v| *v != 0.0) {
+                tr.x += &sys.e_rate * &w;
+            }
             let y = apply_columns(&sys.c, &tr.x);
             let u = apply_columns(&(-&reg.f1), &tr.x) - apply_columns(&reg.f2, &w);
             Ok(Response {
@@ -323,6 +387,20 @@ pub fn run(
             })
         }
     }
+}
+
+/// The input matrix of a deterministic road held over each step. The tyre dampers feel the
+/// road's velocity, `x' = A_cl·x + E_cl·w + E_rate·ẇ` with `E_cl = E − B·F2`; with
+/// `ξ = x − E_rate·w` this is `ξ' = A_cl·ξ + (E_cl + A_cl·E_rate)·w`, which a zero-order hold
+/// of `w` samples exactly, and the plant state is `x = ξ + E_rate·w` (a road step under a
+/// damped tyre moves the wheel's velocity at once by `c_t·Δw/m_u`, the impulse of its
+/// damper). Without tyre damping `E_rate = 0` and `ξ = x`.
+fn road_input_matrix(sys: &StateSpace, reg: &Regulator, acl: &Mat) -> Mat {
+    let ecl = &sys.e - &sys.b * &reg.f2;
+    if sys.e_rate.iter().all(|v| *v == 0.0) {
+        return ecl;
+    }
+    ecl + acl * &sys.e_rate
 }
 
 /// The most steps one simulation may take (duration/step ≤ this, so at most one more
@@ -401,6 +479,36 @@ pub struct Sample<'a> {
     pub u: &'a [f64],
     /// Road under the axles (m).
     pub w: &'a [f64],
+}
+
+impl Sample<'_> {
+    /// The sample as a row of [`csv_header`]'s columns: `t`, the states, CPDP and pitch, the
+    /// two forces, the road under the two axles.
+    pub fn csv_row(&self, row: &mut Vec<f64>) {
+        row.clear();
+        row.push(self.t);
+        row.extend_from_slice(self.x);
+        row.extend_from_slice(&self.y[..2]);
+        row.extend_from_slice(&self.u[..2]);
+        row.extend_from_slice(&self.w[..2]);
+    }
+}
+
+/// The columns of a streamed half-car response (`rideheight simulate`): `t_s`, each state as
+/// `name_unit` (`/` written `per`), then `cpdp_m, pitch_rad, F_f_N, F_r_N, w_f_m, w_r_m`.
+pub fn csv_header(sys: &StateSpace) -> Vec<String> {
+    let mut header: Vec<String> = vec!["t_s".into()];
+    header.extend(
+        sys.states
+            .iter()
+            .map(|s| format!("{}_{}", s.name, s.unit.replace('/', "per"))),
+    );
+    header.extend(
+        ["cpdp_m", "pitch_rad", "F_f_N", "F_r_N", "w_f_m", "w_r_m"]
+            .iter()
+            .map(|s| s.to_string()),
+    );
+    header
 }
 
 /// Rows of a matrix, contiguous (for the per-sample products, summed in the order
@@ -493,15 +601,26 @@ pub fn stream<E: From<ControlError>>(
             }
         }
         _ => {
-            let ecl = &sys.e - &sys.b * &reg.f2;
-            let d = Discretized::new(&acl, &ecl, h, None)?;
+            let d = Discretized::new(&acl, &road_input_matrix(sys, reg, &acl), h, None)?;
+            let rate = (sys.e_rate.iter().any(|v| *v != 0.0)).then(|| row_major(&sys.e_rate));
             let mut x = vec![0.0; n];
+            let mut plant = vec![0.0; n];
             let mut next = vec![0.0; n];
             let mut st = Stepper::new(&d, 0);
             for k in 0..=steps {
                 let t = k as f64 * h;
                 w.copy_from_slice(&scenario.road(t)[..q]);
-                emit(k, &x, &w, true)?;
+                match &rate {
+                    // The plant state x = ξ + E_rate·w (see `road_input_matrix`).
+                    Some(er) => {
+                        dot_rows(er, q, &w, &mut plant);
+                        for (p, xi) in plant.iter_mut().zip(&x) {
+                            *p += xi;
+                        }
+                        emit(k, &plant, &w, true)?;
+                    }
+                    None => emit(k, &x, &w, true)?,
+                }
                 if k < steps {
                     st.step(k, &x, &mut next, |_, t, v| v.copy_from_slice(&scenario.road(t)[..q]));
                     std::mem::swap(&mut x, &mut next);
