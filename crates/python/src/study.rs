@@ -42,45 +42,9 @@ fn weights(
     if rho.is_some() && q.is_some() {
         return Err(input_error(py, "give rho or q, not both".into()));
     }
-    let rho = rho.unwrap_or(1e6);
-    if q.is_none() && !(rho >= 0.0 && rho.is_finite()) {
-        return Err(input_error(
-            py,
-            format!("rho = {rho} must be a finite weight ratio ≥ 0 (Q = ρ·I, R = I)"),
-        ));
-    }
-    if let Some(q) = &q {
-        if q.len() != 2 {
-            return Err(input_error(
-                py,
-                format!("q = {q:?}: give two output weights, CPDP and pitch, e.g. q=(1e6, 1e6)"),
-            ));
-        }
-        if let Some(v) = q.iter().find(|v| !(**v >= 0.0 && v.is_finite())) {
-            return Err(input_error(
-                py,
-                format!("q = {q:?}: output weight {v} must be a finite number ≥ 0"),
-            ));
-        }
-    }
-    if let Some(r) = &r {
-        if r.len() != 2 {
-            return Err(input_error(
-                py,
-                format!("r = {r:?}: give two input weights, front and rear, e.g. r=(1, 1)"),
-            ));
-        }
-        if let Some(v) = r.iter().find(|v| !(**v > 0.0 && v.is_finite())) {
-            return Err(input_error(
-                py,
-                format!("r = {r:?}: input weight {v} must be a finite number > 0"),
-            ));
-        }
-    }
-    Ok(Weights {
-        q: q.unwrap_or_else(|| vec![rho; 2]),
-        r: r.unwrap_or_else(|| vec![1.0; 2]),
-    })
+    // The study layer's checks and messages: the CLI's, without the flags' dashes.
+    rideheight_study::weights::checked(rho.unwrap_or(1e6), q.as_deref(), r.as_deref())
+        .map_err(|e| input_error(py, e.to_string()))
 }
 
 fn weights_dict<'py>(py: Python<'py>, w: &Weights) -> PyResult<Bound<'py, PyDict>> {
@@ -501,7 +465,8 @@ pub fn simulate(
             for (a, b) in dv.iter().zip(&hv) {
                 text.push_str(&format!("{a:e},{b:e}\n"));
             }
-            let sc = Scenario::profile_from_csv("profile", &text, p.speed, delay).map_err(err)?;
+            let sc = Scenario::profile_from_csv("profile", &text, p.speed, delay)
+                .map_err(|e| input_error(py, e.to_string()))?;
             let need = p.speed * duration;
             let (first, last) = (dv[0], dv[dv.len() - 1]);
             if first > 0.0 || last < need {
