@@ -7,9 +7,14 @@
 #
 # The wheel is built with cargo's dev profile at opt-level 1 without debug information (set
 # here through the environment, so no other cargo command of the run sees it): the quickest
-# build whose tests still run in seconds. It cannot reuse what `cargo test --workspace`
-# compiled: maturin builds through `cargo rustc`, where `--profile test` means a test harness,
-# not a library. Measured on the 2-core CI machine: BUILD_TIME.
+# build whose tests still run in seconds. `maturin build --profile test` is no way to reuse
+# what `cargo test --workspace` compiled (maturin builds through `cargo rustc`, where the test
+# profile means a test harness, not a library); the dev profile at the test profile's
+# opt-level 2 does share most third-party artifacts with it, but measured on 2026-12-15 it
+# saved about 10 % of the CPU time: the workspace's own crates and PyO3 dominate. This step
+# took 335 s of a 1291 s `.ci/run` in a fresh clone on the project's 2-core machine under a
+# load average of 5-7 (venv 30 s with a cold pip cache, pytest 11 s, stubtest and mypy 20 s,
+# the rest the build).
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 python=${PYTHON:-python3}
