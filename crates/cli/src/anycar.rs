@@ -358,10 +358,9 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
                     len / 1e3
                 )));
             }
-            // Two independent seeded profiles, left and right (their coherence is the
-            // random road's model's, not drawn here).
-            let l = Scenario::random_profile(&base.road, car.speed, len, 0.05, delay, a.seed)?;
-            let r = Scenario::random_profile(&base.road, car.speed, len, 0.05, delay, a.seed.wrapping_add(1))?;
+            // Left and right from the four-track model (their coherence), the rear exactly
+            // on the front's tracks.
+            let (l, r) = rideheight_study::fullcar_sim::random_track_profiles(&base, len, 0.05, delay, a.seed)?;
             (
                 FullScenario::Road {
                     left: Some(l),

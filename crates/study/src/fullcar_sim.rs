@@ -237,3 +237,55 @@ pub fn csv_header(d: &FullCarDesign) -> Vec<String> {
     h.extend(sys.disturbances.iter().take(TRACKS).map(|s| col(&s.name, &s.unit)));
     h
 }
+
+/// Seeded left and right road profiles of `road`'s front pair of tracks, with their left–right
+/// coherence ([`rideheight_vehicle::four_tracks`]): the tracks' model run along the road in
+/// steps of `spacing` m (exact sampling with its white noise, from its stationary
+/// distribution) for `length` m, each a [`Scenario::Profile`] whose rear wheels follow `delay`
+/// s later, exactly.
+pub fn random_track_profiles(
+    road: &FourTracks,
+    length: f64,
+    spacing: f64,
+    delay: f64,
+    seed: u64,
+) -> Result<(Scenario, Scenario), StudyError> {
+    if !(length > 0.0 && spacing > 0.0 && length.is_finite() && length / spacing <= 1e7) {
+        return Err(StudyError::Vehicle(rideheight_vehicle::VehicleError::BadValue {
+            key: "random profile".into(),
+            value: format!("{length} m every {spacing} m"),
+            allowed: "a finite length and spacing greater than zero, at most 1e7 points".into(),
+        }));
+    }
+    // The front pair alone: the model without the rear's delay has the front pair first.
+    let front = FourTracks::new(road.road.clone(), road.track, road.speed, None)?;
+    let rd = front.dynamics();
+    let (a, g, r) = (
+        rd.a.view((0, 0), (4, 4)).into_owned(),
+        rd.g.view((0, 0), (4, 2)).into_owned(),
+        rd.r.view((0, 0), (2, 4)).into_owned(),
+    );
+    let w = rd.w.view((0, 0), (2, 2)).into_owned();
+    let h = spacing / road.speed;
+    let gwg = &g * &w * g.transpose();
+    let gwg = (&gwg + gwg.transpose()) * 0.5;
+    let dz = Discretized::new(&a, &Mat::zeros(4, 0), h, Some(&gwg))?;
+    let p = rideheight_equations::lyapunov(&a, &gwg)
+        .map_err(|e| StudyError::from(ControlError::from(e)))?
+        .x;
+    let f = psd_factor(&((&p + p.transpose()) * 0.5));
+    let xi = rideheight_control::sim::gaussian_vector(seed ^ 0x7EAC_0001, f.ncols());
+    let x0: Vec<f64> = (0..4).map(|i| (0..f.ncols()).map(|j| f[(i, j)] * xi[j]).sum()).collect();
+    let steps = (length / spacing).ceil() as usize;
+    let tr = rideheight_control::simulate(&dz, &x0, steps, |_, _, _| {}, seed);
+    let heights = &r * &tr.x;
+    let distance: Vec<f64> = (0..=steps).map(|k| k as f64 * spacing).collect();
+    let side = |i: usize, name: &str| Scenario::Profile {
+        name: format!("{name} track of {} (seed {seed})", road.road.name),
+        distance: distance.clone(),
+        height: heights.row(i).iter().copied().collect(),
+        speed: road.speed,
+        delay,
+    };
+    Ok((side(0, "left"), side(1, "right")))
+}

@@ -197,3 +197,43 @@ fn the_random_road_run_is_reproducible_and_agrees_with_the_stationary_analysis()
         assert!(rel < 0.15, "{name}: simulated {rms:e} vs exact {exact:e}");
     }
 }
+
+/// The seeded profiles of a full car's random road carry the tracks' left–right coherence:
+/// over 20 km their correlation and RMS are the model's stationary values (from its
+/// Lyapunov equation) within the sampling error.
+#[test]
+fn random_track_profiles_are_correlated_as_the_model() {
+    let car = FullCarParams::builtin("march-83c-active-full").unwrap();
+    let road = FourTracks::new(
+        RoadModel::iso(IsoClass::C, car.speed, 0.01),
+        car.track[0],
+        car.speed,
+        None,
+    )
+    .unwrap();
+    let (l, r) = rideheight_study::fullcar_sim::random_track_profiles(&road, 20_000.0, 0.05, 0.03, 5).unwrap();
+    let heights = |s: &Scenario| match s {
+        Scenario::Profile { height, .. } => height.clone(),
+        _ => unreachable!("a profile"),
+    };
+    let (hl, hr) = (heights(&l), heights(&r));
+    let n = hl.len() as f64;
+    let (ml, mr) = (hl.iter().sum::<f64>() / n, hr.iter().sum::<f64>() / n);
+    let cov = hl.iter().zip(&hr).map(|(a, b)| (a - ml) * (b - mr)).sum::<f64>() / n;
+    let (vl, vr) = (
+        hl.iter().map(|a| (a - ml).powi(2)).sum::<f64>() / n,
+        hr.iter().map(|b| (b - mr).powi(2)).sum::<f64>() / n,
+    );
+    let rd = road.dynamics();
+    let gwg = &rd.g * &rd.w * rd.g.transpose();
+    let p = rideheight_equations::lyapunov(&rd.a, &((&gwg + gwg.transpose()) * 0.5)).unwrap().x;
+    let cov_model = &rd.r * p * rd.r.transpose();
+    let rho_model = cov_model[(0, 1)] / (cov_model[(0, 0)] * cov_model[(1, 1)]).sqrt();
+    let rho = cov / (vl * vr).sqrt();
+    eprintln!("left–right correlation {rho:.3} (model {rho_model:.3}); RMS {:.4e}, {:.4e} (model {:.4e})", vl.sqrt(), vr.sqrt(), cov_model[(0, 0)].sqrt());
+    assert!(rho_model > 0.5, "the tracks are correlated: {rho_model}");
+    assert!((rho - rho_model).abs() < 0.1, "correlation {rho} vs {rho_model}");
+    for v in [vl, vr] {
+        assert!((v.sqrt() / cov_model[(0, 0)].sqrt() - 1.0).abs() < 0.2, "RMS {} vs {}", v.sqrt(), cov_model[(0, 0)].sqrt());
+    }
+}
