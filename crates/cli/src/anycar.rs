@@ -290,6 +290,17 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
         }
     };
     let design_road = tracks(car, "paper", "1 cm", None)?;
+    // --road is checked whatever the scenario (a typo is refused, not ignored).
+    let spec_road = tracks(car, &a.road, &a.road_rms, None)?;
+    let one_track = matches!(
+        a.scenario,
+        ScenarioKind::RoadSine | ScenarioKind::RoadStep | ScenarioKind::RoadBump | ScenarioKind::Profile
+    );
+    if !matches!(a.side, crate::design::Side::Both) && !one_track {
+        return Err(Failure::input(
+            "--side: only a road-sine, road-step, road-bump or one-track profile runs under one side; this scenario has no side to choose",
+        ));
+    }
     let (sc, road) = match a.scenario {
         ScenarioKind::InitialPitch | ScenarioKind::InitialRoll => {
             let theta0 = quantity("theta0", &a.theta0, Dimension::Angle)?;
@@ -298,6 +309,13 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
             } else {
                 "pitch"
             };
+            if theta0.abs() > 0.2 {
+                eprintln!(
+                    "warning: --theta0 \"{}\" is {:.1}°; the model is linear in {state} (small angles), so the response only scales",
+                    a.theta0,
+                    theta0.to_degrees()
+                );
+            }
             (
                 FullScenario::Initial {
                     state: state.into(),
@@ -343,12 +361,13 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
             )
         }
         ScenarioKind::WhiteNoise => {
-            // The design's own random road: --road's four tracks (paper: --amplitude RMS).
-            let road = tracks(car, &a.road, &a.amplitude, None)?;
-            (FullScenario::WhiteNoiseRoad { seed: a.seed }, road)
+            // The design's own random road: --road's four tracks (paper: --road-rms), said on
+            // stderr.
+            eprintln!("note: the full car's random road is --road's: {}", spec_road.describe());
+            (FullScenario::WhiteNoiseRoad { seed: a.seed }, spec_road.clone())
         }
         ScenarioKind::RandomProfile => {
-            let base = tracks(car, &a.road, &a.road_rms, None)?;
+            let base = spec_road.clone();
             let len = car.speed * duration + car.wheelbase() + 1.0;
             if len / 0.05 > 2e6 {
                 return Err(Failure::input(format!(
@@ -391,6 +410,12 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
                 }
             }
             let sc = if v.len() == 2 {
+                if !matches!(a.side, crate::design::Side::Both) {
+                    return Err(Failure::input(format!(
+                        "--side: --profile {} gives both tracks (two height columns); --side is for a one-track profile",
+                        f.display()
+                    )));
+                }
                 let right = v.pop();
                 FullScenario::Road { left: v.pop(), right }
             } else {
@@ -403,7 +428,7 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
         let sys = rideheight_vehicle::fullcar::model(car)?;
         full_weights(&sys, &a.weights)?
     })?;
-    let header = csv_header(&d);
+    let (header, kept) = csv_header(&d);
     let samples = (duration / step).round() as u64 + 1;
     let mut file = match &a.out {
         Some(path) => Some(crate::args::open_out_file(path, a.force)?),
@@ -431,7 +456,7 @@ pub(crate) fn simulate_full(car: &FullCarParams, a: &SimulateArgs) -> Result<(),
     let mut row = Vec::with_capacity(header.len());
     sink.write_all(line.as_bytes()).map_err(io_fail)?;
     let result = stream::<Failure>(&d, &road, &sc, duration, step, |s| {
-        s.csv_row(&mut row);
+        s.csv_row(&kept, &mut row);
         line.clear();
         rideheight_study::output::csv_line(&row, &mut line);
         sink.write_all(line.as_bytes()).map_err(io_fail)?;

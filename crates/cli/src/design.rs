@@ -386,10 +386,12 @@ pub struct SimulateArgs {
     /// Seed of the random road.
     #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     pub(crate) seed: u64,
-    /// Road model for random-profile: `paper` or `iso:A` … `iso:H`.
+    /// Road model for random-profile (a full car: and white-noise): `paper` or `iso:A` …
+    /// `iso:H`.
     #[arg(long, default_value = "iso:C")]
     pub(crate) road: String,
-    /// RMS of the paper's road for random-profile, e.g. "1 cm" (bare number: m).
+    /// RMS of the paper's road for random-profile (a full car: and white-noise), e.g. "1 cm"
+    /// (bare number: m).
     #[arg(long, default_value = "1 cm", allow_hyphen_values = true)]
     pub(crate) road_rms: String,
     /// CSV file of the measured profile (distance m, height m) for `--scenario profile`; it

@@ -86,6 +86,10 @@ fn every_command_runs_on_a_full_car_file_and_a_built_in_full_car() {
             assert!(header.contains(&col), "{col} in {header:?}");
         }
         assert_eq!(csv.lines().count(), 1002);
+        let mut unique = header.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), header.len(), "no column twice: {header:?}");
         // A bump under the left wheels only rolls the car.
         let roll = header.iter().position(|h| *h == "roll_rad").unwrap();
         let peak = csv
@@ -271,6 +275,21 @@ fn flags_one_car_has_no_use_for_are_refused_by_name() {
     );
     refused(&dir, &["paper", "--car", f], &["--car", "half-car"]);
     refused(&dir, &["simulate", "--side", "left"], &["--side", "full car"]);
+    refused(
+        &dir,
+        &["simulate", "--car", f, "--side", "left"],
+        &["--side", "no side"],
+    );
+    refused(
+        &dir,
+        &["simulate", "--car", f, "--scenario", "road-bump", "--road", "garbage"],
+        &["--road", "garbage"],
+    );
+    refused(
+        &dir,
+        &["lqg", "--car", f, "--duration", "NaN", "--out", "x"],
+        &["--duration"],
+    );
     refused(&dir, &["simulate", "--scenario", "initial-roll"], &["initial-roll"]);
     refused(
         &dir,

@@ -81,12 +81,12 @@ pub struct FullSample<'a> {
 }
 
 impl FullSample<'_> {
-    /// The sample as a row of [`csv_header`]'s columns.
-    pub fn csv_row(&self, row: &mut Vec<f64>) {
+    /// The sample as a row of [`csv_header`]'s columns (`outputs`: the outputs it keeps).
+    pub fn csv_row(&self, outputs: &[usize], row: &mut Vec<f64>) {
         row.clear();
         row.push(self.t);
         row.extend_from_slice(self.x);
-        row.extend_from_slice(self.y);
+        row.extend(outputs.iter().map(|&i| self.y[i]));
         row.extend_from_slice(self.u);
         row.extend_from_slice(self.w);
     }
@@ -225,17 +225,22 @@ pub fn stream<E: From<StudyError>>(
     Ok(steps + 1)
 }
 
-/// The CSV header of a streamed response: time, the states, the outputs, the forces and the
-/// road heights, each `name_unit` (units as in the model; `/` written `per`).
-pub fn csv_header(d: &FullCarDesign) -> Vec<String> {
+/// The CSV header of a streamed response: time, the states, the outputs that are not a
+/// state by another name (pitch, roll and heave are states already), the forces and the road
+/// heights, each `name_unit` (units as in the model; `/` written `per`); with the outputs it
+/// keeps, for [`FullSample::csv_row`].
+pub fn csv_header(d: &FullCarDesign) -> (Vec<String>, Vec<usize>) {
     let sys = &d.sys;
     let col = |name: &str, unit: &str| format!("{name}_{}", unit.replace('/', "per"));
     let mut h = vec!["t_s".to_string()];
     h.extend(sys.states.iter().map(|s| col(&s.name, &s.unit)));
-    h.extend(sys.outputs.iter().map(|s| col(&s.name, &s.unit)));
+    let keep: Vec<usize> = (0..sys.outputs.len())
+        .filter(|&i| !sys.states.iter().any(|s| s.name == sys.outputs[i].name))
+        .collect();
+    h.extend(keep.iter().map(|&i| col(&sys.outputs[i].name, &sys.outputs[i].unit)));
     h.extend(sys.inputs.iter().map(|s| col(&s.name, &s.unit)));
     h.extend(sys.disturbances.iter().take(TRACKS).map(|s| col(&s.name, &s.unit)));
-    h
+    (h, keep)
 }
 
 /// Seeded left and right road profiles of `road`'s front pair of tracks, with their left–right
@@ -275,7 +280,9 @@ pub fn random_track_profiles(
         .x;
     let f = psd_factor(&((&p + p.transpose()) * 0.5));
     let xi = rideheight_control::sim::gaussian_vector(seed ^ 0x7EAC_0001, f.ncols());
-    let x0: Vec<f64> = (0..4).map(|i| (0..f.ncols()).map(|j| f[(i, j)] * xi[j]).sum()).collect();
+    let x0: Vec<f64> = (0..4)
+        .map(|i| (0..f.ncols()).map(|j| f[(i, j)] * xi[j]).sum())
+        .collect();
     let steps = (length / spacing).ceil() as usize;
     let tr = rideheight_control::simulate(&dz, &x0, steps, |_, _, _| {}, seed);
     let heights = &r * &tr.x;

@@ -226,14 +226,26 @@ fn random_track_profiles_are_correlated_as_the_model() {
     );
     let rd = road.dynamics();
     let gwg = &rd.g * &rd.w * rd.g.transpose();
-    let p = rideheight_equations::lyapunov(&rd.a, &((&gwg + gwg.transpose()) * 0.5)).unwrap().x;
+    let p = rideheight_equations::lyapunov(&rd.a, &((&gwg + gwg.transpose()) * 0.5))
+        .unwrap()
+        .x;
     let cov_model = &rd.r * p * rd.r.transpose();
     let rho_model = cov_model[(0, 1)] / (cov_model[(0, 0)] * cov_model[(1, 1)]).sqrt();
     let rho = cov / (vl * vr).sqrt();
-    eprintln!("left–right correlation {rho:.3} (model {rho_model:.3}); RMS {:.4e}, {:.4e} (model {:.4e})", vl.sqrt(), vr.sqrt(), cov_model[(0, 0)].sqrt());
+    eprintln!(
+        "left–right correlation {rho:.3} (model {rho_model:.3}); RMS {:.4e}, {:.4e} (model {:.4e})",
+        vl.sqrt(),
+        vr.sqrt(),
+        cov_model[(0, 0)].sqrt()
+    );
     assert!(rho_model > 0.5, "the tracks are correlated: {rho_model}");
     assert!((rho - rho_model).abs() < 0.1, "correlation {rho} vs {rho_model}");
     for v in [vl, vr] {
-        assert!((v.sqrt() / cov_model[(0, 0)].sqrt() - 1.0).abs() < 0.2, "RMS {} vs {}", v.sqrt(), cov_model[(0, 0)].sqrt());
+        assert!(
+            (v.sqrt() / cov_model[(0, 0)].sqrt() - 1.0).abs() < 0.2,
+            "RMS {} vs {}",
+            v.sqrt(),
+            cov_model[(0, 0)].sqrt()
+        );
     }
 }
