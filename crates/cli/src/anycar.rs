@@ -678,7 +678,7 @@ pub(crate) fn lqg_full(car: &FullCarParams, a: &LqgCommand) -> Result<(), Failur
     let run = rideheight_study::fullcar::simulate_lqg(&d.sys, &l, &road, periods as usize, 0.0, a.seed)?;
     bar.finish();
     let exact = rideheight_study::fullcar::stationary(car, &d, &road)?;
-    let e = rideheight_study::fullcar_digital::export(&l, &d, 1e4, String::new());
+    let e = rideheight_study::fullcar_digital::export(&l, &d, [5e3; 4], String::new());
     let json = json!({
         "ka_scan": scan,
         "simulation": run,
@@ -792,9 +792,14 @@ fn rows(m: &rideheight_control::Mat) -> Vec<Vec<f64>> {
 
 /// `rideheight export` on a full car.
 pub(crate) fn export_full(car: &FullCarParams, a: &ExportArgs) -> Result<(), Failure> {
+    // The clamp per corner: --force-limit, else the car's per-corner limits, else 5 kN (the
+    // half-car's default of 10 kN per axle, halved: each corner carries half).
     let lim = match &a.force_limit {
-        Some(s) => positive("force-limit", s, Dimension::Force)?,
-        None => 1e4,
+        Some(s) => {
+            let v = positive("force-limit", s, Dimension::Force)?;
+            [v, v]
+        }
+        None => [car.force_limit[0].unwrap_or(5e3), car.force_limit[1].unwrap_or(5e3)],
     };
     let dest = out_dir(&a.out, a.force)?;
     let (d, l, _, _) = lqg_full_design(car, &a.lqg)?;
@@ -807,7 +812,7 @@ pub(crate) fn export_full(car: &FullCarParams, a: &ExportArgs) -> Result<(), Fai
     let e = rideheight_study::fullcar_digital::export(
         &l,
         &d,
-        lim,
+        [lim[0], lim[0], lim[1], lim[1]],
         format!(
             "{}; full-car sampled LQG, {}, h = {} s, delay {} s, sensors {}",
             car.name,

@@ -146,13 +146,12 @@ pub fn lqg_sensor_signals() -> Vec<Signal> {
 }
 
 /// The export of the full car's sampled LQG `l` of the design `d`, with force limits `±limit`
-/// per corner (N).
-pub fn export<'a>(l: &'a FullCarLqg, d: &FullCarDesign, limit: f64, description: String) -> Export<'a> {
-    let m = d.sys.m();
+/// per corner (N, in the order of the actuators).
+pub fn export<'a>(l: &'a FullCarLqg, d: &FullCarDesign, limit: [f64; 4], description: String) -> Export<'a> {
     Export {
         design: &l.design,
-        u_min: vec![-limit; m],
-        u_max: vec![limit; m],
+        u_min: limit.iter().map(|f| -f).collect(),
+        u_max: limit.to_vec(),
         h: l.h,
         delay: l.tau,
         states: z_states(&d.sys),

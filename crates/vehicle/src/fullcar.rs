@@ -136,6 +136,9 @@ pub struct FullCarParams {
     pub actuator_bandwidth: Option<f64>,
     /// Static ride height of the floor at the c.p. (m), if known.
     pub ride_height: Option<f64>,
+    /// The largest force of each corner's actuator `[front corners, rear corners]` (N), where
+    /// known: the exported controller's clamp.
+    pub force_limit: [Option<f64>; 2],
 }
 
 /// What a full car adds to a half-car: the lateral geometry and the roll elements.
@@ -221,6 +224,8 @@ impl FullCarParams {
             accel_pole: g.accel_pole,
             actuator_bandwidth: p.actuator_bandwidth,
             ride_height: p.ride_height,
+            // Each corner carries half its axle's force.
+            force_limit: [p.force_limit[0].map(|f| f / 2.0), p.force_limit[1].map(|f| f / 2.0)],
         };
         car.check()?;
         Ok(car)
@@ -294,6 +299,21 @@ impl FullCarParams {
         }
         if let Some(bw) = self.actuator_bandwidth {
             checks.push(("actuator_bandwidth".into(), bw, 0.0, 1e6, "rad/s"));
+        }
+        if let Some(h) = self.ride_height {
+            checks.push(("ride_height".into(), h, 0.0, 1.0, "m"));
+        }
+        for (a, axle) in ["front", "rear"].iter().enumerate() {
+            if let Some(f) = self.force_limit[a] {
+                if !(f > 0.0) {
+                    return Err(VehicleError::BadValue {
+                        key: format!("force_limit_{axle}"),
+                        value: format!("{f} N"),
+                        allowed: "a force greater than zero".into(),
+                    });
+                }
+                checks.push((format!("force_limit_{axle}"), f, 0.0, 1e7, "N"));
+            }
         }
         for (key, v, lo, hi, unit) in checks {
             if !(v >= lo && v <= hi) {

@@ -179,6 +179,18 @@ pub const FULL_OPTIONAL_KEYS: &[Key] = &[
         "actuator bandwidth: a first-order lag from commanded to actual force at each corner (default: ideal)",
     ),
     key(
+        "force_limit_front",
+        Dimension::Force,
+        "N",
+        "largest force of each front corner's actuator (the exported controller's clamp; default: unknown)",
+    ),
+    key(
+        "force_limit_rear",
+        Dimension::Force,
+        "N",
+        "largest force of each rear corner's actuator",
+    ),
+    key(
         "ride_height",
         Dimension::Length,
         "in",
@@ -461,6 +473,7 @@ impl FullCarParams {
             accel_pole: opt("accel_pole")?.unwrap_or(1.0),
             actuator_bandwidth: opt("actuator_bandwidth")?,
             ride_height: opt("ride_height")?,
+            force_limit: [opt("force_limit_front")?, opt("force_limit_rear")?],
         };
         car.check()?;
         Ok(car)
@@ -504,6 +517,8 @@ impl FullCarParams {
             "accel_pole" => self.accel_pole,
             "actuator_bandwidth" => return self.actuator_bandwidth,
             "ride_height" => return self.ride_height,
+            "force_limit_front" => return self.force_limit[0],
+            "force_limit_rear" => return self.force_limit[1],
             _ => return None,
         })
     }

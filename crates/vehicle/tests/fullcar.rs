@@ -66,6 +66,7 @@ fn random_car(g: &mut Lcg) -> FullCarParams {
         accel_pole: 1.0,
         actuator_bandwidth: None,
         ride_height: None,
+        force_limit: [None, None],
     }
 }
 
