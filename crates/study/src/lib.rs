@@ -8,6 +8,7 @@
 
 #![deny(missing_docs)]
 
+pub mod aero;
 pub mod analysis;
 pub mod analysis_report;
 pub mod claims;

@@ -5,10 +5,12 @@
 //! [`halfcar`] builds the Metz & Maddock model (9)–(17), its printed variant and the road
 //! shaping filter with the augmented system (21)–(22); [`road`] the road models; [`sensors`]
 //! the sensors a race car carries as measurement rows; [`fullcar`] the full car on four
-//! corners (heave, pitch, roll, warp, braking and cornering).
+//! corners (heave, pitch, roll, warp, braking and cornering); [`aero`] the aero platform (maps
+//! over ride height, the ground-effect car, trim and linearisation at trim).
 
 #![deny(missing_docs)]
 
+pub mod aero;
 pub mod car;
 pub mod four_tracks;
 pub mod fullcar;

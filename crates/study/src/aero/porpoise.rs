@@ -1,0 +1,428 @@
+//! Porpoising: the non-linear car on its map ([`rideheight_vehicle::aero::dynamics`]: stall
+//! and its hysteresis, aero lag, bump stops, floor contact, actuator force limits) simulated
+//! at constant speed from a small perturbation of its trim, and the limit cycle it settles
+//! into, if any.
+//!
+//! # Method
+//!
+//! Classical fourth-order Runge–Kutta at a fixed step (default 0.5 ms, a tenth of the period
+//! of the fastest mode's 26 Hz tyre hop or less), the flow state updated after each step by
+//! the map's hysteresis rule (a switch between steps, so the step bounds the switching
+//! time). The active car applies `u = −F·(x − x_trim)` (fixed gains, [`super::stability`]),
+//! clipped to its force limits: it holds the passive trim, so the static downforce needs no
+//! actuator force.
+//!
+//! # Limit-cycle detection
+//!
+//! The c.p. ride height `h_cp(t)` over the last third of the run, split into two halves
+//! (after the first two thirds as transient): its peak-to-peak value `A_1`, `A_2` in each. A
+//! limit cycle is a late amplitude `A_2` above 10 µm that neither decays nor grows by more than
+//! 10 % over the half (`0.9 ≤ A_2/A_1 ≤ 1.1`); below 10 µm or decaying, no limit cycle
+//! (`amplitude = 0`); still growing, "growing" (run longer). The frequency is the number of
+//! upward crossings of the half's mean over the time between the first and the last.
+//! The bifurcation diagram steps the speed up and then down, each step continuing from the
+//! state the last one ended in (flow state included), so that a hysteresis of the flow shows
+//! as two branches.
+
+use super::AeroStudyError;
+use super::stability::FixedGains;
+use rayon::prelude::*;
+use rideheight_control::Mat;
+use rideheight_vehicle::aero::dynamics::Dynamics;
+use rideheight_vehicle::aero::trim::Trim;
+use rideheight_vehicle::aero::{FlowState, GroundEffectCar};
+use serde::Serialize;
+
+/// At most this many integration steps in one run.
+pub const MAX_STEPS: usize = 2_000_000;
+/// At most this many cells in a porpoising map.
+pub const MAX_CELLS: usize = 1600;
+
+/// Options of a run.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RunOptions {
+    /// Step (s).
+    pub step: f64,
+    /// Duration (s).
+    pub duration: f64,
+    /// Initial heave perturbation from trim (m).
+    pub kick: f64,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            step: 5e-4,
+            duration: 8.0,
+            kick: 1e-3,
+        }
+    }
+}
+
+impl RunOptions {
+    /// Checks the limits: step in (0, 2 ms], at most [`MAX_STEPS`] steps, kick finite.
+    pub fn check(&self) -> Result<usize, AeroStudyError> {
+        let n = self.duration / self.step;
+        if !(self.step > 0.0 && self.step <= 2e-3) {
+            return Err(AeroStudyError::Invalid {
+                what: "step".into(),
+                value: format!("{} s", self.step),
+                allowed: "greater than 0 and at most 2 ms (the tyre hop is at 26 Hz)".into(),
+            });
+        }
+        if !(n >= 30.0 && n <= MAX_STEPS as f64) {
+            return Err(AeroStudyError::Invalid {
+                what: "duration/step".into(),
+                value: format!("{n:.3e} steps"),
+                allowed: format!("30 to {MAX_STEPS} steps"),
+            });
+        }
+        if !(self.kick.is_finite() && self.kick.abs() < 0.05) {
+            return Err(AeroStudyError::Invalid {
+                what: "kick".into(),
+                value: format!("{} m", self.kick),
+                allowed: "a finite perturbation below 50 mm".into(),
+            });
+        }
+        Ok(n.round() as usize)
+    }
+}
+
+/// What a run settled into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Outcome {
+    /// The perturbation decays: no porpoising.
+    Decays,
+    /// A steady limit cycle: porpoising.
+    LimitCycle,
+    /// Still growing at the end of the run.
+    Growing,
+}
+
+/// One run's result.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunResult {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Peak-to-peak c.p. ride height in the limit cycle (m; 0 if none).
+    pub amplitude: f64,
+    /// Frequency of the oscillation (Hz; 0 if none).
+    pub frequency: f64,
+    /// What the run settled into.
+    pub outcome: Outcome,
+    /// Peak-to-peak c.p. ride height in the last sixth of the run, whatever the outcome (m).
+    pub late_peak_to_peak: f64,
+    /// Fraction of the time the floor touched the track.
+    pub contact_fraction: f64,
+    /// Fraction of the time the flow was stalled.
+    pub stalled_fraction: f64,
+    /// Fraction of the time an actuator was at its force limit.
+    pub saturated_fraction: f64,
+}
+
+/// A trace kept for plotting (every `keep`-th step).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Trace {
+    /// Time (s).
+    pub t: Vec<f64>,
+    /// c.p. ride height (m).
+    pub h_cp: Vec<f64>,
+    /// Front and rear ride height (m).
+    pub h: Vec<[f64; 2]>,
+}
+
+/// Simulates the car at speed `trim.speed` from `x0` (and flow `flow0`) for `n` steps of `h`;
+/// returns the final state and flow, the c.p. ride height at every step and the fractions.
+pub fn simulate(
+    car: &GroundEffectCar,
+    trim: &Trim,
+    gains: Option<&Mat>,
+    x0: &[f64],
+    flow0: FlowState,
+    h: f64,
+    n: usize,
+) -> (Vec<f64>, FlowState, Vec<f64>, [f64; 3]) {
+    let d = Dynamics::new(car, trim.speed);
+    let dim = d.layout.n;
+    let mut x = x0.to_vec();
+    let mut flow = flow0;
+    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
+    let mut tmp = vec![0.0; dim];
+    let mut hcp = Vec::with_capacity(n);
+    let (mut contact, mut stalled, mut sat) = (0usize, 0usize, 0usize);
+    let lim = car.car.force_limit;
+    let control = |x: &[f64]| -> [f64; 2] {
+        match gains {
+            Some(f) => {
+                let mut u = [0.0; 2];
+                for i in 0..2 {
+                    let mut s = 0.0;
+                    for j in 0..dim {
+                        s -= f[(i, j)] * (x[j] - trim.x[j]);
+                    }
+                    u[i] = s;
+                }
+                u
+            }
+            None => [0.0; 2],
+        }
+    };
+    for _ in 0..n {
+        let u = control(&x);
+        if (0..2).any(|i| lim[i].is_some_and(|l| u[i].abs() >= l)) {
+            sat += 1;
+        }
+        // RK4 with the command held over the step (a zero-order hold at the step).
+        d.rhs(&x, u, [0.0; 2], [0.0; 2], flow, &mut k[0]);
+        for (s, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
+            for i in 0..dim {
+                tmp[i] = x[i] + s * h * k[c - 1][i];
+            }
+            let (lo, hi) = k.split_at_mut(c);
+            let _ = lo;
+            d.rhs(&tmp, u, [0.0; 2], [0.0; 2], flow, &mut hi[0]);
+        }
+        for i in 0..dim {
+            x[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        }
+        let rh = d.ride_heights(&x);
+        flow = car.map.next_flow(flow, rh);
+        if rh[0] < 0.0 || rh[1] < 0.0 {
+            contact += 1;
+        }
+        if flow == FlowState::Stalled {
+            stalled += 1;
+        }
+        hcp.push(car.h_cp(rh));
+    }
+    let nf = n.max(1) as f64;
+    (
+        x,
+        flow,
+        hcp,
+        [contact as f64 / nf, stalled as f64 / nf, sat as f64 / nf],
+    )
+}
+
+/// Peak-to-peak value and frequency of `y` sampled every `h` (upward crossings of the mean).
+pub fn amplitude_frequency(y: &[f64], h: f64) -> (f64, f64) {
+    if y.is_empty() {
+        return (0.0, 0.0);
+    }
+    let (lo, hi) = y
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, &v| (a.0.min(v), a.1.max(v)));
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let ups: Vec<usize> = (1..y.len()).filter(|&i| y[i - 1] < mean && y[i] >= mean).collect();
+    let f = if ups.len() >= 2 {
+        (ups.len() - 1) as f64 / ((ups[ups.len() - 1] - ups[0]) as f64 * h)
+    } else {
+        0.0
+    };
+    (hi - lo, f)
+}
+
+/// Classifies the c.p. ride height of a run (module docs).
+pub fn classify(speed: f64, hcp: &[f64], h: f64, fractions: [f64; 3]) -> RunResult {
+    let n = hcp.len();
+    let third = n / 3;
+    let a = &hcp[n - third..n - third / 2];
+    let b = &hcp[n - third / 2..];
+    let (a1, _) = amplitude_frequency(a, h);
+    let (a2, f2) = amplitude_frequency(b, h);
+    let ratio = a2 / a1.max(1e-300);
+    let outcome = if a2 < 1e-5 || ratio < 0.9 {
+        Outcome::Decays
+    } else if ratio > 1.1 {
+        Outcome::Growing
+    } else {
+        Outcome::LimitCycle
+    };
+    let lc = outcome == Outcome::LimitCycle;
+    RunResult {
+        speed,
+        amplitude: if lc { a2 } else { 0.0 },
+        frequency: if lc { f2 } else { 0.0 },
+        outcome,
+        late_peak_to_peak: a2,
+        contact_fraction: fractions[0],
+        stalled_fraction: fractions[1],
+        saturated_fraction: fractions[2],
+    }
+}
+
+/// The initial state: the trim with heave perturbed by `kick`.
+pub fn kicked(trim: &Trim, kick: f64) -> Vec<f64> {
+    let mut x = trim.x.clone();
+    x[2] += kick;
+    x
+}
+
+/// One constant-speed run from the trim perturbed by `o.kick` (module docs).
+pub fn run(
+    car: &GroundEffectCar,
+    trim: &Trim,
+    gains: Option<&FixedGains>,
+    o: &RunOptions,
+) -> Result<(RunResult, Trace), AeroStudyError> {
+    let n = o.check()?;
+    let f = gains.map(|g| gain_matrix(car, trim, g));
+    let (_, _, hcp, fr) = simulate(car, trim, f.as_ref(), &kicked(trim, o.kick), trim.flow, o.step, n);
+    finite(&hcp, trim.speed)?;
+    let keep = (n / 4000).max(1);
+    let d = Dynamics::new(car, trim.speed);
+    let _ = d;
+    let trace = Trace {
+        t: (0..n).step_by(keep).map(|i| (i + 1) as f64 * o.step).collect(),
+        h_cp: hcp.iter().step_by(keep).copied().collect(),
+        h: Vec::new(),
+    };
+    Ok((classify(trim.speed, &hcp, o.step, fr), trace))
+}
+
+fn finite(y: &[f64], v: f64) -> Result<(), AeroStudyError> {
+    if y.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(AeroStudyError::Unresolved(format!(
+            "the simulation at {v:.3} m/s produced a non-finite ride height (reduce --step)"
+        )))
+    }
+}
+
+/// The gains over the states of the car at this trim's speed.
+pub fn gain_matrix(car: &GroundEffectCar, trim: &Trim, g: &FixedGains) -> Mat {
+    let lin = rideheight_vehicle::aero::linearise::linearise(car, trim, true);
+    g.over(&lin.sys)
+}
+
+/// One step of the bifurcation diagram.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepStep {
+    /// "up" or "down".
+    pub direction: &'static str,
+    /// The run at this speed.
+    #[serde(flatten)]
+    pub result: RunResult,
+    /// Flow state at the end of the dwell.
+    pub flow: FlowState,
+}
+
+/// The bifurcation diagram: the speeds of `trims` up, then down, each dwell `o.duration`
+/// continuing from the last state (module docs). The first dwell starts from the first trim
+/// perturbed by `o.kick`.
+pub fn bifurcation(
+    car: &GroundEffectCar,
+    trims: &[Trim],
+    gains: Option<&FixedGains>,
+    o: &RunOptions,
+) -> Result<Vec<SweepStep>, AeroStudyError> {
+    let n = o.check()?;
+    if trims.len() * 2 * n > 50 * MAX_STEPS {
+        return Err(AeroStudyError::Invalid {
+            what: "bifurcation work".into(),
+            value: format!("{} speeds × 2 × {n} steps", trims.len()),
+            allowed: format!("at most {} steps in all", 50 * MAX_STEPS),
+        });
+    }
+    let mut out = Vec::new();
+    let mut x = kicked(&trims[0], o.kick);
+    let mut flow = trims[0].flow;
+    let order: Vec<(usize, &'static str)> = (0..trims.len())
+        .map(|i| (i, "up"))
+        .chain((0..trims.len()).rev().map(|i| (i, "down")))
+        .collect();
+    for (i, dir) in order {
+        let t = &trims[i];
+        let f = gains.map(|g| gain_matrix(car, t, g));
+        let (xe, fe, hcp, fr) = simulate(car, t, f.as_ref(), &x, flow, o.step, n);
+        finite(&hcp, t.speed)?;
+        out.push(SweepStep {
+            direction: dir,
+            result: classify(t.speed, &hcp, o.step, fr),
+            flow: fe,
+        });
+        x = xe;
+        flow = fe;
+    }
+    Ok(out)
+}
+
+/// One cell of the porpoising map.
+#[derive(Clone, Debug, Serialize)]
+pub struct MapCell {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Offset of both static ride heights from the car's (m).
+    pub ride_height_offset: f64,
+    /// Static c.p. ride height at rest of this cell's car (m).
+    pub static_ride_height_cp: f64,
+    /// The passive car's run (None where it has no trim).
+    pub passive: Option<RunResult>,
+    /// The active car's run.
+    pub active: Option<RunResult>,
+}
+
+/// The porpoising map over `speeds` × `offsets` of the static ride heights, passive and, with
+/// `gains`, active (designed once, on the car with no offset); cells in parallel. A cell whose
+/// car has no trim at its speed (bottomed by continuation failure) is left `None`.
+pub fn porpoising_map(
+    car: &GroundEffectCar,
+    speeds: &[f64],
+    offsets: &[f64],
+    gains: Option<&FixedGains>,
+    o: &RunOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<MapCell>, AeroStudyError> {
+    let n = o.check()?;
+    let cells = speeds.len() * offsets.len();
+    if cells > MAX_CELLS {
+        return Err(AeroStudyError::Invalid {
+            what: "porpoising map".into(),
+            value: format!(
+                "{} speeds × {} ride heights = {cells} cells",
+                speeds.len(),
+                offsets.len()
+            ),
+            allowed: format!("at most {MAX_CELLS} cells (40 × 40)"),
+        });
+    }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let jobs: Vec<(usize, usize)> = (0..offsets.len())
+        .flat_map(|j| (0..speeds.len()).map(move |i| (i, j)))
+        .collect();
+    let out: Vec<Result<MapCell, AeroStudyError>> = jobs
+        .par_iter()
+        .map(|&(i, j)| {
+            let mut c = car.clone();
+            c.static_ride_height = car.static_ride_height.map(|h| h + offsets[j]);
+            if let rideheight_vehicle::aero::AeroMap::Floor(f) = &mut c.map {
+                f.reference_rake = car.static_ride_height[1] - car.static_ride_height[0];
+            }
+            let rest = rideheight_vehicle::aero::trim::trim(&c, 0.0, [0.0; 2], [0.0; 4])?;
+            let trim = super::trim::continue_to(&c, &rest, speeds[i], [0.0; 2]).ok();
+            let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
+                let Some(t) = &trim else { return Ok(None) };
+                let f = g.map(|g| gain_matrix(&c, t, g));
+                let (_, _, hcp, fr) = simulate(&c, t, f.as_ref(), &kicked(t, o.kick), t.flow, o.step, n);
+                finite(&hcp, t.speed)?;
+                Ok(Some(classify(t.speed, &hcp, o.step, fr)))
+            };
+            let cell = MapCell {
+                speed: speeds[i],
+                ride_height_offset: offsets[j],
+                static_ride_height_cp: c.h_cp(c.static_ride_height),
+                passive: go(None)?,
+                active: match gains {
+                    Some(g) => go(Some(g))?,
+                    None => None,
+                },
+            };
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(k, cells);
+            Ok(cell)
+        })
+        .collect();
+    out.into_iter().collect()
+}

@@ -1,0 +1,166 @@
+//! The trim over speed: the static equilibrium ([`rideheight_vehicle::aero::trim`]) at each
+//! speed of a grid, by continuation from rest (each trim starts from the previous one; a
+//! failed step is retried from up to 2⁸ smaller speed steps), with two speeds found on the
+//! way by bisection to 1e-9 relative:
+//!
+//! - the **bottoming speed**, where the lowest ride height reaches the track: above it no
+//!   equilibrium clears the ground (the car sits on its skid block);
+//! - the **divergence speed**, where `det K_s` of the static stiffness
+//!   ([`rideheight_vehicle::aero::linearise::static_stiffness`]) crosses zero: the aero
+//!   stiffness overcomes the springs and the equilibrium loses static stability; beyond a
+//!   fold the branch ends and the sweep says so.
+
+use super::AeroStudyError;
+use rideheight_vehicle::aero::linearise::static_stiffness;
+use rideheight_vehicle::aero::trim::{Trim, positions, trim};
+use rideheight_vehicle::aero::{FlowState, GroundEffectCar};
+use serde::Serialize;
+
+/// One speed of the sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrimPoint {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Front ride height at the axle (m).
+    pub ride_height_front: f64,
+    /// Rear ride height at the axle (m).
+    pub ride_height_rear: f64,
+    /// Ride height at the c.p. (m).
+    pub ride_height_cp: f64,
+    /// Front downforce (N).
+    pub downforce_front: f64,
+    /// Rear downforce (N).
+    pub downforce_rear: f64,
+    /// Flow state of the equilibrium.
+    pub flow: FlowState,
+    /// Whether a steady flow state exists here (false: attached flow would stall and stalled
+    /// flow reattach).
+    pub flow_consistent: bool,
+    /// Whether the floor rests on the track.
+    pub floor_contact: bool,
+    /// `det K_s` of the static stiffness (N⁴·m⁻²·rad⁻², its sign is what matters).
+    pub static_stiffness_det: f64,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// The trim itself.
+    #[serde(skip)]
+    pub trim: Trim,
+}
+
+/// The sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrimSweep {
+    /// The trims, in speed order, as far as the branch goes.
+    pub points: Vec<TrimPoint>,
+    /// Speed at which the lowest ride height reaches zero (m/s), if in range.
+    pub bottoming_speed: Option<f64>,
+    /// Speed at which the static stiffness's determinant crosses zero (m/s), if in range.
+    pub divergence_speed: Option<f64>,
+    /// Why the sweep stopped before the last speed, if it did.
+    pub stopped: Option<String>,
+}
+
+fn point(car: &GroundEffectCar, t: Trim) -> TrimPoint {
+    let det = static_stiffness(car, &t).determinant();
+    TrimPoint {
+        speed: t.speed,
+        ride_height_front: t.ride_height[0],
+        ride_height_rear: t.ride_height[1],
+        ride_height_cp: t.ride_height_cp,
+        downforce_front: t.downforce[0],
+        downforce_rear: t.downforce[1],
+        flow: t.flow,
+        flow_consistent: t.flow_consistent,
+        floor_contact: t.floor_contact,
+        static_stiffness_det: det,
+        iterations: t.iterations,
+        trim: t,
+    }
+}
+
+/// The trim at `v` continued from `from` (a trim at another speed), with up to 2⁸ sub-steps.
+pub fn continue_to(car: &GroundEffectCar, from: &Trim, v: f64, u: [f64; 2]) -> Result<Trim, AeroStudyError> {
+    let mut cur = from.clone();
+    let mut pieces = 1usize;
+    loop {
+        let mut ok = true;
+        let mut c = cur.clone();
+        for k in 1..=pieces {
+            let vk = cur.speed + (v - cur.speed) * k as f64 / pieces as f64;
+            match trim(car, vk, u, positions(&c)) {
+                Ok(t) => c = t,
+                Err(e) => {
+                    if pieces >= 256 {
+                        return Err(e.into());
+                    }
+                    ok = false;
+                    break;
+                }
+            }
+        }
+        if ok {
+            return Ok(c);
+        }
+        pieces *= 2;
+        cur = from.clone();
+    }
+}
+
+/// Bisection on `f(trim) ≤ 0` between two trims (f(a) > 0 ≥ f(b)) by continuation, to 1e-9
+/// relative speed.
+fn bisect(car: &GroundEffectCar, a: &Trim, b_speed: f64, f: impl Fn(&Trim) -> f64) -> Result<f64, AeroStudyError> {
+    let (mut lo, mut hi) = (a.clone(), b_speed);
+    while hi - lo.speed > 1e-9 * hi {
+        let mid = 0.5 * (lo.speed + hi);
+        match continue_to(car, &lo, mid, [0.0; 2]) {
+            Ok(t) if f(&t) > 0.0 => lo = t,
+            _ => hi = mid,
+        }
+    }
+    Ok(0.5 * (lo.speed + hi))
+}
+
+/// The trim of the passive car at each of `speeds` (increasing, > 0) by continuation from rest
+/// (module docs).
+pub fn trim_sweep(car: &GroundEffectCar, speeds: &[f64]) -> Result<TrimSweep, AeroStudyError> {
+    let rest = trim(car, 0.0, [0.0; 2], [0.0; 4])?;
+    let mut prev = rest;
+    let mut points = Vec::with_capacity(speeds.len());
+    let mut bottoming = None;
+    let mut divergence = None;
+    let mut stopped = None;
+    let min_h = |t: &Trim| t.ride_height[0].min(t.ride_height[1]);
+    let det = |t: &Trim| static_stiffness(car, t).determinant();
+    let mut prev_det = det(&prev);
+    for &v in speeds {
+        let t = match continue_to(car, &prev, v, [0.0; 2]) {
+            Ok(t) => t,
+            Err(e) => {
+                if divergence.is_none() {
+                    divergence = Some(bisect(car, &prev, v, det)?);
+                }
+                stopped = Some(format!("the trim branch ends near {:.3} m/s: {e}", prev.speed));
+                break;
+            }
+        };
+        if bottoming.is_none() && min_h(&prev) > 0.0 && min_h(&t) <= 0.0 {
+            bottoming = Some(bisect(car, &prev, v, min_h)?);
+        }
+        let d = det(&t);
+        if divergence.is_none() && prev_det > 0.0 && d <= 0.0 {
+            divergence = Some(bisect(car, &prev, v, det)?);
+        }
+        if !t.ride_height.iter().chain(&t.downforce).all(|x| x.is_finite()) {
+            return Err(AeroStudyError::Unresolved(format!("the trim at {v} m/s is not finite")));
+        }
+        prev_det = d;
+        prev = t.clone();
+        points.push(point(car, t));
+    }
+    Ok(TrimSweep {
+        points,
+        bottoming_speed: bottoming,
+        divergence_speed: divergence,
+        stopped,
+    })
+}

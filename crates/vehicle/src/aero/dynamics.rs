@@ -1,0 +1,168 @@
+//! The non-linear half-car on an aero map: the equations of motion with the map's downforce,
+//! its lag and stall hysteresis, bump stops, the floor's contact with the track and actuator
+//! force limits.
+//!
+//! States, in the order of the linear model ([`super::linearise`]): the paper's `x1 … x8`
+//! (perturbations from rest at V = 0; [`crate::halfcar`]), then the lagged downforce
+//! `D_f, D_r` (N, when the map has a lag), then the actual actuator forces (when the car has
+//! an actuator bandwidth). With the ride heights at the axles from the mean track plane
+//! `h_f = h_f,0 + z + l_f·θ`, `h_r = h_r,0 + z − l_r·θ` and the strokes
+//! `s_f = x1 − (z + l_f·θ)`, `s_r = x5 − (z − l_r·θ)`:
+//!
+//! ```text
+//! P_i   = F_i − k_s,i·s_i − c_s,i·ṡ_i + B_i(s_i)                (actuator convention, as (9)–(16))
+//! m_u,i·ẍ_u,i = k_t,i·(w_i − x_u,i) + c_t,i·(ẇ_i − ẋ_u,i) + P_i
+//! m_2·z̈ = −(P_f + P_r) − (D_f + D_r) + G_f + G_r
+//! I·θ̈   = −l_f·P_f + l_r·P_r − l_f·D_f + l_r·D_r + l_f·G_f − l_r·G_r
+//! τ·Ḋ_i = D_qs,i(h_f, h_r, V, flow) − D_i                      (or D_i = D_qs,i without lag)
+//! ```
+//!
+//! with `F_i` the actuator force clipped to its limit (behind its first-order lag when the car
+//! has one), `B_i(s) = −k_b·(s − s_max)` beyond `+s_max` and `−k_b·(s + s_max)` beyond `−s_max`
+//! (bump stops), `G_i = k_c·(−h_i) + c_c·max(−ḣ_i, 0)` while `h_i < 0` (the skid block on the
+//! track). Gravity and the static preloads balance at rest and cancel from these equations.
+//! The flow state changes between steps by the map's hysteresis rule ([`AeroMap::next_flow`]).
+
+use super::car::GroundEffectCar;
+use super::map::{AeroMap, FlowState};
+
+/// Index of the lagged-downforce states, if any, and of the actuator states, if any.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layout {
+    /// Number of states.
+    pub n: usize,
+    /// First lagged-downforce state (`D_f`), when the map lags at this speed.
+    pub aero: Option<usize>,
+    /// First actuator-force state, when the actuators have a bandwidth.
+    pub actuator: Option<usize>,
+}
+
+/// The non-linear car at one speed.
+#[derive(Clone, Debug)]
+pub struct Dynamics<'a> {
+    /// The car.
+    pub car: &'a GroundEffectCar,
+    /// Speed (m/s).
+    pub speed: f64,
+    /// The aero lag at this speed (s).
+    pub tau: Option<f64>,
+    /// The state layout.
+    pub layout: Layout,
+}
+
+impl<'a> Dynamics<'a> {
+    /// The car at speed `v`.
+    pub fn new(car: &'a GroundEffectCar, v: f64) -> Self {
+        let tau = car.map.lag_time(v);
+        let mut n = 8;
+        let aero = tau.map(|_| {
+            n += 2;
+            8
+        });
+        let actuator = car.car.actuator_bandwidth.map(|_| {
+            n += 2;
+            n - 2
+        });
+        Self {
+            car,
+            speed: v,
+            tau,
+            layout: Layout { n, aero, actuator },
+        }
+    }
+
+    /// The map.
+    pub fn map(&self) -> &AeroMap {
+        &self.car.map
+    }
+
+    /// Ride heights at the axles `[h_f, h_r]` (m) of the state `x`.
+    pub fn ride_heights(&self, x: &[f64]) -> [f64; 2] {
+        let p = &self.car.car;
+        [
+            self.car.static_ride_height[0] + x[2] + p.l_f * x[6],
+            self.car.static_ride_height[1] + x[2] - p.l_r * x[6],
+        ]
+    }
+
+    /// The actuator forces applied: the actual forces (lag states) or the clipped commands.
+    pub fn actuator_forces(&self, x: &[f64], u: [f64; 2]) -> [f64; 2] {
+        match self.layout.actuator {
+            Some(k) => [x[k], x[k + 1]],
+            None => self.clip(u),
+        }
+    }
+
+    /// Commands clipped to the car's force limits.
+    pub fn clip(&self, u: [f64; 2]) -> [f64; 2] {
+        let lim = self.car.car.force_limit;
+        [0, 1].map(|i| match lim[i] {
+            Some(l) => u[i].clamp(-l, l),
+            None => u[i],
+        })
+    }
+
+    /// The downforce acting on the chassis (N) at `x` with flow `flow`.
+    pub fn downforce(&self, x: &[f64], flow: FlowState) -> [f64; 2] {
+        match self.layout.aero {
+            Some(k) => [x[k], x[k + 1]],
+            None => {
+                self.map()
+                    .sample(self.ride_heights(x), self.speed, self.car.air_density, flow)
+                    .force
+            }
+        }
+    }
+
+    /// `ẋ = f(x, u, w, ẇ)` (module docs): commands `u` (N), road `w` and its rate (m, m/s).
+    pub fn rhs(&self, x: &[f64], u: [f64; 2], w: [f64; 2], w_rate: [f64; 2], flow: FlowState, dx: &mut [f64]) {
+        let c = self.car;
+        let p = &c.car;
+        let (lf, lr) = (p.l_f, p.l_r);
+        let s = [x[0] - (x[2] + lf * x[6]), x[4] - (x[2] - lr * x[6])];
+        let sd = [x[1] - (x[3] + lf * x[7]), x[5] - (x[3] - lr * x[7])];
+        let f_act = self.actuator_forces(x, u);
+        let k_s = [p.k_sf, p.k_sr];
+        let c_s = [p.c_sf, p.c_sr];
+        let kb = p.bump_stop_stiffness.unwrap_or(10.0 * p.k_f);
+        let mut pf = [0.0; 2];
+        for i in 0..2 {
+            let mut b = 0.0;
+            if let Some(lim) = p.stroke_limit[i] {
+                if s[i] > lim {
+                    b = -kb * (s[i] - lim);
+                } else if s[i] < -lim {
+                    b = -kb * (s[i] + lim);
+                }
+            }
+            pf[i] = f_act[i] - k_s[i] * s[i] - c_s[i] * sd[i] + b;
+        }
+        let h = self.ride_heights(x);
+        let hd = [x[3] + lf * x[7], x[3] - lr * x[7]];
+        let mut g = [0.0; 2];
+        for i in 0..2 {
+            if h[i] < 0.0 {
+                g[i] = c.floor_contact_stiffness * (-h[i]) + c.floor_contact_damping * (-hd[i]).max(0.0);
+            }
+        }
+        let d = self.downforce(x, flow);
+        dx[0] = x[1];
+        dx[1] = (p.k_f * (w[0] - x[0]) + p.c_tf * (w_rate[0] - x[1]) + pf[0]) / p.m_f;
+        dx[2] = x[3];
+        dx[3] = (-(pf[0] + pf[1]) - (d[0] + d[1]) + g[0] + g[1]) / p.m_2;
+        dx[4] = x[5];
+        dx[5] = (p.k_r * (w[1] - x[4]) + p.c_tr * (w_rate[1] - x[5]) + pf[1]) / p.m_r;
+        dx[6] = x[7];
+        dx[7] = (-lf * pf[0] + lr * pf[1] - lf * d[0] + lr * d[1] + lf * g[0] - lr * g[1]) / p.inertia;
+        if let (Some(k), Some(tau)) = (self.layout.aero, self.tau) {
+            let qs = self.map().sample(h, self.speed, c.air_density, flow).force;
+            dx[k] = (qs[0] - x[k]) / tau;
+            dx[k + 1] = (qs[1] - x[k + 1]) / tau;
+        }
+        if let (Some(k), Some(bw)) = (self.layout.actuator, p.actuator_bandwidth) {
+            let uc = self.clip(u);
+            dx[k] = bw * (uc[0] - x[k]);
+            dx[k + 1] = bw * (uc[1] - x[k + 1]);
+        }
+    }
+}

@@ -1,0 +1,231 @@
+//! The static equilibrium (trim) of the ground-effect car at a speed: the state with every
+//! velocity zero where springs, bump stops, tyres, floor contact and downforce balance,
+//!
+//! ```text
+//! r(q) = [m_f·ẍ_1, m_2·z̈, m_r·ẍ_5, I·θ̈](q, ẋ = 0) = 0,   q = (x1, z, x5, θ)
+//! ```
+//!
+//! with the equations of [`super::dynamics`] (the lagged downforce at its quasi-steady value,
+//! the actuators at their commanded, clipped force).
+//!
+//! # Method
+//!
+//! Newton's method with a central-difference Jacobian (step 1e-7 m or rad) and a backtracking
+//! line search on `‖r‖∞` (halving the step until the residual falls; J. E. Dennis and
+//! R. B. Schnabel, *Numerical Methods for Unconstrained Optimization and Nonlinear
+//! Equations*, 1983, §6.3), from a starting point the caller gives (continuation in speed:
+//! the trim at the previous speed). Converged when the full Newton step is below 1e-12 m
+//! (rad) and `‖r‖∞` below 1e-6 N per newton of downforce plus 1e-6 N; otherwise, after 60
+//! iterations, or when the line search cannot lower the residual (a fold: no equilibrium
+//! near the start), an [`AeroError::Trim`] that names the speed and the last residual.
+//!
+//! # Flow state
+//!
+//! On a floor with stall the trim is sought on the attached branch first; if it lies below
+//! the stall height it is sought again on the stalled branch, and if that one lies above the
+//! reattachment height no steady flow exists (the car must oscillate between the branches),
+//! which the result says ([`Trim::flow_consistent`]).
+
+use super::car::GroundEffectCar;
+use super::dynamics::Dynamics;
+use super::map::FlowState;
+use super::{AeroError, map::AeroMap};
+use serde::Serialize;
+
+/// A trim (module docs).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Trim {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// The state at equilibrium, in the layout of [`Dynamics`] at this speed.
+    pub x: Vec<f64>,
+    /// Ride heights `[front, rear]` at the axles (m).
+    pub ride_height: [f64; 2],
+    /// Ride height at the c.p. (m).
+    pub ride_height_cp: f64,
+    /// Downforce `[front, rear]` (N).
+    pub downforce: [f64; 2],
+    /// The actuator forces held (N).
+    pub actuator_force: [f64; 2],
+    /// The flow state of the equilibrium.
+    pub flow: FlowState,
+    /// Whether the flow state is consistent with the hysteresis rule at this trim (false:
+    /// attached flow would stall here and stalled flow would reattach: no steady flow).
+    pub flow_consistent: bool,
+    /// Whether the floor touches the track (a ride height below zero: on the skid block).
+    pub floor_contact: bool,
+    /// Whether the ride heights lie outside a tabulated map's grid.
+    pub outside_map: bool,
+    /// Newton iterations.
+    pub iterations: usize,
+    /// Final residual `‖r‖∞` (N).
+    pub residual: f64,
+}
+
+const POS: [usize; 4] = [0, 2, 4, 6];
+
+fn residual(dyn_: &Dynamics, q: &[f64; 4], u: [f64; 2], flow: FlowState) -> ([f64; 4], Vec<f64>) {
+    let x = state(dyn_, q, u, flow);
+    let mut dx = vec![0.0; x.len()];
+    dyn_.rhs(&x, u, [0.0; 2], [0.0; 2], flow, &mut dx);
+    let p = &dyn_.car.car;
+    ([dx[1] * p.m_f, dx[3] * p.m_2, dx[5] * p.m_r, dx[7] * p.inertia], x)
+}
+
+/// The full state at positions `q`, zero velocities, downforce and actuators at rest values.
+fn state(dyn_: &Dynamics, q: &[f64; 4], u: [f64; 2], flow: FlowState) -> Vec<f64> {
+    let mut x = vec![0.0; dyn_.layout.n];
+    for (k, &i) in POS.iter().enumerate() {
+        x[i] = q[k];
+    }
+    if let Some(k) = dyn_.layout.aero {
+        let d = dyn_
+            .map()
+            .sample(dyn_.ride_heights(&x), dyn_.speed, dyn_.car.air_density, flow)
+            .force;
+        x[k] = d[0];
+        x[k + 1] = d[1];
+    }
+    if let Some(k) = dyn_.layout.actuator {
+        let c = dyn_.clip(u);
+        x[k] = c[0];
+        x[k + 1] = c[1];
+    }
+    x
+}
+
+fn norm(r: &[f64; 4]) -> f64 {
+    r.iter().fold(0.0f64, |a, b| a.max(b.abs()))
+}
+
+/// Newton on one flow branch from `q0`.
+fn newton(dyn_: &Dynamics, q0: [f64; 4], u: [f64; 2], flow: FlowState) -> Result<([f64; 4], usize, f64), AeroError> {
+    let v = dyn_.speed;
+    let fail = |reason: String| AeroError::Trim { speed: v, reason };
+    let mut q = q0;
+    let (mut r, _) = residual(dyn_, &q, u, flow);
+    for it in 1..=60 {
+        let mut jac = rideheight_equations::nalgebra::Matrix4::<f64>::zeros();
+        for j in 0..4 {
+            let h = 1e-7;
+            let (mut a, mut b) = (q, q);
+            a[j] += h;
+            b[j] -= h;
+            let (ra, _) = residual(dyn_, &a, u, flow);
+            let (rb, _) = residual(dyn_, &b, u, flow);
+            for i in 0..4 {
+                jac[(i, j)] = (ra[i] - rb[i]) / (2.0 * h);
+            }
+        }
+        let rv = rideheight_equations::nalgebra::Vector4::from_row_slice(&r);
+        let step = jac
+            .lu()
+            .solve(&(-rv))
+            .filter(|s| s.iter().all(|x| x.is_finite()))
+            .ok_or_else(|| {
+                fail(format!(
+                    "singular static stiffness after {it} Newton iterations (a fold: the equilibrium is lost)"
+                ))
+            })?;
+        let r0 = norm(&r);
+        let mut t = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            let qn = [0, 1, 2, 3].map(|k| q[k] + t * step[k]);
+            let (rn, _) = residual(dyn_, &qn, u, flow);
+            if norm(&rn) < r0 || r0 == 0.0 {
+                q = qn;
+                r = rn;
+                accepted = true;
+                break;
+            }
+            t *= 0.5;
+        }
+        let full = step.amax();
+        let (_, x) = residual(dyn_, &q, u, flow);
+        let d = dyn_.downforce(&x, flow);
+        let tol = 1e-6 * (1.0 + d[0].abs() + d[1].abs());
+        if norm(&r) <= tol && (t == 1.0 && full <= 1e-12 || norm(&r) <= 1e-3 * tol) {
+            return Ok((q, it, norm(&r)));
+        }
+        if !accepted {
+            if norm(&r) <= tol {
+                return Ok((q, it, norm(&r)));
+            }
+            return Err(fail(format!(
+                "the Newton iteration stalled at residual {:.3e} N after {it} iterations (no equilibrium near the start: a fold, the car is sucked down)",
+                norm(&r)
+            )));
+        }
+    }
+    Err(fail(format!(
+        "no convergence in 60 Newton iterations (residual {:.3e} N)",
+        norm(&r)
+    )))
+}
+
+/// The trim at speed `v` with actuator commands `u` (N; zero for the passive car) from the
+/// positions `start` (`x1, z, x5, θ`; e.g. the trim at a nearby speed) — module docs.
+pub fn trim(car: &GroundEffectCar, v: f64, u: [f64; 2], start: [f64; 4]) -> Result<Trim, AeroError> {
+    if !(v >= 0.0 && v.is_finite()) {
+        return Err(AeroError::Trim {
+            speed: v,
+            reason: "the speed must be finite and zero or more".into(),
+        });
+    }
+    let dyn_ = Dynamics::new(car, v.max(1e-9));
+    let mut flow = FlowState::Attached;
+    let (mut q, mut it, mut res) = newton(&dyn_, start, u, flow)?;
+    let mut consistent = true;
+    if car.map.has_stall() {
+        let x = state(&dyn_, &q, u, flow);
+        let h = dyn_.ride_heights(&x);
+        if car.map.next_flow(FlowState::Attached, h) == FlowState::Stalled {
+            flow = FlowState::Stalled;
+            let s = newton(&dyn_, q, u, flow)?;
+            (q, it, res) = (s.0, it + s.1, s.2);
+            let x = state(&dyn_, &q, u, flow);
+            consistent = car.map.next_flow(FlowState::Stalled, dyn_.ride_heights(&x)) == FlowState::Stalled;
+        }
+    }
+    let x = state(&dyn_, &q, u, flow);
+    let h = dyn_.ride_heights(&x);
+    let s = car.map.sample(h, dyn_.speed, car.air_density, flow);
+    let t = Trim {
+        speed: v,
+        ride_height: h,
+        ride_height_cp: car.h_cp(h),
+        downforce: s.force,
+        actuator_force: dyn_.actuator_forces(&x, u),
+        flow,
+        flow_consistent: consistent,
+        floor_contact: h[0] < 0.0 || h[1] < 0.0,
+        outside_map: s.outside,
+        iterations: it,
+        residual: res,
+        x,
+    };
+    if t.outside_map
+        && let AeroMap::Grid(_) = &car.map
+    {
+        let (a, b) = car.map.grid_range().expect("grid");
+        return Err(AeroError::Trim {
+            speed: v,
+            reason: format!(
+                "the trim ride heights h_f = {:.2} mm, h_r = {:.2} mm lie outside the map's grid ({:.1}…{:.1} mm front, {:.1}…{:.1} mm rear); extend the map",
+                h[0] * 1e3,
+                h[1] * 1e3,
+                a[0] * 1e3,
+                a[1] * 1e3,
+                b[0] * 1e3,
+                b[1] * 1e3
+            ),
+        });
+    }
+    Ok(t)
+}
+
+/// The positions `x1, z, x5, θ` of a trim, to start the next one from.
+pub fn positions(t: &Trim) -> [f64; 4] {
+    POS.map(|i| t.x[i])
+}
