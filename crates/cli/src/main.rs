@@ -28,6 +28,7 @@ macro_rules! out_file_help {
     };
 }
 
+mod aero;
 mod args;
 mod car;
 mod design;
@@ -80,6 +81,10 @@ enum Command {
     /// The full car over a lap (braking, cornering): passive, feedback, feedback with the
     /// feedforward of the measured accelerations; lap.html, lap.csv, figures.
     Lap(fullcar::LapArgs),
+    /// The aero platform: maps over ride height, trim over speed, stability against speed
+    /// (divergence, Hopf), porpoising.
+    #[command(subcommand)]
+    Aero(aero::AeroCommand),
     /// Solve one matrix equation from a JSON file and print the solution as JSON.
     Solve(solve::SolveArgs),
 }
@@ -208,6 +213,7 @@ fn main() -> ExitCode {
         Command::Digital(a) => digital::digital(a),
         Command::Lqg(a) => digital::lqg(a),
         Command::Export(a) => digital::export(a),
+        Command::Aero(a) => aero::run(a),
         Command::Solve(args) => solve::run(args),
     };
     match result {

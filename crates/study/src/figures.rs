@@ -249,7 +249,7 @@ pub const H: u32 = 520;
 
 static FONT: Once = Once::new();
 
-fn register_font() {
+pub(crate) fn register_font() {
     FONT.call_once(|| {
         let bytes: &'static [u8] = include_bytes!("../assets/DejaVuSans.ttf");
         let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, bytes);
@@ -273,7 +273,7 @@ pub fn colour(i: usize) -> RGBColor {
 
 const GREY: RGBColor = RGBColor(90, 90, 90);
 
-fn ramp(r: Ramp, c: f64) -> RGBColor {
+pub(crate) fn ramp(r: Ramp, c: f64) -> RGBColor {
     let c = if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.5 };
     let stops: &[(f64, f64, f64)] = match r {
         Ramp::Viridis => &[

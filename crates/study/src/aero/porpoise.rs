@@ -17,7 +17,8 @@
 //! The c.p. ride height `h_cp(t)` over the last third of the run, split into two halves
 //! (after the first two thirds as transient): its peak-to-peak value `A_1`, `A_2` in each. A
 //! limit cycle is a late amplitude `A_2` above 10 µm that neither decays nor grows by more than
-//! 10 % over the half (`0.9 ≤ A_2/A_1 ≤ 1.1`); below 10 µm or decaying, no limit cycle
+//! 3 % over the half (`0.97 ≤ A_2/A_1 ≤ 1.03`; close to a Hopf speed the decay or growth is
+//! slow, and a run must be long enough for it to show); below 10 µm or decaying, no limit cycle
 //! (`amplitude = 0`); still growing, "growing" (run longer). The frequency is the number of
 //! upward crossings of the half's mean over the time between the first and the last.
 //! The bifurcation diagram steps the speed up and then down, each step continuing from the
@@ -232,9 +233,9 @@ pub fn classify(speed: f64, hcp: &[f64], h: f64, fractions: [f64; 3]) -> RunResu
     let (a1, _) = amplitude_frequency(a, h);
     let (a2, f2) = amplitude_frequency(b, h);
     let ratio = a2 / a1.max(1e-300);
-    let outcome = if a2 < 1e-5 || ratio < 0.9 {
+    let outcome = if a2 < 1e-5 || ratio < 0.97 {
         Outcome::Decays
-    } else if ratio > 1.1 {
+    } else if ratio > 1.03 {
         Outcome::Growing
     } else {
         Outcome::LimitCycle
@@ -252,10 +253,14 @@ pub fn classify(speed: f64, hcp: &[f64], h: f64, fractions: [f64; 3]) -> RunResu
     }
 }
 
-/// The initial state: the trim with heave perturbed by `kick`.
+/// The initial state: the trim with heave (the state named `x3`) perturbed by `kick`.
 pub fn kicked(trim: &Trim, kick: f64) -> Vec<f64> {
     let mut x = trim.x.clone();
-    x[2] += kick;
+    let heave = rideheight_vehicle::halfcar::states()
+        .iter()
+        .position(|s| s.name == "x3")
+        .expect("the half-car has a heave state x3");
+    x[heave] += kick;
     x
 }
 

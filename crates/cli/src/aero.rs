@@ -1,0 +1,595 @@
+//! `rideheight aero show|trim|stability|porpoise`: the aero platform. Parse → typed options →
+//! [`rideheight_study::aero`] → print (a table, or `--json` in SI units with named fields);
+//! `--out DIR` writes the HTML page with its figures, JSON and CSV.
+
+use crate::Failure;
+use crate::args::{out_dir, positive, write_dir};
+use rideheight_study::aero::porpoise::{self, MapCell, RunOptions, SweepStep};
+use rideheight_study::aero::report::{self, PorpoiseResults};
+use rideheight_study::aero::stability::{FixedGains, StabilityCurve, design_fixed, stability_curve};
+use rideheight_study::aero::trim::{TrimSweep, continue_to, trim_sweep};
+use rideheight_study::aero::{AeroStudyError, speed_grid};
+use rideheight_vehicle::aero::grid::GridMap;
+use rideheight_vehicle::aero::{AeroMap, GroundEffectCar};
+use rideheight_vehicle::units::Dimension;
+use serde_json::json;
+use std::path::PathBuf;
+
+/// The `aero` commands.
+#[derive(clap::Subcommand)]
+pub enum AeroCommand {
+    /// The aero map as contours over front and rear ride height (and the floor's curve).
+    Show(ShowArgs),
+    /// The static equilibrium over speed: ride heights, downforce, bottoming and divergence speeds.
+    Trim(SweepArgs),
+    /// Eigenvalues against speed, passive and active (fixed LQR gains): divergence and Hopf speeds.
+    Stability(StabilityArgs),
+    /// The non-linear car on the map: limit cycles, the bifurcation diagram, the porpoising map.
+    Porpoise(PorpoiseArgs),
+}
+
+/// The car and where results go, shared by every `aero` command.
+#[derive(clap::Args)]
+pub struct Common {
+    /// The car: a car file with an [aero] table (TOML), or builtin:ground-effect (the default,
+    /// an illustrative car with an analytic floor), builtin:march-83c-linear (the paper's car,
+    /// its k_a as a linear map), builtin:march-83c-active-linear.
+    #[arg(long, default_value = "builtin:ground-effect")]
+    car: String,
+    /// Replace the car's map with a map file: CSV (`ride_height_front (mm),ride_height_rear
+    /// (mm),downforce_front (N),downforce_rear (N)`, `# reference_speed = …`) or TOML.
+    #[arg(long)]
+    map: Option<PathBuf>,
+    /// Print JSON (SI units, named fields) instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Also write the HTML page, its figures (SVG, PNG), JSON and CSV into this directory.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// With --out: write beside files rideheight did not write (never replacing them).
+    #[arg(long)]
+    force: bool,
+}
+
+/// Arguments of `aero show`.
+#[derive(clap::Args)]
+#[command(after_long_help = concat!(units_help!(), out_dir_help!()))]
+pub struct ShowArgs {
+    #[command(flatten)]
+    common: Common,
+}
+
+/// A speed range.
+#[derive(clap::Args)]
+pub struct Speeds {
+    /// Lowest speed of the sweep.
+    #[arg(long, default_value = "10 m/s", allow_hyphen_values = true)]
+    speed_min: String,
+    /// Highest speed of the sweep.
+    #[arg(long, default_value = "100 m/s", allow_hyphen_values = true)]
+    speed_max: String,
+    /// Number of evenly spaced speeds (2 … 2000).
+    #[arg(long, default_value_t = 46)]
+    points: usize,
+}
+
+/// Arguments of `aero trim`.
+#[derive(clap::Args)]
+#[command(after_long_help = concat!(units_help!(), "Limits: at most 2000 speeds.\n\n", out_dir_help!()))]
+pub struct SweepArgs {
+    #[command(flatten)]
+    common: Common,
+    #[command(flatten)]
+    speeds: Speeds,
+}
+
+/// Arguments of `aero stability`.
+#[derive(clap::Args)]
+#[command(after_long_help = concat!(units_help!(), "The active car: full-state LQR designed at --design-speed on the quasi-steady linearisation (Bryson's rule: --bryson \"c.p. ride height, pitch, force per actuator\"), the gains kept fixed at every speed. Limits: at most 2000 speeds.\n\n", out_dir_help!()))]
+pub struct StabilityArgs {
+    #[command(flatten)]
+    common: Common,
+    #[command(flatten)]
+    speeds: Speeds,
+    /// Speed the active car's gains are designed at.
+    #[arg(long, default_value = "60 m/s", allow_hyphen_values = true)]
+    design_speed: String,
+    /// Bryson's rule for the design: acceptable c.p. ride height, pitch and actuator force.
+    #[arg(long, default_value = "2 mm,0.1 deg,3 kN")]
+    bryson: String,
+}
+
+/// Arguments of `aero porpoise`.
+#[derive(clap::Args)]
+#[command(after_long_help = concat!(units_help!(), "Runs: one constant-speed run at --speed (passive and active) from the trim with 1 mm of heave added; the bifurcation diagram over the sweep's speeds, up then down, --dwell at each; with --map-size N,M the porpoising map over N speeds × M static ride-height offsets within ±--offset (passive and active, in parallel). Limits: a step of at most 2 ms, at most 2e6 steps per run, at most 40 × 40 map cells.\n\n", out_dir_help!()))]
+pub struct PorpoiseArgs {
+    #[command(flatten)]
+    common: Common,
+    #[command(flatten)]
+    speeds: Speeds,
+    /// Speed of the constant-speed run (default: 5 % above the passive car's Hopf speed, or the
+    /// highest speed).
+    #[arg(long, allow_hyphen_values = true)]
+    speed: Option<String>,
+    /// Integration step.
+    #[arg(long, default_value = "0.5 ms", allow_hyphen_values = true)]
+    step: String,
+    /// Duration of the constant-speed run and of each dwell of the bifurcation diagram.
+    #[arg(long, default_value = "8 s", allow_hyphen_values = true)]
+    dwell: String,
+    /// The porpoising map's size: speeds,ride heights (e.g. 40,40); 0,0: no map.
+    #[arg(long, default_value = "12,9")]
+    map_size: String,
+    /// The map's static ride-height offsets span ±this (both axles together).
+    #[arg(long, default_value = "12 mm", allow_hyphen_values = true)]
+    offset: String,
+    /// Speed the active car's gains are designed at.
+    #[arg(long, default_value = "60 m/s", allow_hyphen_values = true)]
+    design_speed: String,
+    /// Bryson's rule for the design: acceptable c.p. ride height, pitch and actuator force.
+    #[arg(long, default_value = "2 mm,0.1 deg,3 kN")]
+    bryson: String,
+}
+
+impl From<AeroStudyError> for Failure {
+    fn from(e: AeroStudyError) -> Self {
+        match e {
+            AeroStudyError::Invalid { .. } => Failure::input(e.to_string()),
+            AeroStudyError::Aero(rideheight_vehicle::aero::AeroError::Map { .. })
+            | AeroStudyError::Aero(rideheight_vehicle::aero::AeroError::Vehicle(_)) => Failure::input(e.to_string()),
+            AeroStudyError::Study(s) => s.into(),
+            other => Failure::compute(other.to_string()),
+        }
+    }
+}
+
+impl From<rideheight_vehicle::aero::AeroError> for Failure {
+    fn from(e: rideheight_vehicle::aero::AeroError) -> Self {
+        AeroStudyError::from(e).into()
+    }
+}
+
+fn load_car(c: &Common) -> Result<GroundEffectCar, Failure> {
+    let mut car = match c.car.strip_prefix("builtin:") {
+        Some(name) => GroundEffectCar::builtin(name).map_err(|e| Failure::input(format!("--car {}: {e}", c.car)))?,
+        None => {
+            let path = std::path::Path::new(&c.car);
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::input(format!("--car {}: cannot read the car file: {e}", c.car)))?;
+            GroundEffectCar::from_toml(&text, path.parent())
+                .map_err(|e| Failure::input(format!("--car {}: {e}", c.car)))?
+        }
+    };
+    if let Some(m) = &c.map {
+        let text = std::fs::read_to_string(m).map_err(|e| Failure::input(format!("--map {}: {e}", m.display())))?;
+        let is_toml = m.extension().is_some_and(|x| x == "toml");
+        let g = if is_toml {
+            GridMap::from_toml(&text)
+        } else {
+            GridMap::from_csv(&text)
+        }
+        .map_err(|e| Failure::input(format!("--map {}: {e}", m.display())))?;
+        car.map = AeroMap::Grid(g);
+    }
+    Ok(car)
+}
+
+fn speed_list(s: &Speeds) -> Result<Vec<f64>, Failure> {
+    let lo = positive("speed-min", &s.speed_min, Dimension::Speed)?;
+    let hi = positive("speed-max", &s.speed_max, Dimension::Speed)?;
+    Ok(speed_grid(lo, hi, s.points)?)
+}
+
+fn bryson(text: &str) -> Result<[f64; 3], Failure> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(Failure::input(format!(
+            "--bryson {text:?}: give three values, c.p. ride height, pitch and force, e.g. \"2 mm,0.1 deg,3 kN\""
+        )));
+    }
+    Ok([
+        positive("bryson", parts[0], Dimension::Length)?,
+        positive("bryson", parts[1], Dimension::Angle)?,
+        positive("bryson", parts[2], Dimension::Force)?,
+    ])
+}
+
+fn print(text: &str) -> Result<(), Failure> {
+    use std::io::Write as _;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(Failure::compute(format!("writing to standard output: {e}")))
+        }
+        _ => Ok(()),
+    }
+}
+
+fn pretty(v: &serde_json::Value) -> String {
+    format!("{}\n", serde_json::to_string_pretty(v).expect("serializable"))
+}
+
+/// Runs an `aero` command.
+pub fn run(c: AeroCommand) -> Result<(), Failure> {
+    match c {
+        AeroCommand::Show(a) => show(a),
+        AeroCommand::Trim(a) => trim(a),
+        AeroCommand::Stability(a) => stability(a),
+        AeroCommand::Porpoise(a) => porpoise_cmd(a),
+    }
+}
+
+fn show(a: ShowArgs) -> Result<(), Failure> {
+    let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let car = load_car(&a.common)?;
+    let r = car.map.reference();
+    let s = car
+        .map
+        .sample(car.static_ride_height, r.speed, car.air_density, Default::default());
+    let json = json!({
+        "car": car.car.name,
+        "map": car.map.describe(),
+        "reference_speed": r.speed,
+        "reference_density": r.density,
+        "air_density": car.air_density,
+        "static_ride_height_front": car.static_ride_height[0],
+        "static_ride_height_rear": car.static_ride_height[1],
+        "at_static_ride_heights_and_reference_speed": {"downforce_front": s.force[0], "downforce_rear": s.force[1], "stiffness": s.stiffness},
+        "model": car.map,
+    });
+    if let Some(d) = &dest {
+        let dir = write_dir(d, |p| report::write_show(&car, &json, p))?;
+        eprintln!("wrote {}", dir.join("aero-show.html").display());
+    }
+    if a.common.json {
+        return print(&pretty(&json));
+    }
+    let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
+    if let Some(src) = car.sources() {
+        t.push_str(src);
+        t.push('\n');
+    }
+    t.push_str(&format!(
+        "static ride heights at rest: front {:.2} mm, rear {:.2} mm (c.p. {:.2} mm)\nat rest heights and {:.2} m/s: downforce front {:.1} N, rear {:.1} N; stiffness dD_i/dh_j [[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]] N/m\n",
+        car.static_ride_height[0] * 1e3,
+        car.static_ride_height[1] * 1e3,
+        car.h_cp(car.static_ride_height) * 1e3,
+        r.speed,
+        s.force[0],
+        s.force[1],
+        s.stiffness[0][0],
+        s.stiffness[0][1],
+        s.stiffness[1][0],
+        s.stiffness[1][1]
+    ));
+    print(&t)
+}
+
+fn trim_json(sw: &TrimSweep) -> serde_json::Value {
+    json!({
+        "speeds": sw.points,
+        "bottoming_speed": sw.bottoming_speed,
+        "divergence_speed": sw.divergence_speed,
+        "stopped": sw.stopped,
+        "units": {"speed": "m/s", "ride_height_*": "m", "downforce_*": "N"},
+    })
+}
+
+fn trim(a: SweepArgs) -> Result<(), Failure> {
+    let speeds = speed_list(&a.speeds)?;
+    let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let car = load_car(&a.common)?;
+    let sw = trim_sweep(&car, &speeds)?;
+    let json = trim_json(&sw);
+    if let Some(d) = &dest {
+        let dir = write_dir(d, |p| report::write_trim(&car, &sw, &json, p))?;
+        eprintln!("wrote {}", dir.join("aero-trim.html").display());
+    }
+    if a.common.json {
+        return print(&pretty(&json));
+    }
+    let mut t = format!(
+        "{}\nmap: {}\n  speed (m/s)   h_f (mm)   h_r (mm)  h_cp (mm)     D_f (N)     D_r (N)  flow\n",
+        car.car.name,
+        car.map.describe()
+    );
+    for p in &sw.points {
+        t.push_str(&format!(
+            "  {:11.2} {:10.3} {:10.3} {:10.3} {:11.1} {:11.1}  {:?}{}{}\n",
+            p.speed,
+            p.ride_height_front * 1e3,
+            p.ride_height_rear * 1e3,
+            p.ride_height_cp * 1e3,
+            p.downforce_front,
+            p.downforce_rear,
+            p.flow,
+            if p.flow_consistent { "" } else { " (no steady flow)" },
+            if p.floor_contact { ", floor on the track" } else { "" }
+        ));
+    }
+    let o = |v: Option<f64>| v.map_or("none in range".into(), |x| format!("{x:.3} m/s"));
+    t.push_str(&format!(
+        "bottoming speed: {}\ndivergence speed: {}\n",
+        o(sw.bottoming_speed),
+        o(sw.divergence_speed)
+    ));
+    if let Some(s) = &sw.stopped {
+        t.push_str(&format!("note: {s}\n"));
+    }
+    print(&t)
+}
+
+/// The passive and active stability curves over the trims of a sweep.
+fn curves(
+    car: &GroundEffectCar,
+    sw: &TrimSweep,
+    design_speed: f64,
+    b: [f64; 3],
+) -> Result<(StabilityCurve, FixedGains, StabilityCurve), Failure> {
+    let rest = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
+    let td = continue_to(car, &rest, design_speed, [0.0; 2])?;
+    let g = design_fixed(car, &td, b)?;
+    let p = stability_curve(car, sw, None, "passive")?;
+    let label = format!("active (LQR at {design_speed:.1} m/s, fixed gains)");
+    let act = stability_curve(car, sw, Some(&g), &label)?;
+    Ok((p, g, act))
+}
+
+fn curve_json(c: &StabilityCurve) -> serde_json::Value {
+    json!({
+        "label": c.label,
+        "divergence_speed": c.divergence_speed(),
+        "hopf_speed": c.hopf_speed(),
+        "hopf_frequency": c.hopf_frequency(),
+        "hopf": c.hopf,
+        "divergence": c.divergence,
+        "unstable_at_lowest_speed": c.unstable_at_lowest_speed,
+        "speeds": c.speeds,
+    })
+}
+
+fn stability(a: StabilityArgs) -> Result<(), Failure> {
+    let speeds = speed_list(&a.speeds)?;
+    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
+    let b = bryson(&a.bryson)?;
+    let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let car = load_car(&a.common)?;
+    let prog = crate::progress::Progress::new(
+        "aero stability: trims, eigenvalues, crossings",
+        None,
+        speeds.len() > 400,
+    );
+    let sw = trim_sweep(&car, &speeds)?;
+    let (p, g, act) = curves(&car, &sw, vd, b)?;
+    prog.finish();
+    let mut json = curve_json(&p);
+    json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
+    json["active"] = curve_json(&act);
+    json["active"]["gains"] = serde_json::to_value(&g).expect("serializable");
+    json["trim_stopped"] = json!(sw.stopped);
+    if let Some(d) = &dest {
+        let dir = write_dir(d, |pth| report::write_stability(&car, &[&p, &act], &json, pth))?;
+        eprintln!("wrote {}", dir.join("aero-stability.html").display());
+    }
+    if a.common.json {
+        return print(&pretty(&json));
+    }
+    let mut t = format!(
+        "{}\nmap: {}\nspeeds {:.1} … {:.1} m/s ({} points)\n",
+        car.car.name,
+        car.map.describe(),
+        speeds[0],
+        speeds[speeds.len() - 1],
+        speeds.len()
+    );
+    for c in [&p, &act] {
+        t.push_str(&format!("{}:\n", c.label));
+        if c.unstable_at_lowest_speed {
+            t.push_str("  unstable already at the lowest speed\n");
+        }
+        match &c.divergence {
+            Some(d) => t.push_str(&format!(
+                "  divergence speed {:.3} m/s ({} mode)\n",
+                d.speed, d.mode.name
+            )),
+            None => t.push_str("  divergence speed: none in range\n"),
+        }
+        match &c.hopf {
+            Some(h) => t.push_str(&format!(
+                "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {} (heave {:.0} %, pitch {:.0} %, pitch phase {:.0}°)\n",
+                h.speed,
+                h.frequency,
+                h.eigenvalue[0],
+                h.eigenvalue[1],
+                h.mode.name,
+                h.mode.heave * 100.0,
+                h.mode.pitch * 100.0,
+                h.mode.pitch_phase.to_degrees()
+            )),
+            None => t.push_str("  Hopf speed: none in range\n"),
+        }
+    }
+    print(&t)
+}
+
+fn parse_pair(text: &str) -> Result<(usize, usize), Failure> {
+    let v: Vec<usize> = text
+        .split([',', 'x', '×'])
+        .map(|s| s.trim().parse::<usize>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            Failure::input(format!(
+                "--map-size {text:?}: write two counts, speeds,ride heights (e.g. 40,40), or 0,0"
+            ))
+        })?;
+    match v[..] {
+        [a, b] if (a == 0) == (b == 0) && a != 1 && b != 1 => Ok((a, b)),
+        _ => Err(Failure::input(format!(
+            "--map-size {text:?}: two counts of 2 or more (or 0,0 for no map)"
+        ))),
+    }
+}
+
+fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
+    let speeds = speed_list(&a.speeds)?;
+    let step = positive("step", &a.step, Dimension::Time)?;
+    let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
+    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
+    let b = bryson(&a.bryson)?;
+    let (nm, nh) = parse_pair(&a.map_size)?;
+    let off = positive("offset", &a.offset, Dimension::Length)?;
+    let opts = RunOptions {
+        step,
+        duration: dwell,
+        kick: 1e-3,
+    };
+    opts.check()?;
+    if nm * nh > porpoise::MAX_CELLS {
+        return Err(Failure::input(format!(
+            "--map-size {}: {} cells; at most {} (40 × 40)",
+            a.map_size,
+            nm * nh,
+            porpoise::MAX_CELLS
+        )));
+    }
+    let v_run = a
+        .speed
+        .as_deref()
+        .map(|s| positive("speed", s, Dimension::Speed))
+        .transpose()?;
+    let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let car = load_car(&a.common)?;
+    let sw = trim_sweep(&car, &speeds)?;
+    let (p, g, _) = curves(&car, &sw, vd, b)?;
+    let v_run = v_run.unwrap_or_else(|| {
+        p.hopf_speed()
+            .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))
+    });
+    let rest = rideheight_vehicle::aero::trim::trim(&car, 0.0, [0.0; 2], [0.0; 4])?;
+    let t_run = continue_to(&car, &rest, v_run, [0.0; 2])?;
+    let (rp, tp) = porpoise::run(&car, &t_run, None, &opts)?;
+    let (ra, ta) = porpoise::run(&car, &t_run, Some(&g), &opts)?;
+    let trims: Vec<_> = sw.points.iter().map(|q| q.trim.clone()).collect();
+    let prog = crate::progress::Progress::new("aero porpoise: bifurcation sweeps", None, true);
+    let bp: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, None, &opts)?;
+    let ba: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, Some(&g), &opts)?;
+    prog.finish();
+    let map: Option<Vec<MapCell>> = if nm > 0 {
+        let ms: Vec<f64> = speed_grid(speeds[0], speeds[speeds.len() - 1], nm)?;
+        let offs: Vec<f64> = (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect();
+        let prog = crate::progress::Progress::new("aero porpoise: porpoising map", Some((nm * nh) as u64), true);
+        let r = porpoise::porpoising_map(&car, &ms, &offs, Some(&g), &opts, &|k, _| prog.set(k as u64))?;
+        prog.finish();
+        Some(r)
+    } else {
+        None
+    };
+    let per_speed = |steps: &[SweepStep], dir: &str| -> Vec<serde_json::Value> {
+        steps
+            .iter()
+            .filter(|s| s.direction == dir)
+            .map(|s| json!({"speed": s.result.speed, "amplitude": s.result.amplitude, "frequency": s.result.frequency, "outcome": s.result.outcome, "late_peak_to_peak": s.result.late_peak_to_peak, "contact_fraction": s.result.contact_fraction, "stalled_fraction": s.result.stalled_fraction, "saturated_fraction": s.result.saturated_fraction, "flow": s.flow}))
+            .collect()
+    };
+    let onset = |steps: &[SweepStep], dir: &str| -> Option<f64> {
+        let v: Vec<&SweepStep> = steps
+            .iter()
+            .filter(|s| s.direction == dir && s.result.amplitude > 0.0)
+            .collect();
+        match dir {
+            "up" => v.iter().map(|s| s.result.speed).reduce(f64::min),
+            _ => v.iter().map(|s| s.result.speed).reduce(f64::min),
+        }
+    };
+    let json = json!({
+        "units": {"speed": "m/s", "amplitude": "m (peak-to-peak c.p. ride height in the limit cycle, 0 if none)", "frequency": "Hz"},
+        "options": opts,
+        "passive_hopf_speed": p.hopf_speed(),
+        "speeds": per_speed(&bp, "up"),
+        "speeds_down": per_speed(&bp, "down"),
+        "onset_speed_up": onset(&bp, "up"),
+        "lowest_porpoising_speed_down": onset(&bp, "down"),
+        "active": {"design_speed": vd, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up")},
+        "run": {"speed": v_run, "passive": rp, "active": ra},
+        "map": map,
+    });
+    if let Some(d) = &dest {
+        let summary = vec![
+            (
+                "passive: hopf_speed".into(),
+                p.hopf_speed().map_or("none in range".into(), |v| format!("{v:.3}")),
+                "m/s".into(),
+                "linear stability (aero stability)".into(),
+            ),
+            (
+                "passive: onset, speed up".into(),
+                onset(&bp, "up").map_or("none".into(), |v| format!("{v:.2}")),
+                "m/s".into(),
+                "lowest speed of a limit cycle on the way up".into(),
+            ),
+            (
+                "passive: lowest limit cycle, speed down".into(),
+                onset(&bp, "down").map_or("none".into(), |v| format!("{v:.2}")),
+                "m/s".into(),
+                "lowest speed of a limit cycle on the way down".into(),
+            ),
+            (
+                "active: onset, speed up".into(),
+                onset(&ba, "up").map_or("none".into(), |v| format!("{v:.2}")),
+                "m/s".into(),
+                "with its force limits and actuator bandwidth".into(),
+            ),
+            (
+                format!("run at {v_run:.2} m/s: passive amplitude"),
+                format!("{:.3}", rp.amplitude * 1e3),
+                "mm".into(),
+                format!("{:?}, {:.3} Hz", rp.outcome, rp.frequency),
+            ),
+            (
+                format!("run at {v_run:.2} m/s: active amplitude"),
+                format!("{:.3}", ra.amplitude * 1e3),
+                "mm".into(),
+                format!("{:?}, {:.3} Hz", ra.outcome, ra.frequency),
+            ),
+        ];
+        let res = PorpoiseResults {
+            speed: v_run,
+            traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
+            sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
+            map: map.as_deref(),
+            summary,
+        };
+        let dir = write_dir(d, |pth| report::write_porpoise(&car, &res, &json, pth))?;
+        eprintln!("wrote {}", dir.join("aero-porpoise.html").display());
+    }
+    if a.common.json {
+        return print(&pretty(&json));
+    }
+    let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
+    t.push_str(&format!(
+        "run at {v_run:.2} m/s, {dwell} s: passive {:?}, amplitude {:.3} mm at {:.3} Hz (floor contact {:.0} %, stalled {:.0} %); active {:?}, amplitude {:.3} mm (saturated {:.0} %)\n",
+        rp.outcome, rp.amplitude * 1e3, rp.frequency, rp.contact_fraction * 100.0, rp.stalled_fraction * 100.0, ra.outcome, ra.amplitude * 1e3, ra.saturated_fraction * 100.0
+    ));
+    t.push_str("bifurcation (peak-to-peak c.p. ride height, mm):\n  speed (m/s)  passive up  passive down  active up  active down\n");
+    let n = trims.len();
+    for i in 0..n {
+        let amp = |s: &[SweepStep], k: usize| s[k].result.amplitude * 1e3;
+        t.push_str(&format!(
+            "  {:11.2} {:11.3} {:13.3} {:10.3} {:12.3}\n",
+            trims[i].speed,
+            amp(&bp, i),
+            amp(&bp, 2 * n - 1 - i),
+            amp(&ba, i),
+            amp(&ba, 2 * n - 1 - i)
+        ));
+    }
+    if let Some(m) = &map {
+        let count = |f: &dyn Fn(&MapCell) -> bool| m.iter().filter(|c| f(c)).count();
+        t.push_str(&format!(
+            "porpoising map: {} cells; porpoising passive {}, active {}\n",
+            m.len(),
+            count(&|c| c.passive.as_ref().is_some_and(|r| r.amplitude > 0.0)),
+            count(&|c| c.active.as_ref().is_some_and(|r| r.amplitude > 0.0))
+        ));
+    }
+    print(&t)
+}

@@ -1,0 +1,94 @@
+//! `rideheight aero …` end to end: the JSON fields scripts rely on, the pages written, and
+//! bad input refused with one line and exit code 2 before any work.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rideheight"))
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let o = bin().args(args).arg("--json").arg("--quiet").output().unwrap();
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn trim_and_stability_print_their_named_fields() {
+    let t = json(&["aero", "trim", "--points", "10"]);
+    let p = &t["speeds"][3];
+    for k in [
+        "speed",
+        "ride_height_front",
+        "ride_height_rear",
+        "downforce_front",
+        "downforce_rear",
+    ] {
+        assert!(p[k].is_number(), "{k}: {p}");
+    }
+    assert!(t.get("bottoming_speed").is_some() && t.get("divergence_speed").is_some());
+    let s = json(&["aero", "stability", "--points", "10"]);
+    assert!(
+        s["hopf_speed"].as_f64().is_some_and(|v| (70.0..85.0).contains(&v)),
+        "{}",
+        s["hopf_speed"]
+    );
+    assert!(s["hopf_frequency"].is_number());
+    assert!(s["divergence_speed"].is_null());
+    assert!(
+        s["speeds"][0]["eigenvalues"][0]
+            .as_array()
+            .is_some_and(|e| e.len() == 2)
+    );
+    assert!(s["active"]["hopf_speed"].is_null());
+}
+
+#[test]
+fn every_command_writes_its_page() {
+    let d = tempfile::tempdir().unwrap();
+    for (cmd, extra) in [
+        ("show", vec![]),
+        ("trim", vec!["--points", "8"]),
+        ("stability", vec!["--points", "8"]),
+        ("porpoise", vec!["--points", "4", "--map-size", "3,2", "--dwell", "2 s"]),
+    ] {
+        let out = d.path().join(cmd);
+        let o = bin()
+            .args(["aero", cmd, "--quiet", "--out"])
+            .arg(&out)
+            .args(&extra)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{cmd}: {}", String::from_utf8_lossy(&o.stderr));
+        let page = std::fs::read_to_string(out.join(format!("aero-{cmd}.html"))).unwrap();
+        roxmltree::Document::parse(page.trim_start_matches("<!DOCTYPE html>")).unwrap();
+        assert!(page.contains("<svg"), "{cmd}: no inline figure");
+        assert!(out.join(format!("aero-{cmd}.json")).exists());
+    }
+}
+
+#[test]
+fn bad_input_is_one_line_and_exit_2() {
+    let d = tempfile::tempdir().unwrap();
+    let gap = d.path().join("gap.csv");
+    std::fs::write(
+        &gap,
+        "# reference_speed = 60 m/s\nride_height_front (mm),ride_height_rear (mm),downforce_front (N),downforce_rear (N)\n10,20,1,2\n10,30,1,2\n20,20,1,2\n",
+    )
+    .unwrap();
+    let g = gap.display().to_string();
+    for (args, needle) in [
+        (vec!["aero", "trim", "--points", "5000"], "speed points"),
+        (vec!["aero", "show", "--map", g.as_str()], "gap"),
+        (vec!["aero", "trim", "--car", "builtin:nothing"], "built-in car"),
+        (vec!["aero", "porpoise", "--step", "5 ms"], "step"),
+        (vec!["aero", "porpoise", "--map-size", "41,40"], "1640"),
+        (vec!["aero", "stability", "--speed-min", "-3 m/s"], "speed-min"),
+    ] {
+        let o = bin().args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

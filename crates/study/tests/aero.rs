@@ -1,0 +1,195 @@
+//! The aero studies against independent references: the paper's gains through the linear
+//! map, closed-form divergence and bottoming speeds, the Hopf crossing checked on the
+//! eigenvalues either side, limit cycles above and not below it, hysteresis of the sweep.
+
+use rideheight_control::{Weights, design_lqr_feedforward};
+use rideheight_study::aero::porpoise::{Outcome, RunOptions, bifurcation, porpoising_map, run};
+use rideheight_study::aero::stability::{DEFAULT_BRYSON, design_fixed, stability_curve, system_matrix};
+use rideheight_study::aero::trim::{continue_to, trim_sweep};
+use rideheight_study::aero::{AeroStudyError, speed_grid};
+use rideheight_vehicle::aero::linearise::linearise;
+use rideheight_vehicle::aero::trim::trim;
+use rideheight_vehicle::aero::{AeroMap, GroundEffectCar};
+use rideheight_vehicle::{HalfCarParams, halfcar};
+
+/// The paper's regulator at ρ = 1e6 designed on the linear map's model: the 60-digit
+/// reference gains of ../shared/paper/NOTES.md to 1e-9, as on today's model.
+#[test]
+fn the_papers_gains_through_the_linear_map() {
+    let p = HalfCarParams::march_83c();
+    let car = GroundEffectCar::paper_linear(&p);
+    let t = trim(&car, p.speed, [0.0; 2], [0.0; 4]).unwrap();
+    let lin = linearise(&car, &t, true);
+    let w = Weights::rho(1e6, 2, 2);
+    let reg = design_lqr_feedforward(&lin.sys, &halfcar::road_filter(&p), &w).unwrap();
+    let today = design_lqr_feedforward(&halfcar::model(&p), &halfcar::road_filter(&p), &w).unwrap();
+    let reference = [
+        [-42541.7793206474, -4706.2049475787, 6802.9302656352, 134.0791959156],
+        [-65574.0926477656, -7042.1132599004, 12307.8277829607, 1884.0335045495],
+    ];
+    for (i, row) in reference.iter().enumerate() {
+        for (k, &j) in [2usize, 3, 6, 7].iter().enumerate() {
+            let (g, r) = (reg.f1[(i, j)], row[k]);
+            assert!((g - r).abs() < 1e-9 * r.abs(), "F1[{i},{j}] = {g}, reference {r}");
+            assert!((g - today.f1[(i, j)]).abs() < 1e-10 * r.abs());
+        }
+        for j in [0usize, 1, 4, 5] {
+            assert_eq!(reg.f1[(i, j)], 0.0, "the tyre states get no gain");
+        }
+    }
+}
+
+/// Divergence where det K_s = 0, closed form σ = 1/(k_a·cᵀK_0⁻¹c) (as in the vehicle test,
+/// written again here): the real eigenvalue's crossing found by the stability sweep.
+#[test]
+fn the_divergence_speed_is_the_closed_form() {
+    let mut p = HalfCarParams::march_83c_active();
+    p.k_sf = 2.0e5;
+    p.k_sr = 2.0e5;
+    let car = GroundEffectCar::paper_linear(&p);
+    let s = |k_s: f64, k_t: f64| k_s * k_t / (k_s + k_t);
+    let (kf, kr) = (s(p.k_sf, p.k_f), s(p.k_sr, p.k_r));
+    let d = p.p_f - p.l_f;
+    let (a, b, c) = (
+        kf + kr,
+        kf * p.l_f - kr * p.l_r,
+        kf * p.l_f * p.l_f + kr * p.l_r * p.l_r,
+    );
+    // cᵀK_0⁻¹c with c = (1, −d), K_0 = [[a, b], [b, c]].
+    let q = (c + 2.0 * b * d + a * d * d) / (a * c - b * b);
+    let v_div = p.speed / (p.k_a * q).sqrt();
+    let speeds = speed_grid(0.5 * v_div, 1.5 * v_div, 11).unwrap();
+    let sw = trim_sweep(&car, &speeds).unwrap();
+    assert!(
+        (sw.divergence_speed.unwrap() - v_div).abs() < 1e-8 * v_div,
+        "{:?} vs {v_div}",
+        sw.divergence_speed
+    );
+    let st = stability_curve(&car, &sw, None, "passive").unwrap();
+    let dv = st.divergence.as_ref().expect("a divergence in range");
+    assert!((dv.speed - v_div).abs() < 1e-8 * v_div, "{} vs {v_div}", dv.speed);
+    assert_eq!(dv.frequency, 0.0);
+}
+
+/// Bottoming of a map without stiffness (k_a = 0: the trim is linear in σ = (V/V_ref)²):
+/// the lowest ride height reaches zero at σ* = −h_0/(∂h/∂σ), from the trim at σ = 1.
+#[test]
+fn the_bottoming_speed_is_the_closed_form() {
+    let mut p = HalfCarParams::march_83c_active();
+    p.k_sf = 1.5e5;
+    p.k_sr = 1.5e5;
+    p.stroke_limit = [None; 2];
+    let mut car = GroundEffectCar::paper_linear(&p);
+    if let AeroMap::Linear(m) = &mut car.map {
+        m.k_a = 0.0;
+        m.d_0 = 9000.0;
+    }
+    // At σ = 1/4, clear of the track.
+    let t1 = trim(&car, 0.5 * p.speed, [0.0; 2], [0.0; 4]).unwrap();
+    assert!(!t1.floor_contact);
+    let h0 = car.static_ride_height;
+    let slope = [(t1.ride_height[0] - h0[0]) / 0.25, (t1.ride_height[1] - h0[1]) / 0.25];
+    let sigma = (0..2)
+        .map(|i| -h0[i] / slope[i])
+        .filter(|s| *s > 0.0)
+        .fold(f64::INFINITY, f64::min);
+    let v_b = p.speed * sigma.sqrt();
+    let sw = trim_sweep(&car, &speed_grid(0.3 * v_b, 1.3 * v_b, 9).unwrap()).unwrap();
+    let b = sw.bottoming_speed.expect("bottoming in range");
+    assert!((b - v_b).abs() < 1e-8 * v_b, "{b} vs {v_b}");
+}
+
+/// At the Hopf speed the crossing pair sits on the axis; either side of it, the eigenvalues
+/// computed afresh from the linearisation say stable below, unstable above.
+#[test]
+fn the_hopf_crossing_is_where_the_eigenvalues_say() {
+    let car = GroundEffectCar::ground_effect();
+    let sw = trim_sweep(&car, &speed_grid(40.0, 100.0, 13).unwrap()).unwrap();
+    let st = stability_curve(&car, &sw, None, "passive").unwrap();
+    let h = st.hopf.as_ref().expect("the built-in car has a Hopf speed in range");
+    assert!(h.eigenvalue[0].abs() < 1e-6 * h.eigenvalue[1], "{:?}", h.eigenvalue);
+    assert!((h.frequency - h.eigenvalue[1] / (2.0 * std::f64::consts::PI)).abs() < 1e-12);
+    let rest = trim(&car, 0.0, [0.0; 2], [0.0; 4]).unwrap();
+    let abscissa = |v: f64| {
+        let t = continue_to(&car, &rest, v, [0.0; 2]).unwrap();
+        let (a, _) = system_matrix(&car, &t, None);
+        rideheight_equations::spectral_abscissa(&a).unwrap()
+    };
+    assert!(abscissa(h.speed * (1.0 - 1e-4)) < 0.0);
+    assert!(abscissa(h.speed * (1.0 + 1e-4)) > 0.0);
+    assert!((h.mode.heave + h.mode.pitch - 1.0).abs() < 1e-12);
+    assert!(h.mode.heave > 0.25, "{:?}", h.mode);
+}
+
+/// Below the Hopf speed a small perturbation decays; above it the car porpoises; the
+/// up-sweep and the down-sweep differ (the built-in floor's Hopf is subcritical, with stall
+/// hysteresis): a speed where the rising car is still and the falling car porpoises.
+#[test]
+fn porpoising_above_the_hopf_speed_and_hysteresis_of_the_sweep() {
+    let car = GroundEffectCar::ground_effect();
+    let sw = trim_sweep(&car, &speed_grid(56.0, 92.0, 10).unwrap()).unwrap();
+    let st = stability_curve(&car, &sw, None, "passive").unwrap();
+    let vh = st.hopf_speed().unwrap();
+    let rest = trim(&car, 0.0, [0.0; 2], [0.0; 4]).unwrap();
+    let o = RunOptions {
+        duration: 20.0,
+        kick: 1e-4,
+        ..RunOptions::default()
+    };
+    let below = continue_to(&car, &rest, 0.95 * vh, [0.0; 2]).unwrap();
+    let (r, _) = run(&car, &below, None, &o).unwrap();
+    assert_eq!(r.outcome, Outcome::Decays, "{r:?}");
+    let above = continue_to(&car, &rest, 1.05 * vh, [0.0; 2]).unwrap();
+    let (r, _) = run(&car, &above, None, &o).unwrap();
+    assert_eq!(r.outcome, Outcome::LimitCycle, "{r:?}");
+    assert!(r.amplitude > 1e-3 && r.frequency > 1.0, "{r:?}");
+    // The active car with its limits holds the same speed.
+    let g = design_fixed(&car, &sw.points[0].trim, DEFAULT_BRYSON).unwrap();
+    let (ra, _) = run(&car, &above, Some(&g), &o).unwrap();
+    assert_eq!(ra.outcome, Outcome::Decays, "{ra:?}");
+    let trims: Vec<_> = sw.points.iter().map(|p| p.trim.clone()).collect();
+    let steps = bifurcation(
+        &car,
+        &trims,
+        None,
+        &RunOptions {
+            duration: 6.0,
+            ..RunOptions::default()
+        },
+    )
+    .unwrap();
+    let n = trims.len();
+    let differ = (0..n).any(|i| steps[i].result.amplitude == 0.0 && steps[2 * n - 1 - i].result.amplitude > 1e-3);
+    assert!(
+        differ,
+        "{:?}",
+        steps
+            .iter()
+            .map(|s| (s.direction, s.result.speed, s.result.amplitude))
+            .collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn work_beyond_the_limits_is_refused_before_it_starts() {
+    let car = GroundEffectCar::ground_effect();
+    let bad = RunOptions {
+        step: 3e-3,
+        ..RunOptions::default()
+    };
+    let t = trim(&car, 50.0, [0.0; 2], [0.0; 4]).unwrap();
+    assert!(matches!(run(&car, &t, None, &bad), Err(AeroStudyError::Invalid { .. })));
+    let long = RunOptions {
+        duration: 2000.0,
+        ..RunOptions::default()
+    };
+    assert!(matches!(
+        run(&car, &t, None, &long),
+        Err(AeroStudyError::Invalid { .. })
+    ));
+    let speeds: Vec<f64> = (0..41).map(|i| 10.0 + i as f64).collect();
+    let offs: Vec<f64> = (0..40).map(|i| i as f64 * 1e-4).collect();
+    let e = porpoising_map(&car, &speeds, &offs, None, &RunOptions::default(), &|_, _| ()).unwrap_err();
+    assert!(e.to_string().contains("1640 cells"), "{e}");
+    assert!(speed_grid(10.0, 100.0, 2001).is_err());
+}
