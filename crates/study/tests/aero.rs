@@ -193,3 +193,104 @@ fn work_beyond_the_limits_is_refused_before_it_starts() {
     assert!(e.to_string().contains("1640 cells"), "{e}");
     assert!(speed_grid(10.0, 100.0, 2001).is_err());
 }
+
+/// A map built for a supercritical Hopf: the c.p. downforce `D = 10 kN + K·w·tanh((h_cp −
+/// h_0)/w)` (a positive aero stiffness `K` that is largest at `h_0` and weakens away from it,
+/// so that a larger oscillation sees less of it on average), tabulated on a 1 mm grid, with a
+/// 3 m lag length, and `h_0` moved onto the trim at the Hopf speed (a fixed point, five
+/// passes).
+fn supercritical_car() -> (GroundEffectCar, f64) {
+    use rideheight_vehicle::aero::grid::GridMap;
+    use rideheight_vehicle::aero::map::AeroReference;
+    let make = |h0: f64| {
+        let mut car = GroundEffectCar::ground_effect();
+        let (pf, pr) = (car.car.p_f, car.car.p_r);
+        let l = pf + pr;
+        let (k, w) = (2.0e5, 0.004);
+        let ax: Vec<f64> = (0..=80).map(|i| i as f64 * 1e-3).collect();
+        let (mut f, mut r) = (Vec::new(), Vec::new());
+        for &a in &ax {
+            for &b in &ax {
+                let d = 10e3 + k * w * (((pr * a + pf * b) / l - h0) / w).tanh();
+                f.push(d * pr / l);
+                r.push(d * pf / l);
+            }
+        }
+        let reference = AeroReference {
+            speed: 89.408,
+            density: 1.225,
+        };
+        car.map = AeroMap::Grid(GridMap::new(ax.clone(), ax, f, r, reference).unwrap());
+        car.lag_length = Some(3.0);
+        car
+    };
+    let mut h0 = 0.031;
+    for _ in 0..5 {
+        let car = make(h0);
+        let sw = trim_sweep(&car, &speed_grid(20.0, 120.0, 21).unwrap()).unwrap();
+        let st = stability_curve(&car, &sw, None, "passive").unwrap();
+        let vh = st.hopf_speed().expect("a Hopf speed");
+        let rest = trim(&car, 0.0, [0.0; 2], [0.0; 4]).unwrap();
+        h0 = continue_to(&car, &rest, vh, [0.0; 2]).unwrap().ride_height_cp;
+    }
+    let car = make(h0);
+    let sw = trim_sweep(&car, &speed_grid(20.0, 120.0, 21).unwrap()).unwrap();
+    let vh = stability_curve(&car, &sw, None, "passive")
+        .unwrap()
+        .hopf_speed()
+        .unwrap();
+    (car, vh)
+}
+
+/// Past a supercritical Hopf the limit cycle's amplitude grows like the square root of the
+/// distance in speed (log-log slope 1/2, fitted over 0.5 %, 1 %, 2 % past onset) and its
+/// frequency tends to the crossing eigenvalue's; below it a small perturbation decays.
+#[test]
+fn supercritical_hopf_amplitude_grows_like_the_square_root() {
+    let (car, vh) = supercritical_car();
+    let sw = trim_sweep(&car, &speed_grid(0.5 * vh, 1.5 * vh, 3).unwrap()).unwrap();
+    let st = stability_curve(&car, &sw, None, "passive").unwrap();
+    let f_hopf = st.hopf_frequency().unwrap();
+    let rest = trim(&car, 0.0, [0.0; 2], [0.0; 4]).unwrap();
+    let o = RunOptions {
+        duration: 400.0,
+        kick: 2e-3,
+        step: 1e-3,
+    };
+    let mut pts = Vec::new();
+    let mut freqs = Vec::new();
+    for eps in [0.005, 0.01, 0.02] {
+        let t = continue_to(&car, &rest, vh * (1.0 + eps), [0.0; 2]).unwrap();
+        let (r, _) = run(&car, &t, None, &o).unwrap();
+        assert_eq!(r.outcome, Outcome::LimitCycle, "{eps}: {r:?}");
+        assert_eq!(r.contact_fraction, 0.0);
+        pts.push((f64::ln(eps), r.amplitude.ln()));
+        freqs.push(r.frequency);
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let slope =
+        pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / pts.iter().map(|p| (p.0 - mx).powi(2)).sum::<f64>();
+    assert!((slope - 0.5).abs() < 0.06, "log-log slope {slope}");
+    assert!((freqs[0] - f_hopf).abs() < 1e-3 * f_hopf, "{freqs:?} vs {f_hopf}");
+    assert!(
+        (freqs[0] - f_hopf).abs() <= (freqs[2] - f_hopf).abs(),
+        "{freqs:?} vs {f_hopf}"
+    );
+    let below = continue_to(&car, &rest, 0.97 * vh, [0.0; 2]).unwrap();
+    let (r, _) = run(
+        &car,
+        &below,
+        None,
+        &RunOptions {
+            duration: 60.0,
+            kick: 1e-4,
+            step: 1e-3,
+        },
+    )
+    .unwrap();
+    assert_eq!(r.outcome, Outcome::Decays, "{r:?}");
+}

@@ -12,6 +12,7 @@
 //! air_density = "1.225 kg/m^3"         # optional (default: the map's reference density)
 //! floor_contact_stiffness = "5000 N/mm"   # optional: the skid block on the track (default 10·k_f)
 //! floor_contact_damping = "5000 N*s/m"    # optional (default 5000 N·s/m)
+//! lag_length = "3 m"   # optional, for a map without its own lag: τ = lag_length/V
 //! map = "floor"        # "floor" (the [aero.floor] table), "linear" (the paper's k_a at the c.p.),
 //!                      # or a map file, CSV or TOML (grid::GridMap), relative to the car file
 //!
@@ -58,6 +59,9 @@ pub struct GroundEffectCar {
     pub floor_contact_stiffness: f64,
     /// Damping of that contact (N·s/m), acting only while in contact and compressing.
     pub floor_contact_damping: f64,
+    /// The aero lag of a map that has none of its own (a tabulated or the linear map), as the
+    /// distance the flow travels in one time constant (m): `τ = lag_length/V` (None: no lag).
+    pub lag_length: Option<f64>,
 }
 
 /// Sources of the built-in ground-effect car, as `aero show` prints them.
@@ -105,6 +109,7 @@ impl GroundEffectCar {
             air_density: ISA_DENSITY,
             floor_contact_stiffness: 10.0 * p.k_f,
             floor_contact_damping: 5000.0,
+            lag_length: None,
         }
     }
 
@@ -140,6 +145,7 @@ impl GroundEffectCar {
         Self {
             floor_contact_stiffness: 10.0 * car.k_f,
             floor_contact_damping: 5000.0,
+            lag_length: None,
             car,
             map: AeroMap::Floor(floor),
             static_ride_height: h,
@@ -150,6 +156,12 @@ impl GroundEffectCar {
     /// Where a built-in car's values come from (`None` for others).
     pub fn sources(&self) -> Option<&'static str> {
         (*self == Self::ground_effect()).then_some(GROUND_EFFECT_SOURCES)
+    }
+
+    /// The aero lag time constant at speed `v` (s): the map's own ([`AeroMap::lag_time`]), or
+    /// `lag_length/v` for a map without one, or none.
+    pub fn lag_time(&self, v: f64) -> Option<f64> {
+        self.map.lag_time(v).or(self.lag_length.map(|l| l / v))
     }
 
     /// The ride height at the centre of pressure from the axles' (m): `(p_r·h_f + p_f·h_r)/l`.
@@ -174,7 +186,8 @@ impl GroundEffectCar {
             }
         };
         let car = HalfCarParams::from_toml(&toml::to_string(&table).expect("a TOML table serializes"))?;
-        const KEYS: [&str; 7] = [
+        const KEYS: [&str; 8] = [
+            "lag_length",
             "static_ride_height_front",
             "static_ride_height_rear",
             "air_density",
@@ -353,6 +366,20 @@ impl GroundEffectCar {
                 "a stiffness greater than zero and a damping of zero or more",
             ));
         }
+        let lag_length = match aero.get("lag_length") {
+            None => None,
+            Some(_) => {
+                let l = num(&aero, "aero", "lag_length", Dimension::Length, None)?;
+                if !(l > 0.0) {
+                    return Err(map_err(
+                        "aero.lag_length",
+                        format!("{l} m"),
+                        "a length greater than zero",
+                    ));
+                }
+                Some(l)
+            }
+        };
         Ok(Self {
             car,
             map,
@@ -360,6 +387,7 @@ impl GroundEffectCar {
             air_density: density,
             floor_contact_stiffness: kc,
             floor_contact_damping: cc,
+            lag_length,
         })
     }
 }

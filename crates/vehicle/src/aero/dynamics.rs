@@ -53,7 +53,7 @@ pub struct Dynamics<'a> {
 impl<'a> Dynamics<'a> {
     /// The car at speed `v`.
     pub fn new(car: &'a GroundEffectCar, v: f64) -> Self {
-        let tau = car.map.lag_time(v);
+        let tau = car.lag_time(v);
         let mut n = 8;
         let aero = tau.map(|_| {
             n += 2;

@@ -53,7 +53,7 @@ pub fn linearise(car: &GroundEffectCar, trim: &Trim, lag: bool) -> AeroLinear {
     let v = trim.speed.max(1e-9);
     let sample = car.map.sample(trim.ride_height, v, car.air_density, trim.flow);
     let k = sample.stiffness;
-    let tau = if lag { car.map.lag_time(v) } else { None };
+    let tau = if lag { car.lag_time(v) } else { None };
     let (lf, lr) = (p.l_f, p.l_r);
     let jac = [[1.0, lf], [1.0, -lr]];
     let mut a = base.a.clone();
