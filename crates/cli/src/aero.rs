@@ -6,7 +6,8 @@ use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
 use rideheight_study::aero::porpoise::{self, MapCell, RunOptions, SweepStep};
 use rideheight_study::aero::report::{self, PorpoiseResults};
-use rideheight_study::aero::stability::{FixedGains, StabilityCurve, design_fixed, stability_curve};
+use rideheight_study::aero::schedule::Schedule;
+use rideheight_study::aero::stability::{DesignModel, FixedGains, StabilityCurve, design_at, stability_curve};
 use rideheight_study::aero::trim::{TrimSweep, continue_to, trim_sweep};
 use rideheight_study::aero::{AeroStudyError, speed_grid};
 use rideheight_vehicle::aero::grid::GridMap;
@@ -97,6 +98,14 @@ pub struct StabilityArgs {
     /// Bryson's rule for the design: acceptable c.p. ride height, pitch and actuator force.
     #[arg(long, default_value = "2 mm,0.1 deg,3 kN")]
     bryson: String,
+    /// The model the designs see: quasi-steady (no lag states: gains on what a controller
+    /// measures) or lagged (the aero lag as states: gains on the lagged downforce too).
+    #[arg(long, default_value = "quasi-steady", value_parser = ["quasi-steady", "lagged"])]
+    design_model: String,
+    /// Also schedule the gains on speed: N design speeds evenly over the range (2 … 50),
+    /// interpolated linearly, checked at every speed of the sweep (0: no schedule).
+    #[arg(long, default_value_t = 0)]
+    schedule: usize,
 }
 
 /// Arguments of `aero porpoise`.
@@ -324,10 +333,11 @@ fn curves(
     sw: &TrimSweep,
     design_speed: f64,
     b: [f64; 3],
+    model: DesignModel,
 ) -> Result<(StabilityCurve, FixedGains, StabilityCurve), Failure> {
     let rest = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
     let td = continue_to(car, &rest, design_speed, [0.0; 2])?;
-    let g = design_fixed(car, &td, b)?;
+    let g = design_at(car, &td, b, model)?;
     let p = stability_curve(car, sw, None, "passive")?;
     let label = format!("active (LQR at {design_speed:.1} m/s, fixed gains)");
     let act = stability_curve(car, sw, Some(&g), &label)?;
@@ -351,6 +361,17 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
     let speeds = speed_list(&a.speeds)?;
     let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
     let b = bryson(&a.bryson)?;
+    let model = if a.design_model == "lagged" {
+        DesignModel::Lagged
+    } else {
+        DesignModel::QuasiSteady
+    };
+    if a.schedule == 1 || a.schedule > 50 {
+        return Err(Failure::input(format!(
+            "--schedule {}: 0 (no schedule) or 2 to 50 design speeds",
+            a.schedule
+        )));
+    }
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let prog = crate::progress::Progress::new(
@@ -359,15 +380,38 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
         speeds.len() > 400,
     );
     let sw = trim_sweep(&car, &speeds)?;
-    let (p, g, act) = curves(&car, &sw, vd, b)?;
+    let (p, g, act) = curves(&car, &sw, vd, b, model)?;
+    let sched = if a.schedule >= 2 {
+        let ds = speed_grid(speeds[0], speeds[speeds.len() - 1], a.schedule)?;
+        let s = Schedule::design(&car, &ds, b, model)?;
+        let c = s.check(&car, &sw)?;
+        Some((s, c))
+    } else {
+        None
+    };
     prog.finish();
     let mut json = curve_json(&p);
     json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
     json["active"] = curve_json(&act);
     json["active"]["gains"] = serde_json::to_value(&g).expect("serializable");
+    json["active"]["design_model"] = json!(model);
     json["trim_stopped"] = json!(sw.stopped);
+    if let Some((s, c)) = &sched {
+        json["scheduled"] = curve_json(c);
+        json["scheduled"]["schedule"] = serde_json::to_value(s).expect("serializable");
+        json["scheduled"]["worst_spectral_abscissa"] = json!(
+            c.speeds
+                .iter()
+                .map(|x| x.spectral_abscissa)
+                .fold(f64::NEG_INFINITY, f64::max)
+        );
+    }
+    let mut all: Vec<&StabilityCurve> = vec![&p, &act];
+    if let Some((_, c)) = &sched {
+        all.push(c);
+    }
     if let Some(d) = &dest {
-        let dir = write_dir(d, |pth| report::write_stability(&car, &[&p, &act], &json, pth))?;
+        let dir = write_dir(d, |pth| report::write_stability(&car, &all, &json, pth))?;
         eprintln!("wrote {}", dir.join("aero-stability.html").display());
     }
     if a.common.json {
@@ -381,7 +425,7 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
         speeds[speeds.len() - 1],
         speeds.len()
     );
-    for c in [&p, &act] {
+    for c in &all {
         t.push_str(&format!("{}:\n", c.label));
         if c.unstable_at_lowest_speed {
             t.push_str("  unstable already at the lowest speed\n");
@@ -393,6 +437,12 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
             )),
             None => t.push_str("  divergence speed: none in range\n"),
         }
+        let worst = c
+            .speeds
+            .iter()
+            .map(|x| x.spectral_abscissa)
+            .fold(f64::NEG_INFINITY, f64::max);
+        t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
         match &c.hopf {
             Some(h) => t.push_str(&format!(
                 "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {} (heave {:.0} %, pitch {:.0} %, pitch phase {:.0}°)\n",
@@ -459,7 +509,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
-    let (p, g, _) = curves(&car, &sw, vd, b)?;
+    let (p, g, _) = curves(&car, &sw, vd, b, DesignModel::QuasiSteady)?;
     let v_run = v_run.unwrap_or_else(|| {
         p.hopf_speed()
             .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))

@@ -294,3 +294,43 @@ fn supercritical_hopf_amplitude_grows_like_the_square_root() {
     .unwrap();
     assert_eq!(r.outcome, Outcome::Decays, "{r:?}");
 }
+
+/// Gains scheduled on speed (three design speeds, the lagged model) keep every frozen-speed
+/// closed loop stable on a fine grid of 131 speeds over 10–140 m/s; the same LQR designed at
+/// 30 m/s alone and kept fixed loses stability in that range (a Hopf crossing), and its
+/// crossing is where the eigenvalues either side say.
+#[test]
+fn scheduled_gains_hold_where_fixed_gains_fail() {
+    use rideheight_study::aero::schedule::Schedule;
+    use rideheight_study::aero::stability::{DesignModel, design_at};
+    let car = GroundEffectCar::ground_effect();
+    let fine = trim_sweep(&car, &speed_grid(10.0, 140.0, 131).unwrap()).unwrap();
+    assert_eq!(fine.points.len(), 131);
+    let s = Schedule::design(&car, &[10.0, 75.0, 140.0], DEFAULT_BRYSON, DesignModel::Lagged).unwrap();
+    let c = s.check(&car, &fine).unwrap();
+    for p in &c.speeds {
+        assert!(
+            p.spectral_abscissa < 0.0,
+            "scheduled: unstable at {} m/s ({})",
+            p.speed,
+            p.spectral_abscissa
+        );
+    }
+    assert!(c.hopf.is_none() && c.divergence.is_none());
+    // Between the design points the gains are the interpolation, not a design.
+    let mid = s.at(42.5);
+    let (a, b) = (&s.points[0], &s.points[1]);
+    assert!((mid.gains[0][2] - 0.5 * (a.gains[0][2] + b.gains[0][2])).abs() <= 1e-12 * a.gains[0][2].abs().max(1.0));
+    let t30 = &fine.points[20].trim;
+    assert_eq!(t30.speed, 30.0);
+    let g = design_at(&car, t30, DEFAULT_BRYSON, DesignModel::Lagged).unwrap();
+    let f = stability_curve(&car, &fine, Some(&g), "fixed at 30 m/s").unwrap();
+    let h = f.hopf.as_ref().expect("the fixed gains lose stability in range");
+    let rest = trim(&car, 0.0, [0.0; 2], [0.0; 4]).unwrap();
+    for (k, sign) in [(1.0 - 1e-4, -1.0), (1.0 + 1e-4, 1.0)] {
+        let t = continue_to(&car, &rest, h.speed * k, [0.0; 2]).unwrap();
+        let (m, _) = system_matrix(&car, &t, Some(&g));
+        let alpha = rideheight_equations::spectral_abscissa(&m).unwrap();
+        assert!(alpha * sign > 0.0, "{} m/s: {alpha}", h.speed * k);
+    }
+}

@@ -8,6 +8,7 @@
 pub mod contour;
 pub mod porpoise;
 pub mod report;
+pub mod schedule;
 pub mod stability;
 pub mod trim;
 

@@ -499,8 +499,8 @@ pub fn write_stability(
         .iter()
         .flat_map(|c| c.speeds.iter().map(|s| s.speed))
         .fold((f64::INFINITY, f64::NEG_INFINITY), |a, v| (a.0.min(v), a.1.max(v)));
-    let ramps = [Ramp::Viridis, Ramp::Oranges];
-    let markers = [Marker::Circle, Marker::Triangle];
+    let ramps = [Ramp::Viridis, Ramp::Oranges, Ramp::Greens];
+    let markers = [Marker::Circle, Marker::Triangle, Marker::Square];
     let groups: Vec<PointGroup> = curves
         .iter()
         .enumerate()
@@ -516,8 +516,8 @@ pub fn write_stability(
                         .map(move |e| (e[0], e[1], (s.speed - lo) / (hi - lo).max(1e-12)))
                 })
                 .collect(),
-            ramp: ramps[k % 2],
-            marker: markers[k % 2],
+            ramp: ramps[k % 3],
+            marker: markers[k % 3],
             ..PointGroup::default()
         })
         .collect();
@@ -546,7 +546,7 @@ pub fn write_stability(
             .enumerate()
             .map(|(k, c)| ColourBar {
                 label: format!("speed (m/s), {}", c.label),
-                ramp: ramps[k % 2],
+                ramp: ramps[k % 3],
                 ticks: ticks.clone(),
             })
             .collect(),

@@ -138,9 +138,31 @@ impl FixedGains {
 /// Default Bryson limits: 2 mm at the c.p., 0.1° of pitch, 3 kN per actuator.
 pub const DEFAULT_BRYSON: [f64; 3] = [2e-3, 0.1 * std::f64::consts::PI / 180.0, 3e3];
 
-/// The LQR of the module docs, designed at the trim `t`.
+/// The LQR of the module docs, designed at the trim `t` on the quasi-steady model.
 pub fn design_fixed(car: &GroundEffectCar, t: &Trim, bryson: [f64; 3]) -> Result<FixedGains, AeroStudyError> {
-    let lin = linearise(car, t, false);
+    design_at(car, t, bryson, DesignModel::QuasiSteady)
+}
+
+/// Which linear model a design sees.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignModel {
+    /// The downforce follows the ride heights at once (no lag states; the gains are zero on
+    /// `D_f`, `D_r`): what a controller measuring ride heights, rates and forces can apply.
+    QuasiSteady,
+    /// The model with the aero lag as states: the gains feed back the lagged downforce too,
+    /// which an estimator would have to supply.
+    Lagged,
+}
+
+/// The LQR of the module docs at trim `t` on the model `model`.
+pub fn design_at(
+    car: &GroundEffectCar,
+    t: &Trim,
+    bryson: [f64; 3],
+    model: DesignModel,
+) -> Result<FixedGains, AeroStudyError> {
+    let lin = linearise(car, t, model == DesignModel::Lagged);
     let w = Weights::bryson(&[bryson[0], bryson[1]], &[bryson[2], bryson[2]])?;
     let reg = design_lqr_feedforward(&lin.sys, &road_filter(&car.car), &w)?;
     Ok(FixedGains {
@@ -244,12 +266,23 @@ pub fn stability_curve(
     gains: Option<&FixedGains>,
     label: &str,
 ) -> Result<StabilityCurve, AeroStudyError> {
+    stability_curve_with(car, sweep, &|_| gains.cloned(), label)
+}
+
+/// [`stability_curve`] with gains that depend on speed (`gains(V)`; `None`: passive), as a
+/// schedule's ([`super::schedule`]).
+pub fn stability_curve_with(
+    car: &GroundEffectCar,
+    sweep: &TrimSweep,
+    gains: &dyn Fn(f64) -> Option<FixedGains>,
+    label: &str,
+) -> Result<StabilityCurve, AeroStudyError> {
     let mut speeds = Vec::with_capacity(sweep.points.len());
     let mut divergence = None;
     let mut hopf = None;
     let mut prev: Option<(&Trim, Vec<[f64; 2]>)> = None;
     for p in &sweep.points {
-        let (a, _) = system_matrix(car, &p.trim, gains);
+        let (a, _) = system_matrix(car, &p.trim, gains(p.speed).as_ref());
         let e = eig(&a, p.speed)?;
         let alpha = e.iter().map(|x| x[0]).fold(f64::NEG_INFINITY, f64::max);
         if let Some((pt, pe)) = &prev {
@@ -282,7 +315,7 @@ fn locate(
     car: &GroundEffectCar,
     a: &Trim,
     hi: f64,
-    gains: Option<&FixedGains>,
+    gains: &dyn Fn(f64) -> Option<FixedGains>,
     real: bool,
 ) -> Result<Crossing, AeroStudyError> {
     let (mut lo, mut hi) = (a.clone(), hi);
@@ -290,7 +323,7 @@ fn locate(
     while hi - lo.speed > 1e-9 * hi {
         let mid = 0.5 * (lo.speed + hi);
         let t = continue_to(car, &lo, mid, [0.0; 2])?;
-        let (m, _) = system_matrix(car, &t, gains);
+        let (m, _) = system_matrix(car, &t, gains(mid).as_ref());
         if abscissa(&eig(&m, mid)?, real) < 0.0 {
             lo = t;
         } else {
@@ -302,7 +335,7 @@ fn locate(
         Some(t) => t,
         None => continue_to(car, &lo, hi, [0.0; 2])?,
     };
-    let (m, sys) = system_matrix(car, &t, gains);
+    let (m, sys) = system_matrix(car, &t, gains(t.speed).as_ref());
     let e = eig(&m, t.speed)?;
     let lam = e
         .iter()
