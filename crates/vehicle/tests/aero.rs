@@ -335,3 +335,18 @@ fn the_car_file_reads_the_aero_table() {
         density: 1.0,
     };
 }
+
+/// The simulation's force-only evaluation is the sampled force, on both flow branches.
+#[test]
+fn force_alone_is_the_sampled_force() {
+    let car = GroundEffectCar::ground_effect();
+    for flow in [FlowState::Attached, FlowState::Stalled] {
+        for h in [[0.01, 0.02], [0.03, 0.05], [-0.001, 0.004]] {
+            let a = car.map.force(h, 70.0, 1.2, flow);
+            let b = car.map.sample(h, 70.0, 1.2, flow).force;
+            for i in 0..2 {
+                assert!((a[i] - b[i]).abs() <= 1e-12 * b[i].abs().max(1.0), "{a:?} {b:?}");
+            }
+        }
+    }
+}

@@ -48,6 +48,8 @@ pub struct Dynamics<'a> {
     pub tau: Option<f64>,
     /// The state layout.
     pub layout: Layout,
+    /// `1/m_f, 1/m_2, 1/m_r, 1/I, 1/τ` (0 without lag), precomputed for the right-hand side.
+    inv: [f64; 5],
 }
 
 impl<'a> Dynamics<'a> {
@@ -63,11 +65,19 @@ impl<'a> Dynamics<'a> {
             n += 2;
             n - 2
         });
+        let p = &car.car;
         Self {
             car,
             speed: v,
             tau,
             layout: Layout { n, aero, actuator },
+            inv: [
+                1.0 / p.m_f,
+                1.0 / p.m_2,
+                1.0 / p.m_r,
+                1.0 / p.inertia,
+                tau.map_or(0.0, |t| 1.0 / t),
+            ],
         }
     }
 
@@ -106,11 +116,9 @@ impl<'a> Dynamics<'a> {
     pub fn downforce(&self, x: &[f64], flow: FlowState) -> [f64; 2] {
         match self.layout.aero {
             Some(k) => [x[k], x[k + 1]],
-            None => {
-                self.map()
-                    .sample(self.ride_heights(x), self.speed, self.car.air_density, flow)
-                    .force
-            }
+            None => self
+                .map()
+                .force(self.ride_heights(x), self.speed, self.car.air_density, flow),
         }
     }
 
@@ -146,18 +154,19 @@ impl<'a> Dynamics<'a> {
             }
         }
         let d = self.downforce(x, flow);
+        let inv = &self.inv;
         dx[0] = x[1];
-        dx[1] = (p.k_f * (w[0] - x[0]) + p.c_tf * (w_rate[0] - x[1]) + pf[0]) / p.m_f;
+        dx[1] = (p.k_f * (w[0] - x[0]) + p.c_tf * (w_rate[0] - x[1]) + pf[0]) * inv[0];
         dx[2] = x[3];
-        dx[3] = (-(pf[0] + pf[1]) - (d[0] + d[1]) + g[0] + g[1]) / p.m_2;
+        dx[3] = (-(pf[0] + pf[1]) - (d[0] + d[1]) + g[0] + g[1]) * inv[1];
         dx[4] = x[5];
-        dx[5] = (p.k_r * (w[1] - x[4]) + p.c_tr * (w_rate[1] - x[5]) + pf[1]) / p.m_r;
+        dx[5] = (p.k_r * (w[1] - x[4]) + p.c_tr * (w_rate[1] - x[5]) + pf[1]) * inv[2];
         dx[6] = x[7];
-        dx[7] = (-lf * pf[0] + lr * pf[1] - lf * d[0] + lr * d[1] + lf * g[0] - lr * g[1]) / p.inertia;
-        if let (Some(k), Some(tau)) = (self.layout.aero, self.tau) {
-            let qs = self.map().sample(h, self.speed, c.air_density, flow).force;
-            dx[k] = (qs[0] - x[k]) / tau;
-            dx[k + 1] = (qs[1] - x[k + 1]) / tau;
+        dx[7] = (-lf * pf[0] + lr * pf[1] - lf * d[0] + lr * d[1] + lf * g[0] - lr * g[1]) * inv[3];
+        if let Some(k) = self.layout.aero {
+            let qs = self.map().force(h, self.speed, c.air_density, flow);
+            dx[k] = (qs[0] - x[k]) * inv[4];
+            dx[k + 1] = (qs[1] - x[k + 1]) * inv[4];
         }
         if let (Some(k), Some(bw)) = (self.layout.actuator, p.actuator_bandwidth) {
             let uc = self.clip(u);

@@ -164,6 +164,18 @@ impl GroundEffectFloor {
         )
     }
 
+    /// The quasi-steady downforce at the axles alone (N, at the reference): [`Self::eval`]
+    /// without the stiffness, for the right-hand side of a simulation.
+    pub fn force(&self, h: [f64; 2], stalled: bool) -> [f64; 2] {
+        let l = self.p_f + self.p_r;
+        let x = self.h_cp(h) / self.critical_height;
+        let s = if x < 0.0 { 2.0 * x } else { 2.0 * x / (1.0 + x * x) };
+        let k = if stalled { 1.0 - self.stall_loss } else { 1.0 };
+        let d = k * self.peak_downforce * s;
+        let a = (self.p_r + self.cp_shift * (h[1] - h[0] - self.reference_rake)) / l;
+        [a * d + self.wing_front, (1.0 - a) * d + self.wing_rear]
+    }
+
     /// The flow state after the c.p. ride height became `h_cp` (the hysteresis rule).
     pub fn next_stalled(&self, stalled: bool, h_cp: f64) -> bool {
         if self.stall_loss == 0.0 {

@@ -194,6 +194,18 @@ impl AeroMap {
         }
     }
 
+    /// The quasi-steady downforce alone (N): [`Self::sample`]'s `force`, without the
+    /// stiffness where that saves work.
+    pub fn force(&self, h: [f64; 2], v: f64, rho: f64, flow: FlowState) -> [f64; 2] {
+        match self {
+            Self::Floor(f) => {
+                let s = self.reference().scale(v, rho);
+                f.force(h, flow == FlowState::Stalled).map(|x| x * s)
+            }
+            _ => self.sample(h, v, rho, flow).force,
+        }
+    }
+
     /// The aero lag time constant at speed `v` (s), if the map has one.
     pub fn lag_time(&self, v: f64) -> Option<f64> {
         match self {
