@@ -27,6 +27,26 @@ pub enum AeroCommand {
     Stability(StabilityArgs),
     /// The non-linear car on the map: limit cycles, the bifurcation diagram, the porpoising map.
     Porpoise(PorpoiseArgs),
+    /// The ride height to the local track against the paper's mean plane, on a random road:
+    /// F2, RMS ride heights, floor-contact probability, side by side.
+    Road(RoadArgs),
+}
+
+/// Arguments of `aero road`.
+#[derive(clap::Args)]
+#[command(after_long_help = concat!(units_help!(), "At the trim at --speed, the regulator ((27)-(28), full state on the lagged model, Bryson's rule) is designed on the paper's mean-plane aero model and on the local-track one, and both are evaluated exactly (stationary covariance) on the random --road (the grammar of `analyze --road`: iso:A … iso:H, paper, +delay, +independent): F2, RMS c.p. ride height from the mean plane and from the local track, and the probability that the floor touches the local track.\n\n", out_dir_help!()))]
+pub struct RoadArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Speed of the trim.
+    #[arg(long, default_value = "60 m/s", allow_hyphen_values = true)]
+    speed: String,
+    /// The random road.
+    #[arg(long, default_value = "iso:C")]
+    road: String,
+    /// Bryson's rule for the design: acceptable c.p. ride height, pitch and actuator force.
+    #[arg(long, default_value = "2 mm,0.1 deg,3 kN")]
+    bryson: String,
 }
 
 /// The car and where results go, shared by every `aero` command.
@@ -224,7 +244,58 @@ pub fn run(c: AeroCommand) -> Result<(), Failure> {
         AeroCommand::Trim(a) => trim(a),
         AeroCommand::Stability(a) => stability(a),
         AeroCommand::Porpoise(a) => porpoise_cmd(a),
+        AeroCommand::Road(a) => road(a),
     }
+}
+
+fn road(a: RoadArgs) -> Result<(), Failure> {
+    let v = positive("speed", &a.speed, Dimension::Speed)?;
+    let b = bryson(&a.bryson)?;
+    let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let car = load_car(&a.common)?;
+    let mut at = car.car.clone();
+    at.speed = v;
+    let road = rideheight_vehicle::road::road_for_car(&a.road, &at, 0.01, None)
+        .map_err(|e| Failure::input(format!("--road {:?}: {e}", a.road)))?;
+    let rest = rideheight_vehicle::aero::trim::trim(&car, 0.0, [0.0; 2], [0.0; 4])?;
+    let t = continue_to(&car, &rest, v, [0.0; 2])?;
+    let c = rideheight_study::aero::local_track::compare(&car, &t, &road, b)?;
+    let json = json!({
+        "units": {"speed": "m/s", "f2_norm": "N/m", "rms_*": "m", "floor_contact_probability": "1"},
+        "road_spec": a.road,
+        "comparison": c,
+    });
+    if let Some(d) = &dest {
+        let dir = write_dir(d, |p| report::write_road(&car, &c, &json, p))?;
+        eprintln!("wrote {}", dir.join("aero-road.html").display());
+    }
+    if a.common.json {
+        return print(&pretty(&json));
+    }
+    let mm = |x: Option<f64>| x.map_or("unbounded".to_string(), |v| format!("{:.4}", v * 1e3));
+    let mut txt = format!(
+        "{}\nat {v:.2} m/s (c.p. ride height {:.2} mm), road {} ({})\n  {:62} {:>12} {:>14} {:>14} {:>12}\n",
+        car.car.name,
+        t.ride_height_cp * 1e3,
+        a.road,
+        c.road,
+        "",
+        "|F2| (N/m)",
+        "RMS mean (mm)",
+        "RMS local (mm)",
+        "P(contact)"
+    );
+    for e in &c.evaluations {
+        txt.push_str(&format!(
+            "  {:62} {:>12.4e} {:>14} {:>14} {:>12}\n",
+            e.label,
+            e.f2_norm,
+            mm(e.rms_ride_height_mean_plane),
+            mm(e.rms_ride_height_local_track),
+            e.floor_contact_probability.map_or("—".into(), |p| format!("{p:.3e}"))
+        ));
+    }
+    print(&txt)
 }
 
 fn show(a: ShowArgs) -> Result<(), Failure> {

@@ -51,6 +51,7 @@ fn every_command_writes_its_page() {
         ("trim", vec!["--points", "8"]),
         ("stability", vec!["--points", "8"]),
         ("porpoise", vec!["--points", "4", "--map-size", "3,2", "--dwell", "2 s"]),
+        ("road", vec![]),
     ] {
         let out = d.path().join(cmd);
         let o = bin()
@@ -62,7 +63,8 @@ fn every_command_writes_its_page() {
         assert!(o.status.success(), "{cmd}: {}", String::from_utf8_lossy(&o.stderr));
         let page = std::fs::read_to_string(out.join(format!("aero-{cmd}.html"))).unwrap();
         roxmltree::Document::parse(page.trim_start_matches("<!DOCTYPE html>")).unwrap();
-        assert!(page.contains("<svg"), "{cmd}: no inline figure");
+        assert!(cmd == "road" || page.contains("<svg"), "{cmd}: no inline figure");
+        assert!(!page.contains("src=\"http"), "{cmd}: fetches something");
         assert!(out.join(format!("aero-{cmd}.json")).exists());
     }
 }

@@ -334,3 +334,46 @@ fn scheduled_gains_hold_where_fixed_gains_fail() {
         assert!(alpha * sign > 0.0, "{} m/s: {alpha}", h.speed * k);
     }
 }
+
+/// The paper's mean-plane aero spring leaves the road out of the chassis (F2 = 0 exactly on the
+/// paper's car, whose road reaches only the tyres); measured to the local track the aero forces
+/// see the road and the optimal feedforward is not zero. On the ground-effect car (damped
+/// tyres: every RMS bounded) the RMS ride height to the local track differs from the one to the
+/// mean plane, and the mean-plane model's own prediction differs from what its design does on
+/// the local-track car.
+#[test]
+fn the_local_track_gives_the_road_to_the_chassis() {
+    use rideheight_study::aero::local_track::compare;
+    use rideheight_vehicle::road::road_for_car;
+    let p = HalfCarParams::march_83c();
+    let car = GroundEffectCar::paper_linear(&p);
+    let t = trim(&car, p.speed, [0.0; 2], [0.0; 4]).unwrap();
+    let road = road_for_car("iso:C", &p, 0.01, None).unwrap();
+    let c = compare(&car, &t, &road, DEFAULT_BRYSON).unwrap();
+    let e = &c.evaluations;
+    assert_eq!(e[0].f2_norm, 0.0, "{e:?}");
+    assert!(e[2].f2_norm > 1e3, "{e:?}");
+    // The paper's view: the mean-plane design on its own model never feels the road at the c.p.
+    assert!(e[0].rms_ride_height_mean_plane.unwrap() < 1e-9, "{e:?}");
+    let car = GroundEffectCar::ground_effect();
+    let t = trim(&car, 60.0, [0.0; 2], [0.0; 4]).unwrap();
+    let mut q = car.car.clone();
+    q.speed = 60.0;
+    let road = road_for_car("iso:C", &q, 0.01, None).unwrap();
+    let c = compare(&car, &t, &road, DEFAULT_BRYSON).unwrap();
+    let e = &c.evaluations;
+    for x in e {
+        assert!(
+            x.rms_ride_height_local_track.is_some() && x.floor_contact_probability.is_some(),
+            "{x:?}"
+        );
+    }
+    let (m, l) = (
+        e[1].rms_ride_height_mean_plane.unwrap(),
+        e[1].rms_ride_height_local_track.unwrap(),
+    );
+    assert!((m - l).abs() > 1e-3 * l, "{e:?}");
+    let predicted = e[0].rms_ride_height_mean_plane.unwrap();
+    assert!((predicted - m).abs() > 1e-3 * m, "{e:?}");
+    assert!(e[2].f2_norm != e[1].f2_norm);
+}

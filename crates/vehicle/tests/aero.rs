@@ -350,3 +350,45 @@ fn force_alone_is_the_sampled_force() {
         }
     }
 }
+
+/// With the ride height to the local track, the road enters the aero forces: the linear
+/// model's road columns `E` against central differences of the non-linear equations in the
+/// road heights, with and without lag; from the mean plane they stay the paper's (tyres only).
+#[test]
+fn the_local_track_model_matches_central_differences_in_the_road() {
+    use rideheight_vehicle::aero::linearise::{RideHeightReference, linearise_with};
+    let mut car = GroundEffectCar::ground_effect();
+    for lagged in [true, false] {
+        if let (false, AeroMap::Floor(f)) = (lagged, &mut car.map) {
+            f.lag_factor = 0.0;
+        }
+        let t = trim(&car, 60.0, [0.0; 2], [0.0; 4]).unwrap();
+        let lin = linearise_with(&car, &t, true, RideHeightReference::LocalTrack);
+        let mean = linearise_with(&car, &t, true, RideHeightReference::MeanPlane);
+        let mut dy = Dynamics::new(&car, 60.0);
+        dy.local_track = true;
+        let n = dy.layout.n;
+        let mut e_fd = Mat::zeros(n, 2);
+        for j in 0..2 {
+            let h = 1e-7;
+            let mut w = [0.0; 2];
+            w[j] = h;
+            let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+            dy.rhs(&t.x, [0.0; 2], w, [0.0; 2], t.flow, &mut fp);
+            w[j] = -h;
+            dy.rhs(&t.x, [0.0; 2], w, [0.0; 2], t.flow, &mut fm);
+            for i in 0..n {
+                e_fd[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
+            }
+        }
+        let err = (&e_fd - &lin.sys.e).amax() / lin.sys.e.amax();
+        assert!(err < 1e-7, "lag {lagged}: {err:e}\n{e_fd}\n{}", lin.sys.e);
+        // The aero part is what differs from the mean-plane model, on the chassis (or lag) rows.
+        let diff = &lin.sys.e - &mean.sys.e;
+        assert!(diff.amax() > 0.0);
+        for r in [0usize, 1, 4, 5] {
+            assert_eq!(diff.row(r).amax(), 0.0, "row {r}");
+        }
+        assert_eq!(lin.sys.a, mean.sys.a);
+    }
+}

@@ -853,3 +853,77 @@ pub fn write_porpoise(
     };
     finish(out, "aero-porpoise", page, json, Some(csv), dest)
 }
+
+/// `aero road --out DIR`: the mean-plane and local-track models side by side.
+pub fn write_road(
+    car: &GroundEffectCar,
+    c: &super::local_track::Comparison,
+    json: &serde_json::Value,
+    dest: &Path,
+) -> Result<PathBuf, StudyError> {
+    let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
+    let mm = |x: Option<f64>| x.map_or("unbounded".to_string(), |v| html::fixed(v * 1e3, 4));
+    let rows: Vec<Vec<String>> = c
+        .evaluations
+        .iter()
+        .map(|e| {
+            vec![
+                e.label.clone(),
+                html::sci(e.f2_norm, 4),
+                mm(e.rms_ride_height_mean_plane),
+                mm(e.rms_ride_height_local_track),
+                e.floor_contact_probability.map_or("—".into(), |p| html::sci(p, 3)),
+            ]
+        })
+        .collect();
+    let mut csv = String::from(
+        "evaluation,f2_norm (N/m),rms_ride_height_mean_plane (m),rms_ride_height_local_track (m),floor_contact_probability\n",
+    );
+    for e in &c.evaluations {
+        let o = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:e}"));
+        csv.push_str(&format!(
+            "{},{:e},{},{},{}\n",
+            html::csv_cell(&e.label),
+            e.f2_norm,
+            o(e.rms_ride_height_mean_plane),
+            o(e.rms_ride_height_local_track),
+            o(e.floor_contact_probability)
+        ));
+    }
+    let page = AeroPage {
+        command: "road",
+        heading: "Ride height to the local track against the mean plane",
+        car: &car.car.name,
+        map: car.map.describe(),
+        intro: vec![format!(
+            "At the trim at {:.2} m/s (c.p. ride height {:.2} mm) on the random road ({}): the paper's aero spring acts on the chassis displacement from the mean track plane, so the road never reaches the chassis through the aerodynamics; a real floor feels the gap to the track under it. Each design is evaluated exactly (stationary covariance); the floor-contact probability is measured from the local track in every row.",
+            c.speed,
+            c.ride_height_cp * 1e3,
+            c.road
+        )],
+        warnings: Vec::new(),
+        summary: Vec::new(),
+        figures: Vec::new(),
+        tables: vec![Table {
+            caption: "Designs and plants side by side".into(),
+            header: [
+                "design and plant",
+                "|F2| (N/m)",
+                "RMS c.p. ride height from the mean plane (mm)",
+                "RMS c.p. ride height from the local track (mm)",
+                "floor-contact probability",
+            ]
+            .map(String::from)
+            .to_vec(),
+            rows,
+        }],
+        files: page_files(
+            &[
+                ("aero-road.json", "the comparison (SI)"),
+                ("aero-road.csv", "the table (SI)"),
+            ],
+            &[],
+        ),
+    };
+    finish(out, "aero-road", page, json, Some(csv), dest)
+}

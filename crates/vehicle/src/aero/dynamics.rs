@@ -48,6 +48,10 @@ pub struct Dynamics<'a> {
     pub tau: Option<f64>,
     /// The state layout.
     pub layout: Layout,
+    /// Whether the aero ride heights are measured to the track under each axle
+    /// (`h_i − w_i`, [`super::linearise::RideHeightReference::LocalTrack`]) instead of the mean
+    /// plane (the default, the paper's); the floor's contact with the track follows the same choice.
+    pub local_track: bool,
     /// `1/m_f, 1/m_2, 1/m_r, 1/I, 1/τ` (0 without lag), precomputed for the right-hand side.
     inv: [f64; 5],
 }
@@ -71,6 +75,7 @@ impl<'a> Dynamics<'a> {
             speed: v,
             tau,
             layout: Layout { n, aero, actuator },
+            local_track: false,
             inv: [
                 1.0 / p.m_f,
                 1.0 / p.m_2,
@@ -145,15 +150,24 @@ impl<'a> Dynamics<'a> {
             }
             pf[i] = f_act[i] - k_s[i] * s[i] - c_s[i] * sd[i] + b;
         }
-        let h = self.ride_heights(x);
-        let hd = [x[3] + lf * x[7], x[3] - lr * x[7]];
+        let mut h = self.ride_heights(x);
+        let mut hd = [x[3] + lf * x[7], x[3] - lr * x[7]];
+        if self.local_track {
+            for i in 0..2 {
+                h[i] -= w[i];
+                hd[i] -= w_rate[i];
+            }
+        }
         let mut g = [0.0; 2];
         for i in 0..2 {
             if h[i] < 0.0 {
                 g[i] = c.floor_contact_stiffness * (-h[i]) + c.floor_contact_damping * (-hd[i]).max(0.0);
             }
         }
-        let d = self.downforce(x, flow);
+        let d = match self.layout.aero {
+            Some(k) => [x[k], x[k + 1]],
+            None => self.map().force(h, self.speed, c.air_density, flow),
+        };
         let inv = &self.inv;
         dx[0] = x[1];
         dx[1] = (p.k_f * (w[0] - x[0]) + p.c_tf * (w_rate[0] - x[1]) + pf[0]) * inv[0];

@@ -43,9 +43,31 @@ pub struct AeroLinear {
 /// The names of the lagged-downforce states.
 pub const LAG_STATES: [&str; 2] = ["D_f", "D_r"];
 
+/// What the floor's ride height is measured from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RideHeightReference {
+    /// The mean track plane, as the paper's aero spring: the road never reaches the chassis
+    /// through the aerodynamics.
+    #[default]
+    MeanPlane,
+    /// The track under each axle: the aero ride heights are `h_i = (J·q)_i − w_i`, with `w_f`,
+    /// `w_r` the road heights under the axles (the model's disturbances), so a road undulation
+    /// under the floor changes the downforce (`E` gains `Jᵀ·K/m` rows, or `−K/τ` on the lag
+    /// states). Between the axles the track is taken as linear (the c.p. sees
+    /// `(p_r·w_f + p_f·w_r)/l`).
+    LocalTrack,
+}
+
 /// The linear model at `trim` (module docs); `lag: false` gives the quasi-steady model (the
-/// downforce follows the ride heights at once).
+/// downforce follows the ride heights at once). Ride heights from the mean plane (the paper's
+/// model); [`linearise_with`] for the local track.
 pub fn linearise(car: &GroundEffectCar, trim: &Trim, lag: bool) -> AeroLinear {
+    linearise_with(car, trim, lag, RideHeightReference::MeanPlane)
+}
+
+/// [`linearise`] with the ride height measured from `reference`.
+pub fn linearise_with(car: &GroundEffectCar, trim: &Trim, lag: bool, reference: RideHeightReference) -> AeroLinear {
     let mut p = car.car.clone();
     p.k_a = 0.0;
     let bw = p.actuator_bandwidth.take();
@@ -93,7 +115,18 @@ pub fn linearise(car: &GroundEffectCar, trim: &Trim, lag: bool) -> AeroLinear {
             a[(rows[r], [z, th][c])] -= s / mass[r];
         }
     }
-    let mut sys = StateSpace { a, ..base };
+    let mut e = base.e.clone();
+    let local = reference == RideHeightReference::LocalTrack;
+    if local && tau.is_none() {
+        // ΔQ = −Jᵀ·K·(J·q − w): +Jᵀ·K on the road heights.
+        for r in 0..2 {
+            for j in 0..2 {
+                let s: f64 = (0..2).map(|i| jac[i][r] * k[i][j]).sum();
+                e[(rows[r], j)] += s / mass[r];
+            }
+        }
+    }
+    let mut sys = StateSpace { a, e, ..base };
     if let Some(tau) = tau {
         let n0 = sys.n();
         let n = n0 + 2;
@@ -115,6 +148,15 @@ pub fn linearise(car: &GroundEffectCar, trim: &Trim, lag: bool) -> AeroLinear {
             o.view_mut((0, 0), (m.nrows(), m.ncols())).copy_from(m);
             o
         };
+        let mut e = pad(&sys.e, n);
+        if local {
+            // τ·Ḋ = K·(J·q − w) − D.
+            for i in 0..2 {
+                for j in 0..2 {
+                    e[(n0 + i, j)] -= k[i][j] / tau;
+                }
+            }
+        }
         let mut c = Mat::zeros(sys.c.nrows(), n);
         c.view_mut((0, 0), (sys.c.nrows(), n0)).copy_from(&sys.c);
         let mut states = sys.states.clone();
@@ -128,7 +170,7 @@ pub fn linearise(car: &GroundEffectCar, trim: &Trim, lag: bool) -> AeroLinear {
         sys = StateSpace {
             a,
             b: pad(&sys.b, n),
-            e: pad(&sys.e, n),
+            e,
             e_rate: pad(&sys.e_rate, n),
             c,
             states,
