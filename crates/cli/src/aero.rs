@@ -158,6 +158,10 @@ pub struct PorpoiseArgs {
     /// Bryson's rule for the design: acceptable c.p. ride height, pitch and actuator force.
     #[arg(long, default_value = "2 mm,0.1 deg,3 kN")]
     bryson: String,
+    /// Duration of each continuous speed ramp over the sweep's range, up and then down
+    /// (passive and active; 0: no ramps).
+    #[arg(long, default_value = "60 s", allow_hyphen_values = true)]
+    ramp: String,
 }
 
 impl From<AeroStudyError> for Failure {
@@ -564,6 +568,14 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         kick: 1e-3,
     };
     opts.check()?;
+    let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
+    if ramp_t > 0.0 {
+        RunOptions {
+            duration: ramp_t,
+            ..opts
+        }
+        .check()?;
+    }
     if nm * nh > porpoise::MAX_CELLS {
         return Err(Failure::input(format!(
             "--map-size {}: {} cells; at most {} (40 × 40)",
@@ -594,6 +606,16 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
     let bp: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, None, &opts)?;
     let ba: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, Some(&g), &opts)?;
     prog.finish();
+    let mut ramps = Vec::new();
+    if ramp_t > 0.0 {
+        let down: Vec<_> = trims.iter().rev().cloned().collect();
+        for (label, g) in [("passive", None), ("active", Some(&g))] {
+            for (dir, tr) in [("up", &trims), ("down", &down)] {
+                let r = porpoise::ramp(&car, tr, g, ramp_t, step, 1e-3)?;
+                ramps.push((format!("{label}, speed {dir}"), r));
+            }
+        }
+    }
     let map: Option<Vec<MapCell>> = if nm > 0 {
         let ms: Vec<f64> = speed_grid(speeds[0], speeds[speeds.len() - 1], nm)?;
         let offs: Vec<f64> = (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect();
@@ -631,6 +653,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         "lowest_porpoising_speed_down": onset(&bp, "down"),
         "active": {"design_speed": vd, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up")},
         "run": {"speed": v_run, "passive": rp, "active": ra},
+        "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
         "map": map,
     });
     if let Some(d) = &dest {
@@ -677,6 +700,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
             traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
             sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
             map: map.as_deref(),
+            ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
             summary,
         };
         let dir = write_dir(d, |pth| report::write_porpoise(&car, &res, &json, pth))?;

@@ -377,3 +377,29 @@ fn the_local_track_gives_the_road_to_the_chassis() {
     assert!((predicted - m).abs() > 1e-3 * m, "{e:?}");
     assert!(e[2].f2_norm != e[1].f2_norm);
 }
+
+/// The spectrum reads a sinusoid's amplitude at its frequency (an independent signal), and a
+/// speed ramp through the Hopf speed ends porpoising while one that stays below it does not.
+/// (The envelope is the peak-to-peak value per half second, trim drift included.)
+#[test]
+fn spectrum_and_speed_ramps() {
+    use rideheight_study::aero::porpoise::{amplitude_spectrum, ramp};
+    let t: Vec<f64> = (0..20_000).map(|i| i as f64 * 1e-3).collect();
+    let y: Vec<f64> = t
+        .iter()
+        .map(|&t| 0.004 * (2.0 * std::f64::consts::PI * 6.0 * t).sin() + 0.01)
+        .collect();
+    let s = amplitude_spectrum(&t, &y, 20.0, 200);
+    let peak = s.iter().copied().fold((0.0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+    assert!((peak.0 - 6.0).abs() < 1e-9 && (peak.1 - 0.004).abs() < 1e-6, "{peak:?}");
+    let car = GroundEffectCar::ground_effect();
+    let sw = trim_sweep(&car, &speed_grid(40.0, 100.0, 13).unwrap()).unwrap();
+    let trims: Vec<_> = sw.points.iter().map(|p| p.trim.clone()).collect();
+    let up = ramp(&car, &trims, None, 40.0, 5e-4, 1e-3).unwrap();
+    assert!(up.envelope.last().unwrap().1 > 0.02, "{:?}", up.envelope.last());
+    let below: Vec<_> = trims.iter().filter(|t| t.speed <= 70.0).cloned().collect();
+    let calm = ramp(&car, &below, None, 40.0, 5e-4, 1e-3).unwrap();
+    // The trim itself moves by about 0.15 mm per half second on this ramp: no oscillation
+    // beyond that drift, against tens of millimetres when porpoising.
+    assert!(calm.envelope.last().unwrap().1 < 3e-4, "{:?}", calm.envelope.last());
+}

@@ -431,3 +431,141 @@ pub fn porpoising_map(
         .collect();
     out.into_iter().collect()
 }
+
+/// A run over a speed ramp.
+#[derive(Clone, Debug, Serialize)]
+pub struct RampRun {
+    /// Time (s), every `keep`-th step.
+    pub t: Vec<f64>,
+    /// Speed (m/s) at those times.
+    pub speed: Vec<f64>,
+    /// c.p. ride height (m) at those times.
+    pub h_cp: Vec<f64>,
+    /// Peak-to-peak c.p. ride height over consecutive windows of 0.5 s, `(mean speed, m)`.
+    pub envelope: Vec<(f64, f64)>,
+}
+
+/// The car over a speed ramp: the speed moves linearly from the first to the last trim of
+/// `trims` (increasing or decreasing, by continuation; at least two) over `duration`, the
+/// equations of [`Dynamics`] rebuilt at every step's speed (the downforce's dynamic pressure
+/// and lag follow it), from the first trim perturbed by `kick`. The active car holds the
+/// passive trim interpolated linearly between the neighbouring trims of the list, with the
+/// fixed gains. RK4 at `step`, the speed held over a step.
+pub fn ramp(
+    car: &GroundEffectCar,
+    trims: &[Trim],
+    gains: Option<&FixedGains>,
+    duration: f64,
+    step: f64,
+    kick: f64,
+) -> Result<RampRun, AeroStudyError> {
+    let o = RunOptions { step, duration, kick };
+    let n = o.check()?;
+    if trims.len() < 2 {
+        return Err(AeroStudyError::Invalid {
+            what: "ramp".into(),
+            value: format!("{} trims", trims.len()),
+            allowed: "two or more trims".into(),
+        });
+    }
+    let (v0, v1) = (trims[0].speed, trims[trims.len() - 1].speed);
+    let f = gains.map(|g| gain_matrix(car, &trims[0], g));
+    let dim = trims[0].x.len();
+    let mut x = kicked(&trims[0], kick);
+    let mut flow = trims[0].flow;
+    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
+    let mut tmp = vec![0.0; dim];
+    let keep = (n / 4000).max(1);
+    let mut out = RampRun {
+        t: Vec::new(),
+        speed: Vec::new(),
+        h_cp: Vec::new(),
+        envelope: Vec::new(),
+    };
+    let win = (0.5 / step).round().max(1.0) as usize;
+    let (mut lo, mut hi, mut vsum, mut cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+    let setpoint = |v: f64| -> Vec<f64> {
+        let i = trims
+            .windows(2)
+            .position(|w| (w[0].speed - v) * (w[1].speed - v) <= 0.0)
+            .unwrap_or(trims.len() - 2);
+        let (a, b) = (&trims[i], &trims[i + 1]);
+        let s = if b.speed == a.speed {
+            0.0
+        } else {
+            ((v - a.speed) / (b.speed - a.speed)).clamp(0.0, 1.0)
+        };
+        a.x.iter().zip(&b.x).map(|(p, q)| p + s * (q - p)).collect()
+    };
+    for i in 0..n {
+        let v = v0 + (v1 - v0) * (i as f64 + 0.5) / n as f64;
+        let d = Dynamics::new(car, v);
+        let u = match &f {
+            Some(f) => {
+                let xs = setpoint(v);
+                let mut u = [0.0; 2];
+                for r in 0..2 {
+                    u[r] = -(0..dim).map(|j| f[(r, j)] * (x[j] - xs[j])).sum::<f64>();
+                }
+                u
+            }
+            None => [0.0; 2],
+        };
+        d.rhs(&x, u, [0.0; 2], [0.0; 2], flow, &mut k[0]);
+        for (sc, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
+            for j in 0..dim {
+                tmp[j] = x[j] + sc * step * k[c - 1][j];
+            }
+            let (_, hi_k) = k.split_at_mut(c);
+            d.rhs(&tmp, u, [0.0; 2], [0.0; 2], flow, &mut hi_k[0]);
+        }
+        for j in 0..dim {
+            x[j] += step / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+        }
+        let rh = d.ride_heights(&x);
+        flow = car.map.next_flow(flow, rh);
+        let h = car.h_cp(rh);
+        if !h.is_finite() {
+            return Err(AeroStudyError::Unresolved(format!(
+                "the ramp produced a non-finite ride height at {v:.3} m/s (reduce the step)"
+            )));
+        }
+        if i % keep == 0 {
+            out.t.push((i + 1) as f64 * step);
+            out.speed.push(v);
+            out.h_cp.push(h);
+        }
+        lo = lo.min(h);
+        hi = hi.max(h);
+        vsum += v;
+        cnt += 1;
+        if cnt == win {
+            out.envelope.push((vsum / cnt as f64, hi - lo));
+            (lo, hi, vsum, cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
+        }
+    }
+    Ok(out)
+}
+
+/// The one-sided amplitude spectrum of `y` sampled at times `t` (uniform), over its last half,
+/// mean removed: `|Y(f)| = (2/N)·|Σ y_k·e^{−2πi·f·t_k}|` at `points` frequencies from `f_max/points`
+/// to `f_max` (Hz), by direct summation (a sinusoid of amplitude `a` at one of the
+/// frequencies reads `a`).
+pub fn amplitude_spectrum(t: &[f64], y: &[f64], f_max: f64, points: usize) -> Vec<(f64, f64)> {
+    let n0 = y.len() / 2;
+    let (t, y) = (&t[n0..], &y[n0..]);
+    let n = y.len().max(1) as f64;
+    let mean = y.iter().sum::<f64>() / n;
+    (1..=points)
+        .map(|k| {
+            let f = f_max * k as f64 / points as f64;
+            let (mut re, mut im) = (0.0, 0.0);
+            for (tk, yk) in t.iter().zip(y) {
+                let ph = -2.0 * std::f64::consts::PI * f * tk;
+                re += (yk - mean) * ph.cos();
+                im += (yk - mean) * ph.sin();
+            }
+            (f, 2.0 / n * re.hypot(im))
+        })
+        .collect()
+}

@@ -669,6 +669,8 @@ pub struct PorpoiseResults<'a> {
     pub sweeps: Vec<(String, &'a [SweepStep])>,
     /// The porpoising map, if computed.
     pub map: Option<&'a [MapCell]>,
+    /// Speed ramps `(label, run)`.
+    pub ramps: Vec<(String, &'a super::porpoise::RampRun)>,
     /// Summary rows.
     pub summary: Vec<(String, String, String, String)>,
 }
@@ -702,6 +704,57 @@ pub fn write_porpoise(
         &write_line(&out, "porpoise-trace", &tr)?,
         "The non-linear car on its map from its trim perturbed by 1 mm of heave: passive and active.",
     )];
+    let spectra: Vec<Series> = r
+        .traces
+        .iter()
+        .map(|(l, t)| {
+            let sp = super::porpoise::amplitude_spectrum(&t.t, &t.h_cp, 20.0, 400);
+            Series::new(
+                l.clone(),
+                sp.iter().map(|p| p.0).collect(),
+                sp.iter().map(|p| (p.1 * 1e3).max(1e-9)).collect(),
+            )
+        })
+        .collect();
+    let spc = LineChart {
+        title: format!(
+            "amplitude spectrum of the c.p. ride height at {:.1} m/s (second half of the run)",
+            r.speed
+        ),
+        x_label: "frequency f (Hz)".into(),
+        y_label: "amplitude of h_cp (mm)".into(),
+        series: spectra,
+        log_y: true,
+        ..LineChart::default()
+    };
+    figures.push(Figure::new("porpoise-spectrum", &write_line(&out, "porpoise-spectrum", &spc)?, "One-sided amplitude spectrum (direct summation at 400 frequencies up to 20 Hz) of the traces above over their second half, mean removed: a limit cycle shows as a line at its frequency and harmonics."));
+    if !r.ramps.is_empty() {
+        let series: Vec<Series> = r
+            .ramps
+            .iter()
+            .enumerate()
+            .map(|(k, (l, run))| {
+                Series::new(
+                    l.clone(),
+                    run.envelope.iter().map(|p| p.0).collect(),
+                    run.envelope.iter().map(|p| p.1 * 1e3).collect(),
+                )
+                .styled(LineStyle {
+                    colour: Some(k / 2),
+                    dashed: k % 2 == 1,
+                    ..LineStyle::default()
+                })
+            })
+            .collect();
+        let rc = LineChart {
+            title: "continuous speed ramps: oscillation against speed".into(),
+            x_label: "speed V (m/s)".into(),
+            y_label: "peak-to-peak h_cp per 0.5 s (mm)".into(),
+            series,
+            ..LineChart::default()
+        };
+        figures.push(Figure::new("porpoise-ramp", &write_line(&out, "porpoise-ramp", &rc)?, "The car driven through a continuous speed ramp, up (solid) and down (dashed): the peak-to-peak c.p. ride height over consecutive half seconds against the mean speed in each."));
+    }
     let mut series = Vec::new();
     for (k, (label, steps)) in r.sweeps.iter().enumerate() {
         for dir in ["up", "down"] {
