@@ -96,12 +96,15 @@ pub struct Speeds {
 
 /// Arguments of `aero trim`.
 #[derive(clap::Args)]
-#[command(after_long_help = concat!(units_help!(), "Limits: at most 2000 speeds.\n\n", out_dir_help!()))]
+#[command(after_long_help = concat!(units_help!(), "With --hold the active car holds a ride-height set point (\"rest\": the static ride heights at rest; or \"front,rear\" with units): the actuator forces that balance the map's downforce there at each speed (the static feedforward), and the lowest speed at which the force limits cannot hold it. Limits: at most 2000 speeds.\n\n", out_dir_help!()))]
 pub struct SweepArgs {
     #[command(flatten)]
     common: Common,
     #[command(flatten)]
     speeds: Speeds,
+    /// The active car's ride-height set point: "rest" or "front,rear", e.g. "30 mm,42 mm".
+    #[arg(long)]
+    hold: Option<String>,
 }
 
 /// Arguments of `aero stability`.
@@ -360,12 +363,39 @@ fn trim_json(sw: &TrimSweep) -> serde_json::Value {
 
 fn trim(a: SweepArgs) -> Result<(), Failure> {
     let speeds = speed_list(&a.speeds)?;
+    let hold_spec = match a.hold.as_deref() {
+        None => None,
+        Some("rest") => Some(None),
+        Some(t) => {
+            let parts: Vec<&str> = t.split(',').map(str::trim).collect();
+            if parts.len() != 2 {
+                return Err(Failure::input(format!(
+                    "--hold {t:?}: write \"rest\" or two ride heights, front,rear, e.g. \"30 mm,42 mm\""
+                )));
+            }
+            Some(Some([
+                positive("hold", parts[0], Dimension::Length)?,
+                positive("hold", parts[1], Dimension::Length)?,
+            ]))
+        }
+    };
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
-    let json = trim_json(&sw);
+    let held = match hold_spec {
+        Some(sp) => Some(rideheight_study::aero::trim::held_sweep(
+            &car,
+            &speeds,
+            sp.unwrap_or(car.static_ride_height),
+        )?),
+        None => None,
+    };
+    let mut json = trim_json(&sw);
+    if let Some(h) = &held {
+        json["held"] = serde_json::to_value(h).expect("serializable");
+    }
     if let Some(d) = &dest {
-        let dir = write_dir(d, |p| report::write_trim(&car, &sw, &json, p))?;
+        let dir = write_dir(d, |p| report::write_trim(&car, &sw, held.as_ref(), &json, p))?;
         eprintln!("wrote {}", dir.join("aero-trim.html").display());
     }
     if a.common.json {
@@ -398,6 +428,23 @@ fn trim(a: SweepArgs) -> Result<(), Failure> {
     ));
     if let Some(s) = &sw.stopped {
         t.push_str(&format!("note: {s}\n"));
+    }
+    if let Some(h) = &held {
+        t.push_str(&format!(
+            "active car holding {:.2} mm, {:.2} mm: speed (m/s), actuator force front, rear (N)\n",
+            h.set_point[0] * 1e3,
+            h.set_point[1] * 1e3
+        ));
+        for p in &h.points {
+            t.push_str(&format!(
+                "  {:11.2} {:11.1} {:11.1}\n",
+                p.speed, p.actuator_force_front, p.actuator_force_rear
+            ));
+        }
+        t.push_str(&format!(
+            "the force limits cannot hold it from: {}\n",
+            o(h.hold_limit_speed)
+        ));
     }
     print(&t)
 }

@@ -27,6 +27,17 @@ fn trim_and_stability_print_their_named_fields() {
         assert!(p[k].is_number(), "{k}: {p}");
     }
     assert!(t.get("bottoming_speed").is_some() && t.get("divergence_speed").is_some());
+    let h = json(&["aero", "trim", "--points", "10", "--hold", "rest"]);
+    assert!(
+        h["held"]["hold_limit_speed"].as_f64().is_some_and(|v| v > 10.0),
+        "{}",
+        h["held"]
+    );
+    assert!(
+        h["held"]["points"][0]["actuator_force_front"]
+            .as_f64()
+            .is_some_and(|f| f < 0.0)
+    );
     let s = json(&["aero", "stability", "--points", "10"]);
     assert!(
         s["hopf_speed"].as_f64().is_some_and(|v| (70.0..85.0).contains(&v)),

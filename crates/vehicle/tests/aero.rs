@@ -392,3 +392,37 @@ fn the_local_track_model_matches_central_differences_in_the_road() {
         assert_eq!(lin.sys.a, mean.sys.a);
     }
 }
+
+/// The active car holding its ride heights at rest: the chassis does not move, each axle's
+/// spring and tyre carry its downforce, so the actuator force is the closed form
+/// `F_i = −D_i·(1 + k_s,i/k_t,i)` (tyre deflection `D_i/k_t`, the spring compressed by it);
+/// a set point the force limit cannot hold is an error naming the force.
+#[test]
+fn holding_the_ride_heights_needs_the_closed_form_force() {
+    use rideheight_vehicle::aero::trim::{held_start, trim_held};
+    let mut car = GroundEffectCar::ground_effect();
+    car.car.force_limit = [None; 2];
+    let p = car.car.clone();
+    let mut start = [0.0; 4];
+    for v in [30.0, 60.0, 90.0] {
+        let t = trim_held(&car, v, car.static_ride_height, start).unwrap();
+        start = held_start(&t);
+        for i in 0..2 {
+            assert!((t.ride_height[i] - car.static_ride_height[i]).abs() < 1e-15);
+        }
+        let ratio = [1.0 + p.k_sf / p.k_f, 1.0 + p.k_sr / p.k_r];
+        for i in 0..2 {
+            let want = -t.downforce[i] * ratio[i];
+            assert!(
+                (t.actuator_force[i] - want).abs() < 1e-6 * want.abs(),
+                "{v}: {:?} vs {want}",
+                t.actuator_force
+            );
+        }
+    }
+    let limited = GroundEffectCar::ground_effect();
+    let e = trim_held(&limited, 90.0, limited.static_ride_height, [0.0; 4])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("beyond its 5000 N limit"), "{e}");
+}

@@ -272,6 +272,7 @@ pub fn write_show(car: &GroundEffectCar, json: &serde_json::Value, dest: &Path) 
 pub fn write_trim(
     car: &GroundEffectCar,
     sw: &TrimSweep,
+    held: Option<&super::trim::HeldSweep>,
     json: &serde_json::Value,
     dest: &Path,
 ) -> Result<PathBuf, StudyError> {
@@ -358,6 +359,59 @@ pub fn write_trim(
         vec![("trim over speed (dots: the speeds of the table)".into(), path)],
     );
     figures.push(Figure::new("trim-path", &write_contour(&out, "trim-path", &c)?, "The trim path over speed drawn on the map's total downforce at its reference speed (the contours' shape is the same at every speed; the values scale with V²)."));
+    let mut summary_held = Vec::new();
+    if let Some(h) = held {
+        let hs: Vec<f64> = h.points.iter().map(|p| p.speed).collect();
+        let mut h_lines = Vec::new();
+        for (k, lim) in car.car.force_limit.iter().enumerate() {
+            if let Some(l) = lim {
+                h_lines.push(RefLine {
+                    at: -l / 1e3,
+                    label: format!("{} force limit", ["front", "rear"][k]),
+                    colour: Some(k),
+                });
+            }
+        }
+        let fc = LineChart {
+            title: format!(
+                "actuator forces holding the ride heights {:.1} mm, {:.1} mm",
+                h.set_point[0] * 1e3,
+                h.set_point[1] * 1e3
+            ),
+            x_label: "speed V (m/s)".into(),
+            y_label: "actuator force (kN; negative holds the chassis up)".into(),
+            series: vec![
+                Series::new(
+                    "front",
+                    hs.clone(),
+                    h.points.iter().map(|p| p.actuator_force_front / 1e3).collect(),
+                ),
+                Series::new(
+                    "rear",
+                    hs.clone(),
+                    h.points.iter().map(|p| p.actuator_force_rear / 1e3).collect(),
+                ),
+            ],
+            h_lines,
+            v_lines: h
+                .hold_limit_speed
+                .iter()
+                .map(|&v| RefLine {
+                    at: v,
+                    label: "limit reached".into(),
+                    colour: Some(3),
+                })
+                .collect(),
+            ..LineChart::default()
+        };
+        figures.push(Figure::new("trim-held-forces", &write_line(&out, "trim-held-forces", &fc)?, "The active car holding its ride-height set point: the static actuator forces (the feedforward from the map) against speed, up to the speed at which a force limit is reached."));
+        summary_held.push((
+            "hold_limit_speed".to_string(),
+            opt(h.hold_limit_speed, 3),
+            "m/s".to_string(),
+            "lowest speed at which the force limits cannot hold the set point".to_string(),
+        ));
+    }
     let header = [
         "speed (m/s)",
         "h_f (mm)",
@@ -434,7 +488,10 @@ pub fn write_trim(
         summary: vec![
             ("bottoming_speed".into(), opt(sw.bottoming_speed, 3), "m/s".into(), "lowest speed at which no equilibrium clears the ground".into()),
             ("divergence_speed".into(), opt(sw.divergence_speed, 3), "m/s".into(), "speed at which the static stiffness's determinant crosses zero".into()),
-        ],
+        ]
+        .into_iter()
+        .chain(summary_held)
+        .collect(),
         figures,
         tables: vec![Table { caption: "Trim at each speed".into(), header, rows }],
         files,

@@ -164,3 +164,82 @@ pub fn trim_sweep(car: &GroundEffectCar, speeds: &[f64]) -> Result<TrimSweep, Ae
         stopped,
     })
 }
+
+/// The active car holding a ride-height set point over speed
+/// ([`rideheight_vehicle::aero::trim::trim_held`]): the actuator forces at each speed (the
+/// static feedforward from the map), and the lowest speed at which the force limits cannot
+/// hold it any more (bisection to 1e-9 relative), if in range.
+#[derive(Clone, Debug, Serialize)]
+pub struct HeldSweep {
+    /// The set point `[front, rear]` (m).
+    pub set_point: [f64; 2],
+    /// `(speed, actuator_force_front, actuator_force_rear, downforce_front, downforce_rear)`
+    /// per speed held (m/s, N).
+    pub points: Vec<HeldPoint>,
+    /// Lowest speed at which the set point needs more than the force limit (m/s).
+    pub hold_limit_speed: Option<f64>,
+}
+
+/// One speed of a [`HeldSweep`].
+#[derive(Clone, Debug, Serialize)]
+pub struct HeldPoint {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Front actuator force (N; negative holds the chassis up).
+    pub actuator_force_front: f64,
+    /// Rear actuator force (N).
+    pub actuator_force_rear: f64,
+    /// Front downforce (N).
+    pub downforce_front: f64,
+    /// Rear downforce (N).
+    pub downforce_rear: f64,
+}
+
+/// The sweep of [`HeldSweep`] over `speeds` (increasing).
+pub fn held_sweep(car: &GroundEffectCar, speeds: &[f64], set_point: [f64; 2]) -> Result<HeldSweep, AeroStudyError> {
+    use rideheight_vehicle::aero::trim::{held_start, trim_held};
+    let mut start = [0.0; 4];
+    let mut points = Vec::new();
+    let mut limit = None;
+    let mut last_ok: Option<f64> = None;
+    for &v in speeds {
+        match trim_held(car, v, set_point, start) {
+            Ok(t) => {
+                start = held_start(&t);
+                last_ok = Some(v);
+                points.push(HeldPoint {
+                    speed: v,
+                    actuator_force_front: t.actuator_force[0],
+                    actuator_force_rear: t.actuator_force[1],
+                    downforce_front: t.downforce[0],
+                    downforce_rear: t.downforce[1],
+                });
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                if !msg.contains("beyond its") {
+                    return Err(e.into());
+                }
+                let (mut lo, mut hi) = (last_ok.unwrap_or(0.0), v);
+                let mut s = start;
+                while hi - lo > 1e-9 * hi {
+                    let mid = 0.5 * (lo + hi);
+                    match trim_held(car, mid, set_point, s) {
+                        Ok(t) => {
+                            s = held_start(&t);
+                            lo = mid;
+                        }
+                        Err(_) => hi = mid,
+                    }
+                }
+                limit = Some(0.5 * (lo + hi));
+                break;
+            }
+        }
+    }
+    Ok(HeldSweep {
+        set_point,
+        points,
+        hold_limit_speed: limit,
+    })
+}

@@ -229,3 +229,108 @@ pub fn trim(car: &GroundEffectCar, v: f64, u: [f64; 2], start: [f64; 4]) -> Resu
 pub fn positions(t: &Trim) -> [f64; 4] {
     POS.map(|i| t.x[i])
 }
+
+/// The trim of the active car holding the ride heights `set_point` `[h_f, h_r]` (m) at the
+/// axles: the chassis positions follow from the set point (`z`, `θ` from
+/// `h − h_0 = (z + l_f·θ, z − l_r·θ)`), and Newton's method (as [`trim`]) finds the unsprung
+/// positions and the actuator forces `F_f, F_r` that balance the map's downforce there: the
+/// static feedforward at this speed. A force beyond the car's limit is an error naming the
+/// speed and the force (the set point cannot be held).
+pub fn trim_held(car: &GroundEffectCar, v: f64, set_point: [f64; 2], start: [f64; 4]) -> Result<Trim, AeroError> {
+    let p = &car.car;
+    let dh = [
+        set_point[0] - car.static_ride_height[0],
+        set_point[1] - car.static_ride_height[1],
+    ];
+    let l = p.l_f + p.l_r;
+    let theta = (dh[0] - dh[1]) / l;
+    let z = dh[0] - p.l_f * theta;
+    // Unknowns y = (x1, x5, F_f, F_r); `start` gives x1, x5 (positions 0, 2) and the forces (1, 3).
+    let dyn_ = Dynamics::new(car, v.max(1e-9));
+    let uncapped = GroundEffectCar {
+        car: crate::HalfCarParams {
+            force_limit: [None; 2],
+            ..p.clone()
+        },
+        ..car.clone()
+    };
+    let dyn_free = Dynamics::new(&uncapped, v.max(1e-9));
+    let to_q = |y: &[f64; 4]| [y[0], z, y[1], theta];
+    let res = |y: &[f64; 4]| residual(&dyn_free, &to_q(y), [y[2], y[3]], FlowState::Attached).0;
+    let mut y = [start[0], start[2], start[1], start[3]];
+    let mut r = res(&y);
+    let scale = 1.0 + p.k_f.max(p.k_r) * 1e-2;
+    for it in 1..=60 {
+        let mut jac = rideheight_equations::nalgebra::Matrix4::<f64>::zeros();
+        for j in 0..4 {
+            let h = if j < 2 { 1e-7 } else { 1e-3 };
+            let (mut a, mut b) = (y, y);
+            a[j] += h;
+            b[j] -= h;
+            let (ra, rb) = (res(&a), res(&b));
+            for i in 0..4 {
+                jac[(i, j)] = (ra[i] - rb[i]) / (2.0 * h);
+            }
+        }
+        let step = jac
+            .lu()
+            .solve(&(-rideheight_equations::nalgebra::Vector4::from_row_slice(&r)))
+            .ok_or_else(|| AeroError::Trim {
+                speed: v,
+                reason: "singular Jacobian while holding the set point".into(),
+            })?;
+        for k in 0..4 {
+            y[k] += step[k];
+        }
+        r = res(&y);
+        if norm(&r) <= 1e-6 * scale && step.iter().take(2).all(|s| s.abs() <= 1e-12) {
+            let u = [y[2], y[3]];
+            for (i, name) in ["front", "rear"].iter().enumerate() {
+                if let Some(lim) = p.force_limit[i]
+                    && u[i].abs() > lim
+                {
+                    return Err(AeroError::Trim {
+                        speed: v,
+                        reason: format!(
+                            "holding the ride heights {:.2} mm, {:.2} mm needs {:.0} N at the {name} actuator, beyond its {:.0} N limit",
+                            set_point[0] * 1e3,
+                            set_point[1] * 1e3,
+                            u[i],
+                            lim
+                        ),
+                    });
+                }
+            }
+            let x = state(&dyn_, &to_q(&y), u, FlowState::Attached);
+            let h = dyn_.ride_heights(&x);
+            let s = car.map.sample(h, dyn_.speed, car.air_density, FlowState::Attached);
+            let stalled = car.map.next_flow(FlowState::Attached, h) == FlowState::Stalled;
+            return Ok(Trim {
+                speed: v,
+                ride_height: h,
+                ride_height_cp: car.h_cp(h),
+                downforce: s.force,
+                actuator_force: u,
+                flow: FlowState::Attached,
+                flow_consistent: !stalled,
+                floor_contact: h[0] < 0.0 || h[1] < 0.0,
+                outside_map: s.outside,
+                iterations: it,
+                residual: norm(&r),
+                x,
+            });
+        }
+    }
+    Err(AeroError::Trim {
+        speed: v,
+        reason: format!(
+            "holding the set point: no convergence in 60 Newton iterations (residual {:.3e} N)",
+            norm(&r)
+        ),
+    })
+}
+
+/// The start of [`trim_held`] from a held trim: `x1, F_f, x5, F_r`.
+pub fn held_start(t: &Trim) -> [f64; 4] {
+    [t.x[0], t.actuator_force[0], t.x[4], t.actuator_force[1]]
+}
