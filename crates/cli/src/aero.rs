@@ -129,6 +129,11 @@ pub struct StabilityArgs {
     /// interpolated linearly, checked at every speed of the sweep (0: no schedule).
     #[arg(long, default_value_t = 0)]
     schedule: usize,
+    /// With --schedule: write the schedule for the embedded controller into this directory:
+    /// schedule.rs (rideheight_controller::schedule::SpeedSchedule), schedule.h (C99),
+    /// schedule.json.
+    #[arg(long, requires = "schedule")]
+    export: Option<PathBuf>,
 }
 
 /// Arguments of `aero porpoise`.
@@ -494,7 +499,11 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
             a.schedule
         )));
     }
+    if a.export.is_some() && a.schedule < 2 {
+        return Err(Failure::input("--export needs --schedule N (2 to 50 design speeds)"));
+    }
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let export = a.export.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let prog = crate::progress::Progress::new(
         "aero stability: trims, eigenvalues, crossings",
@@ -527,6 +536,10 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
                 .map(|x| x.spectral_abscissa)
                 .fold(f64::NEG_INFINITY, f64::max)
         );
+    }
+    if let (Some(e), Some((sc, _))) = (&export, &sched) {
+        let dir = write_dir(e, |pth| sc.write(pth))?;
+        eprintln!("wrote {}", dir.join("schedule.rs").display());
     }
     let mut all: Vec<&StabilityCurve> = vec![&p, &act];
     if let Some((_, c)) = &sched {

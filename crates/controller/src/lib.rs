@@ -30,6 +30,8 @@
 #![no_std]
 #![deny(missing_docs)]
 
+pub mod schedule;
+
 /// The arithmetic a controller needs, for `f32` and `f64`.
 pub trait Real:
     Copy

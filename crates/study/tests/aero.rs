@@ -403,3 +403,65 @@ fn spectrum_and_speed_ramps() {
     // beyond that drift, against tens of millimetres when porpoising.
     assert!(calm.envelope.last().unwrap().1 < 3e-4, "{:?}", calm.envelope.last());
 }
+
+/// The exported schedule: the `no_std` controller's interpolation equals the design side's bit
+/// for bit at design points, between them and beyond the ends, and the Rust and C tables hold
+/// every gain digit for digit.
+#[test]
+fn the_exported_schedule_is_the_designed_one() {
+    use rideheight_study::aero::schedule::Schedule;
+    use rideheight_study::aero::stability::DesignModel;
+    let car = GroundEffectCar::ground_effect();
+    let s = Schedule::design(
+        &car,
+        &[10.0, 40.0, 75.0, 140.0],
+        DEFAULT_BRYSON,
+        DesignModel::QuasiSteady,
+    )
+    .unwrap();
+    let n = s.states().len();
+    assert_eq!(n, 10, "{:?}", s.states());
+    let t = s.to_controller::<4, 2, 10>().unwrap();
+    for v in [0.0, 10.0, 12.5, 40.0, 41.0, 74.999, 75.0, 100.0, 140.0, 200.0] {
+        let a = s.at(v);
+        let b = t.gains_at(v);
+        for i in 0..2 {
+            for j in 0..n {
+                assert_eq!(a.gains[i][j].to_bits(), b[i][j].to_bits(), "{v} m/s, K[{i}][{j}]");
+            }
+        }
+    }
+    let (rs, ch) = (s.rust(), s.c_header());
+    for p in &s.points {
+        for row in &p.gains {
+            for g in row {
+                let lit = format!("{g:e}");
+                let lit = if lit.contains('.') {
+                    lit
+                } else {
+                    lit.replacen('e', ".0e", 1)
+                };
+                assert!(rs.contains(&lit) && ch.contains(&lit), "{lit}");
+                assert_eq!(lit.parse::<f64>().unwrap().to_bits(), g.to_bits());
+            }
+        }
+    }
+}
+
+/// Gains designed on the quasi-steady model keep every gain when applied to the lagged model:
+/// the states match by name (the actuator states are named alike in both).
+#[test]
+fn gains_keep_their_states_across_models() {
+    use rideheight_vehicle::aero::linearise::linearise;
+    let car = GroundEffectCar::ground_effect();
+    let t = trim(&car, 60.0, [0.0; 2], [0.0; 4]).unwrap();
+    let g = design_fixed(&car, &t, DEFAULT_BRYSON).unwrap();
+    let lagged = linearise(&car, &t, true).sys;
+    let f = g.over(&lagged);
+    let total: f64 = g.gains.iter().flatten().map(|v| v.abs()).sum();
+    assert!((f.iter().map(|v| v.abs()).sum::<f64>() - total).abs() <= 1e-12 * total);
+    for nm in ["D_f", "D_r"] {
+        let j = lagged.state_index(nm).unwrap();
+        assert_eq!(f.column(j).amax(), 0.0);
+    }
+}

@@ -69,3 +69,126 @@ impl Schedule {
         stability_curve_with(car, sweep, &|v| Some(self.at(v)), &label)
     }
 }
+
+fn num(v: f64) -> String {
+    // `{:e}` round-trips an f64 exactly; make it a float literal in Rust and C.
+    let s = format!("{v:e}");
+    if s.contains('.') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        s.replacen('e', ".0e", 1)
+    }
+}
+
+impl Schedule {
+    /// The states the gains act on (their names, in order).
+    pub fn states(&self) -> &[String] {
+        &self.points[0].states
+    }
+
+    fn sizes(&self) -> (usize, usize, usize) {
+        (self.points.len(), self.points[0].gains.len(), self.states().len())
+    }
+
+    /// The table as Rust constants for [`rideheight_controller::schedule::SpeedSchedule`].
+    pub fn rust(&self) -> String {
+        let (s, m, n) = self.sizes();
+        let mut o = String::from(
+            "//! Gains scheduled on speed, written by `rideheight aero stability --schedule N --export DIR`.\n//! u = -K(V)·x, K interpolated linearly in the measured speed V (m/s) between the design\n//! speeds, held beyond the ends (rideheight_controller::schedule).\n",
+        );
+        o.push_str(&format!("//! States (x, in order): {}\n", self.states().join(", ")));
+        o.push_str("//! Inputs (u, in order): front, rear actuator force command (N).\n\n");
+        o.push_str(&format!(
+            "/// The schedule: {s} design speeds, {m} inputs, {n} states.\npub const SCHEDULE: rideheight_controller::schedule::SpeedSchedule<{s}, {m}, {n}> = rideheight_controller::schedule::SpeedSchedule {{\n    speeds: [{}],\n    gains: [\n",
+            self.points.iter().map(|p| num(p.design_speed)).collect::<Vec<_>>().join(", ")
+        ));
+        for p in &self.points {
+            o.push_str("        [\n");
+            for row in &p.gains {
+                o.push_str(&format!(
+                    "            [{}],\n",
+                    row.iter().map(|v| num(*v)).collect::<Vec<_>>().join(", ")
+                ));
+            }
+            o.push_str("        ],\n");
+        }
+        o.push_str("    ],\n};\n");
+        o
+    }
+
+    /// The table as C99 (`static const` arrays and the interpolation).
+    pub fn c_header(&self) -> String {
+        let (s, m, n) = self.sizes();
+        let mut o = String::from(
+            "/* Gains scheduled on speed, written by `rideheight aero stability --schedule N --export DIR`.\n   u = -K(V) x, K interpolated linearly in the measured speed V (m/s) between the design\n   speeds, held beyond the ends. */\n#ifndef RIDEHEIGHT_SCHEDULE_H\n#define RIDEHEIGHT_SCHEDULE_H\n",
+        );
+        o.push_str(&format!("/* States (x, in order): {} */\n", self.states().join(", ")));
+        o.push_str(&format!(
+            "#define RH_SCHED_S {s}\n#define RH_SCHED_M {m}\n#define RH_SCHED_N {n}\nstatic const double rh_sched_speeds[RH_SCHED_S] = {{{}}};\nstatic const double rh_sched_gains[RH_SCHED_S][RH_SCHED_M][RH_SCHED_N] = {{\n",
+            self.points.iter().map(|p| num(p.design_speed)).collect::<Vec<_>>().join(", ")
+        ));
+        for p in &self.points {
+            o.push_str("  {\n");
+            for row in &p.gains {
+                o.push_str(&format!(
+                    "    {{{}}},\n",
+                    row.iter().map(|v| num(*v)).collect::<Vec<_>>().join(", ")
+                ));
+            }
+            o.push_str("  },\n");
+        }
+        o.push_str(
+            "};\n/* K(V) into k; the same arithmetic as the Rust controller. */\nstatic inline void rh_sched_gains_at(double v, double k[RH_SCHED_M][RH_SCHED_N]) {\n  int s0 = 0, i, j; double s = 0.0;\n  if (!(v > rh_sched_speeds[0])) { s0 = 0; s = 0.0; }\n  else if (v >= rh_sched_speeds[RH_SCHED_S - 1]) { s0 = RH_SCHED_S - 2; s = 1.0; }\n  else { while (s0 + 2 < RH_SCHED_S && rh_sched_speeds[s0 + 1] <= v) s0++;\n         s = (v - rh_sched_speeds[s0]) / (rh_sched_speeds[s0 + 1] - rh_sched_speeds[s0]); }\n  for (i = 0; i < RH_SCHED_M; i++) for (j = 0; j < RH_SCHED_N; j++)\n    k[i][j] = s == 1.0 ? rh_sched_gains[s0 + 1][i][j] : (s == 0.0 ? rh_sched_gains[s0][i][j]\n            : (1.0 - s) * rh_sched_gains[s0][i][j] + s * rh_sched_gains[s0 + 1][i][j]);\n}\n#endif\n",
+        );
+        o
+    }
+
+    /// The table as JSON: design speeds, state names, gains (N per state unit).
+    pub fn json(&self) -> String {
+        serde_json::to_string_pretty(&serde_json::json!({
+            "interpolation": "linear in the measured speed between design speeds, held beyond the ends; u = -K(V) x",
+            "units": {"speeds": "m/s", "gains": "N per state unit"},
+            "states": self.states(),
+            "inputs": ["front actuator force command (N)", "rear actuator force command (N)"],
+            "speeds": self.points.iter().map(|p| p.design_speed).collect::<Vec<_>>(),
+            "gains": self.points.iter().map(|p| &p.gains).collect::<Vec<_>>(),
+        }))
+        .expect("serializable")
+    }
+
+    /// Writes `schedule.rs`, `schedule.h` and `schedule.json` into `dest` (atomically).
+    pub fn write(&self, dest: &std::path::Path) -> Result<std::path::PathBuf, crate::StudyError> {
+        let out = crate::output::OutputDir::create(dest).map_err(|e| crate::io_error(dest, e))?;
+        for (name, text) in [
+            ("schedule.rs", self.rust()),
+            ("schedule.h", self.c_header()),
+            ("schedule.json", self.json()),
+        ] {
+            out.write(name, &text)
+                .map_err(|e| crate::io_error(&out.path(name), e))?;
+        }
+        out.commit().map_err(|e| crate::io_error(dest, e))
+    }
+
+    /// The table for the controller crate (`S` design speeds, `M` inputs, `N` states), if the
+    /// sizes match.
+    pub fn to_controller<const S: usize, const M: usize, const N: usize>(
+        &self,
+    ) -> Option<rideheight_controller::schedule::SpeedSchedule<S, M, N>> {
+        let (s, m, n) = self.sizes();
+        if (s, m, n) != (S, M, N) {
+            return None;
+        }
+        let mut t = rideheight_controller::schedule::SpeedSchedule {
+            speeds: [0.0; S],
+            gains: [[[0.0; N]; M]; S],
+        };
+        for (k, p) in self.points.iter().enumerate() {
+            t.speeds[k] = p.design_speed;
+            for i in 0..M {
+                t.gains[k][i].copy_from_slice(&p.gains[i]);
+            }
+        }
+        Some(t)
+    }
+}

@@ -21,7 +21,8 @@
 //! passive springs of [`crate::halfcar::model`]); a floor in contact adds its contact
 //! stiffness to `K` (its damping, which acts only while compressing, is left out). The
 //! actuator lag, when the car has one, is added last ([`crate::halfcar::with_actuator_lag`]):
-//! the states are `x1 … x8`, `D_f, D_r` (lag), then the actuator forces, as in
+//! the states are `x1 … x8`, `D_f, D_r` (lag), then the actuator forces `F_f_actual`,
+//! `F_r_actual` (named alike with and without the lag states), as in
 //! [`super::dynamics`].
 
 use super::car::GroundEffectCar;
@@ -42,6 +43,9 @@ pub struct AeroLinear {
 
 /// The names of the lagged-downforce states.
 pub const LAG_STATES: [&str; 2] = ["D_f", "D_r"];
+
+/// The names of the actual actuator forces (states behind the actuator lag).
+pub const ACTUATOR_STATES: [&str; 2] = ["F_f_actual", "F_r_actual"];
 
 /// What the floor's ride height is measured from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
@@ -181,7 +185,13 @@ pub fn linearise_with(car: &GroundEffectCar, trim: &Trim, lag: bool, reference: 
         sys.assert_consistent();
     }
     if let Some(bw) = bw {
+        let n0 = sys.n();
         sys = with_actuator_lag(&sys, bw);
+        // Names that do not depend on how many states come before them (with and without the
+        // lag states), so that gains match by name across models.
+        for (k, nm) in ACTUATOR_STATES.iter().enumerate() {
+            sys.states[n0 + k].name = (*nm).into();
+        }
     }
     AeroLinear { sys, stiffness: k, tau }
 }
