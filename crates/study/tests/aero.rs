@@ -465,3 +465,65 @@ fn gains_keep_their_states_across_models() {
         assert_eq!(f.column(j).amax(), 0.0);
     }
 }
+
+/// The exported `schedule.h` compiles as C99 with every warning an error and gives the design
+/// side's gains bit for bit (printed with 17 significant digits, read back exactly).
+#[test]
+fn the_c_schedule_equals_the_design_bit_for_bit() {
+    use rideheight_study::aero::schedule::Schedule;
+    use rideheight_study::aero::stability::DesignModel;
+    use std::process::Command;
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    if Command::new(&cc).arg("--version").output().is_err() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "no C compiler ({cc}) on the CI machine"
+        );
+        eprintln!("skipped: no C compiler ({cc}) found");
+        return;
+    }
+    let car = GroundEffectCar::ground_effect();
+    let s = Schedule::design(&car, &[10.0, 55.0, 100.0], DEFAULT_BRYSON, DesignModel::Lagged).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("schedule.h"), s.c_header()).unwrap();
+    let speeds = [0.0, 10.0, 33.3, 55.0, 77.7, 100.0, 150.0];
+    let main = format!(
+        "#include <stdio.h>\n#include \"schedule.h\"\nint main(void) {{\n  static const double v[] = {{{}}};\n  double k[RH_SCHED_M][RH_SCHED_N]; unsigned a; int i, j;\n  for (a = 0; a < sizeof v / sizeof v[0]; a++) {{ rh_sched_gains_at(v[a], k);\n    for (i = 0; i < RH_SCHED_M; i++) for (j = 0; j < RH_SCHED_N; j++) printf(\"%.17g\\n\", k[i][j]); }}\n  return 0;\n}}\n",
+        speeds.map(|v| format!("{v:?}")).join(", ")
+    );
+    std::fs::write(dir.path().join("main.c"), main).unwrap();
+    let exe = dir.path().join("sched");
+    let out = Command::new(&cc)
+        .current_dir(dir.path())
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-pedantic",
+            "-Werror",
+            "-O2",
+            "main.c",
+            "-o",
+        ])
+        .arg(&exe)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let run = Command::new(&exe).output().unwrap();
+    let got: Vec<f64> = String::from_utf8(run.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    let mut k = 0;
+    for v in speeds {
+        let g = s.at(v);
+        for row in &g.gains {
+            for x in row {
+                assert_eq!(got[k].to_bits(), x.to_bits(), "{v} m/s, entry {k}");
+                k += 1;
+            }
+        }
+    }
+    assert_eq!(k, got.len());
+}
