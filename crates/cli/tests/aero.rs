@@ -105,3 +105,36 @@ fn bad_input_is_one_line_and_exit_2() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// The map `aero show` writes is a map file: read back with `--map` (bicubic Hermite on the
+/// 61 × 61 samples of the analytic floor, 1.2 mm spacing) it gives the analytic floor's trims
+/// to within the interpolation error (a few µm).
+#[test]
+fn the_shown_map_reads_back_as_a_map_file() {
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("show");
+    let o = bin()
+        .args(["aero", "show", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let map = out.join("aero-show.csv");
+    let a = json(&["aero", "trim", "--points", "5", "--speed-max", "80 m/s"]);
+    let b = json(&[
+        "aero",
+        "trim",
+        "--points",
+        "5",
+        "--speed-max",
+        "80 m/s",
+        "--map",
+        map.to_str().unwrap(),
+    ]);
+    for i in 0..5 {
+        for k in ["ride_height_front", "ride_height_rear"] {
+            let (x, y) = (a["speeds"][i][k].as_f64().unwrap(), b["speeds"][i][k].as_f64().unwrap());
+            assert!((x - y).abs() < 2e-5, "{k} at {}: {x} vs {y}", a["speeds"][i]["speed"]);
+        }
+    }
+}

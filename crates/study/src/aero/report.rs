@@ -213,11 +213,19 @@ pub fn write_show(car: &GroundEffectCar, json: &serde_json::Value, dest: &Path) 
     let files = page_files(
         &[
             ("aero-show.json", "the car and the map (SI units)"),
-            ("aero-show.csv", "the map sampled on a 61 × 61 grid (mm, N)"),
+            (
+                "aero-show.csv",
+                "the map sampled on a 61 × 61 grid (mm, N), a map file that --map reads back",
+            ),
         ],
         &figures,
     );
-    let mut csv = String::from("ride_height_front (mm),ride_height_rear (mm),downforce_front (N),downforce_rear (N)\n");
+    // A map file in the format of `rideheight_vehicle::aero::grid` (`--map` reads it back).
+    let mut csv = format!(
+        "# rideheight aero map: {} sampled on 61 x 61 ride heights\n# reference_speed = {v:?} m/s\n# air_density = {:?} kg/m^3\nride_height_front (mm),ride_height_rear (mm),downforce_front (N),downforce_rear (N)\n",
+        car.map.describe(),
+        car.map.reference().density
+    );
     let (_, _, f, r) = map_grid(car, v, 61);
     for (i, a) in x.iter().enumerate() {
         for (j, b) in y.iter().enumerate() {
