@@ -160,6 +160,13 @@ pub struct PorpoiseArgs {
     /// The map's static ride-height offsets span ±this (both axles together).
     #[arg(long, default_value = "12 mm", allow_hyphen_values = true)]
     offset: String,
+    /// The map's second axis: ride-height (offsets within ±--offset) or spring (both passive
+    /// springs scaled by factors within --spring-range, log-spaced).
+    #[arg(long, default_value = "ride-height", value_parser = ["ride-height", "spring"])]
+    map_axis: String,
+    /// With --map-axis spring: the range of spring factors, "lowest,highest" (× the car's).
+    #[arg(long, default_value = "0.25,2")]
+    spring_range: String,
     /// Speed the active car's gains are designed at.
     #[arg(long, default_value = "60 m/s", allow_hyphen_values = true)]
     design_speed: String,
@@ -627,6 +634,33 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         duration: dwell,
         kick: 1e-3,
     };
+    let axis = if a.map_axis == "spring" {
+        porpoise::MapAxis::Spring
+    } else {
+        porpoise::MapAxis::RideHeight
+    };
+    let (spring_lo, spring_hi) = {
+        let v: Vec<f64> = a
+            .spring_range
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| {
+                Failure::input(format!(
+                    "--spring-range {:?}: write two factors, lowest,highest, e.g. 0.25,2",
+                    a.spring_range
+                ))
+            })?;
+        match v[..] {
+            [lo, hi] if lo > 0.0 && hi > lo && hi.is_finite() => (lo, hi),
+            _ => {
+                return Err(Failure::input(format!(
+                    "--spring-range {:?}: two factors with 0 < lowest < highest",
+                    a.spring_range
+                )));
+            }
+        }
+    };
     opts.check()?;
     let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
     if ramp_t > 0.0 {
@@ -678,9 +712,14 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
     }
     let map: Option<Vec<MapCell>> = if nm > 0 {
         let ms: Vec<f64> = speed_grid(speeds[0], speeds[speeds.len() - 1], nm)?;
-        let offs: Vec<f64> = (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect();
+        let offs: Vec<f64> = match axis {
+            porpoise::MapAxis::RideHeight => (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect(),
+            porpoise::MapAxis::Spring => (0..nh)
+                .map(|j| spring_lo * (spring_hi / spring_lo).powf(j as f64 / (nh - 1) as f64))
+                .collect(),
+        };
         let prog = crate::progress::Progress::new("aero porpoise: porpoising map", Some((nm * nh) as u64), true);
-        let r = porpoise::porpoising_map(&car, &ms, &offs, Some(&g), &opts, &|k, _| prog.set(k as u64))?;
+        let r = porpoise::porpoising_map(&car, &ms, axis, &offs, Some(&g), &opts, &|k, _| prog.set(k as u64))?;
         prog.finish();
         Some(r)
     } else {
@@ -759,7 +798,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
             speed: v_run,
             traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
             sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
-            map: map.as_deref(),
+            map: map.as_deref().map(|m| (m, axis)),
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
             summary,
         };

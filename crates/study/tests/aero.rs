@@ -189,7 +189,16 @@ fn work_beyond_the_limits_is_refused_before_it_starts() {
     ));
     let speeds: Vec<f64> = (0..41).map(|i| 10.0 + i as f64).collect();
     let offs: Vec<f64> = (0..40).map(|i| i as f64 * 1e-4).collect();
-    let e = porpoising_map(&car, &speeds, &offs, None, &RunOptions::default(), &|_, _| ()).unwrap_err();
+    let e = porpoising_map(
+        &car,
+        &speeds,
+        rideheight_study::aero::porpoise::MapAxis::RideHeight,
+        &offs,
+        None,
+        &RunOptions::default(),
+        &|_, _| (),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("1640 cells"), "{e}");
     assert!(speed_grid(10.0, 100.0, 2001).is_err());
 }

@@ -354,11 +354,25 @@ pub fn bifurcation(
     Ok(out)
 }
 
+/// The second axis of a porpoising map (the first is speed).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MapAxis {
+    /// Both static ride heights moved by the same offset (m).
+    RideHeight,
+    /// Both passive springs scaled by a factor (× the car's).
+    Spring,
+}
+
 /// One cell of the porpoising map.
 #[derive(Clone, Debug, Serialize)]
 pub struct MapCell {
     /// Speed (m/s).
     pub speed: f64,
+    /// The value on the second axis (m of ride-height offset, or the spring factor).
+    pub axis_value: f64,
+    /// The spring factor of this cell's car (1 on a ride-height map).
+    pub spring_factor: f64,
     /// Offset of both static ride heights from the car's (m).
     pub ride_height_offset: f64,
     /// Static c.p. ride height at rest of this cell's car (m).
@@ -369,12 +383,14 @@ pub struct MapCell {
     pub active: Option<RunResult>,
 }
 
-/// The porpoising map over `speeds` × `offsets` of the static ride heights, passive and, with
-/// `gains`, active (designed once, on the car with no offset); cells in parallel. A cell whose
-/// car has no trim at its speed (bottomed by continuation failure) is left `None`.
+/// The porpoising map over `speeds` × `values` on `axis` (offsets of both static ride heights,
+/// or factors on both passive springs), passive and, with `gains`, active (designed once, on
+/// the car itself); cells in parallel. A cell whose car has no trim at its speed (the
+/// continuation fails) is left `None`.
 pub fn porpoising_map(
     car: &GroundEffectCar,
     speeds: &[f64],
+    axis: MapAxis,
     offsets: &[f64],
     gains: Option<&FixedGains>,
     o: &RunOptions,
@@ -385,11 +401,7 @@ pub fn porpoising_map(
     if cells > MAX_CELLS {
         return Err(AeroStudyError::Invalid {
             what: "porpoising map".into(),
-            value: format!(
-                "{} speeds × {} ride heights = {cells} cells",
-                speeds.len(),
-                offsets.len()
-            ),
+            value: format!("{} speeds × {} values = {cells} cells", speeds.len(), offsets.len()),
             allowed: format!("at most {MAX_CELLS} cells (40 × 40)"),
         });
     }
@@ -401,10 +413,13 @@ pub fn porpoising_map(
         .par_iter()
         .map(|&(i, j)| {
             let mut c = car.clone();
-            c.static_ride_height = car.static_ride_height.map(|h| h + offsets[j]);
-            if let rideheight_vehicle::aero::AeroMap::Floor(f) = &mut c.map {
-                f.reference_rake = car.static_ride_height[1] - car.static_ride_height[0];
-            }
+            let (offset, factor) = match axis {
+                MapAxis::RideHeight => (offsets[j], 1.0),
+                MapAxis::Spring => (0.0, offsets[j]),
+            };
+            c.static_ride_height = car.static_ride_height.map(|h| h + offset);
+            c.car.k_sf *= factor;
+            c.car.k_sr *= factor;
             let rest = rideheight_vehicle::aero::trim::trim(&c, 0.0, [0.0; 2], [0.0; 4])?;
             let trim = super::trim::continue_to(&c, &rest, speeds[i], [0.0; 2]).ok();
             let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
@@ -416,7 +431,9 @@ pub fn porpoising_map(
             };
             let cell = MapCell {
                 speed: speeds[i],
-                ride_height_offset: offsets[j],
+                axis_value: offsets[j],
+                spring_factor: factor,
+                ride_height_offset: offset,
                 static_ride_height_cp: c.h_cp(c.static_ride_height),
                 passive: go(None)?,
                 active: match gains {

@@ -732,8 +732,8 @@ pub struct PorpoiseResults<'a> {
     pub traces: Vec<(String, &'a Trace)>,
     /// Bifurcation sweeps `(label, steps)`.
     pub sweeps: Vec<(String, &'a [SweepStep])>,
-    /// The porpoising map, if computed.
-    pub map: Option<&'a [MapCell]>,
+    /// The porpoising map, if computed, and its second axis.
+    pub map: Option<(&'a [MapCell], super::porpoise::MapAxis)>,
     /// Speed ramps `(label, run)`.
     pub ramps: Vec<(String, &'a super::porpoise::RampRun)>,
     /// Summary rows.
@@ -853,11 +853,19 @@ pub fn write_porpoise(
         };
         figures.push(Figure::new("porpoise-bifurcation", &write_line(&out, "porpoise-bifurcation", &bif)?, "Peak-to-peak c.p. ride height at the end of each dwell, the speed stepped up (solid) and then down (dashed), each dwell continuing from the last: where the two differ, the car's state depends on its history (hysteresis)."));
     }
-    if let Some(cells) = r.map {
+    if let Some((cells, axis)) = r.map {
+        let spring = axis == super::porpoise::MapAxis::Spring;
+        let yval = |c: &MapCell| {
+            if spring {
+                c.spring_factor
+            } else {
+                c.static_ride_height_cp
+            }
+        };
         let mut sp: Vec<f64> = cells.iter().map(|c| c.speed).collect();
         sp.sort_by(f64::total_cmp);
         sp.dedup();
-        let mut hs: Vec<f64> = cells.iter().map(|c| c.static_ride_height_cp).collect();
+        let mut hs: Vec<f64> = cells.iter().map(yval).collect();
         hs.sort_by(f64::total_cmp);
         hs.dedup();
         for (stem, name, pick) in [
@@ -874,22 +882,26 @@ pub fn write_porpoise(
             let mut z = vec![f64::NAN; sp.len() * hs.len()];
             for c in cells {
                 let i = sp.partition_point(|&v| v < c.speed);
-                let j = hs.partition_point(|&v| v < c.static_ride_height_cp);
+                let j = hs.partition_point(|&v| v < yval(c));
                 z[i * hs.len() + j] = pick(c).map_or(f64::NAN, |r| r.amplitude * 1e3);
             }
             let chart = ContourChart {
                 title: format!("porpoising map, {name} car: limit-cycle amplitude"),
                 x_label: "speed V (m/s)".into(),
-                y_label: "static c.p. ride height at rest (mm)".into(),
+                y_label: if spring {
+                    "passive springs (× the car's)".into()
+                } else {
+                    "static c.p. ride height at rest (mm)".into()
+                },
                 z_label: "peak-to-peak h_cp in the limit cycle (mm; 0: none)".into(),
                 x: sp.clone(),
-                y: hs.iter().map(|v| v * 1e3).collect(),
+                y: hs.iter().map(|v| if spring { *v } else { v * 1e3 }).collect(),
                 z,
                 levels: 0,
                 overlay: Vec::new(),
                 note: None,
             };
-            figures.push(Figure::new(stem, &write_contour(&out, stem, &chart)?, format!("The {name} car over speed and static ride height (both axles moved together): the limit cycle's peak-to-peak c.p. ride height after the transient, 0 where a 1 mm kick decays; grey: no trim.")));
+            figures.push(Figure::new(stem, &write_contour(&out, stem, &chart)?, format!("The {name} car over speed and {} : the limit cycle's peak-to-peak c.p. ride height after the transient, 0 where a 1 mm kick decays; grey: no trim.", if spring { "the stiffness of both passive springs (one factor on both)" } else { "static ride height (both axles moved together)" })));
         }
     }
     let mut tables = Vec::new();
