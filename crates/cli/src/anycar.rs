@@ -47,7 +47,9 @@ pub(crate) fn load_any(c: &CarArgs) -> Result<AnyCar, Failure> {
     };
     let car = match &c.speed {
         None => car,
-        Some(s) => car.at_speed(positive("speed", s, Dimension::Speed)?)?,
+        Some(s) => car
+            .at_speed(positive("speed", s, Dimension::Speed)?)
+            .map_err(|e| Failure::input(format!("--speed \"{s}\": {e}")))?,
     };
     if matches!(car, AnyCar::Full(_)) && matches!(c.matrices, Matrices::Printed) {
         return Err(Failure::input(
@@ -597,12 +599,24 @@ pub(crate) fn digital_full(car: &FullCarParams, a: &DigitalArgs, grid: &crate::d
         ratio(pt.naive_cost_ratio)
     );
     for l in &st.naive_limits {
-        let _ = writeln!(
-            o,
-            "  naive design at τ/h = {}: {}",
-            l.tau_fraction,
-            st.describe_naive_limit(l)
-        );
+        match l.h_max {
+            Some(hm) => {
+                let _ = writeln!(
+                    o,
+                    "  naive design goes unstable beyond h = {:.2} ms at τ/h = {}",
+                    hm * 1e3,
+                    l.tau_fraction
+                );
+            }
+            None => {
+                let _ = writeln!(
+                    o,
+                    "  naive design at τ/h = {}: {}",
+                    l.tau_fraction,
+                    st.describe_naive_limit(l)
+                );
+            }
+        }
     }
     let _ = writeln!(o, "wrote {}", dir.join("digital.html").display());
     print(&o)

@@ -79,6 +79,8 @@ pub fn run(c: CarCommand) -> Result<(), Failure> {
             }
         }
         CarCommand::Init { file, force, car, full } => {
+            // A built-in full car's name asks for the full car, with or without --full.
+            let full = full || car.ends_with("-full");
             let text = if full {
                 let name = car.strip_prefix("builtin:").unwrap_or(&car);
                 let name = if name.ends_with("-full") {

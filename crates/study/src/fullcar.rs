@@ -44,6 +44,9 @@ impl FullCarDesign {
     /// The design in words: `LQR on 18 states, Q on CPDP 2.500e5, pitch 3.283e5, R = 4.444e-7
     /// per corner`.
     pub fn describe(&self) -> String {
+        if self.regulator.riccati.is_none() && self.regulator.f1.iter().all(|v| *v == 0.0) {
+            return "passive car (no actuator force)".into();
+        }
         let weighted: Vec<String> = self
             .sys
             .outputs
@@ -210,7 +213,8 @@ fn part_of(name: &str) -> String {
             return dof.into();
         }
     }
-    if name.starts_with("x") {
+    // The applied forces behind the actuators' lag (`F_fl_actual`, …).
+    if name.starts_with("F_") && name.ends_with("_actual") {
         return "actuator".into();
     }
     "road".into()

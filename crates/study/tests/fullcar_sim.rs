@@ -194,7 +194,7 @@ fn the_random_road_run_is_reproducible_and_agrees_with_the_stationary_analysis()
             "{name}: simulated RMS {rms:.4e}, exact {exact:.4e} ({:+.1} %)",
             100.0 * (rms / exact - 1.0)
         );
-        assert!(rel < 0.15, "{name}: simulated {rms:e} vs exact {exact:e}");
+        assert!(rel < 0.08, "{name}: simulated {rms:e} vs exact {exact:e}");
     }
 }
 

@@ -250,6 +250,7 @@ impl FullCarParams {
         p.k_a = self.k_a * scale;
         p.k_a_axle = self.k_a_axle.map(|k| [k[0] * scale, k[1] * scale]);
         p.speed = v;
+        p.check()?;
         Ok(p)
     }
 
@@ -733,7 +734,15 @@ pub fn model(p: &FullCarParams) -> Result<StateSpace, VehicleError> {
         }
     })?;
     Ok(match p.actuator_bandwidth {
-        Some(bw) => with_actuator_lag(&sys, bw),
+        Some(bw) => {
+            // The applied forces behind the lag, named by their corner (the half-car's
+            // builder numbers them x15…x18).
+            let mut lagged = with_actuator_lag(&sys, bw);
+            for (i, c) in CORNERS.iter().enumerate() {
+                lagged.states[STATES + i].name = format!("F_{c}_actual");
+            }
+            lagged
+        }
         None => sys,
     })
 }
