@@ -253,6 +253,33 @@ fn the_paper_car_on_four_corners_gives_the_half_cars_numbers() {
     }
 }
 
+/// The sweep's slowest chassis pole is found by participation, whatever the states' units: on
+/// the active car (forces in newtons behind the actuators' lag) the half-car's and its full
+/// car's agree (it was −inf on the half-car: every mode's largest eigenvector entry was a
+/// force).
+#[test]
+fn the_slowest_chassis_pole_is_the_same_on_both_active_cars() {
+    let dir = tempfile_dir("chassis");
+    let col = |csv: &str| -> Vec<f64> {
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let c = header.iter().position(|h| *h == "max_re_chassis_pole").unwrap();
+        lines.map(|l| l.split(',').nth(c).unwrap().parse().unwrap()).collect()
+    };
+    let h = col(&ok(
+        &dir,
+        &["sweep", "--car", "builtin:march-83c-active", "--points", "3"],
+    ));
+    let f = col(&ok(
+        &dir,
+        &["sweep", "--car", "builtin:march-83c-active-full", "--points", "3"],
+    ));
+    for (a, b) in h.iter().zip(&f) {
+        assert!(a.is_finite() && *a < 0.0, "a stable chassis pole: {a}");
+        assert!((a - b).abs() <= 1e-8 * a.abs(), "half {a} vs full {b}");
+    }
+}
+
 #[test]
 fn flags_one_car_has_no_use_for_are_refused_by_name() {
     let dir = tempfile_dir("flags");

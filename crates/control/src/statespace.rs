@@ -272,7 +272,9 @@ impl StateSpace {
 
     /// Whether `mode` (of a matrix over this model's states, such as the closed loop
     /// `A − B·F1`) is a chassis mode: the state it lives in most ([`Mode::states`], largest
-    /// first) is a chassis state. A mode with no state information is not.
+    /// first) is a chassis state. A mode with no state information is not. (The largest
+    /// eigenvector entry depends on the states' units; [`Self::chassis_flags`] uses
+    /// participation factors, which do not.)
     pub fn is_chassis_mode(&self, mode: &Mode) -> bool {
         mode.states
             .first()
@@ -287,21 +289,32 @@ impl StateSpace {
     }
 
     /// For each eigenvalue `(re, im)` in `eigenvalues` of `a` (a matrix over this model's
-    /// states), whether it is an eigenvalue of a chassis mode ([`Self::is_chassis_mode`]):
-    /// each is matched to the nearest eigenvalue of [`Self::modes_of`].
+    /// states), whether it is an eigenvalue of a chassis mode: the chassis states carry at
+    /// least half of its participation factors `p_k = |w_k·v_k|` (right and left eigenvectors
+    /// `v`, `w` by inverse iteration; Pérez-Arriaga, Verghese & Schweppe, "Selective modal
+    /// analysis", IEEE Trans. PAS 101 (1982)), which do not depend on the states' units (a
+    /// force state in newtons does not outweigh a pitch in radians). Where the iteration
+    /// cannot separate an eigenvalue (a repeated one), the nearest mode of
+    /// [`Self::modes_of`] decides ([`Self::is_chassis_mode`]).
     pub fn chassis_flags(&self, a: &Mat, eigenvalues: &[(f64, f64)]) -> Vec<bool> {
         let modes = self.modes_of(a);
+        let chassis = self.chassis_states();
         eigenvalues
             .iter()
-            .map(|&(re, im)| {
-                modes
+            .map(|&(re, im)| match participation(a, re, im) {
+                Some(p) => {
+                    let total: f64 = p.iter().sum();
+                    let on: f64 = chassis.iter().map(|&k| p[k]).sum();
+                    total > 0.0 && on >= 0.5 * total
+                }
+                None => modes
                     .iter()
                     .min_by(|p, q| {
                         let dp = (p.re - re).hypot(p.im - im);
                         let dq = (q.re - re).hypot(q.im - im);
                         dp.total_cmp(&dq)
                     })
-                    .is_some_and(|m| self.is_chassis_mode(m))
+                    .is_some_and(|m| self.is_chassis_mode(m)),
             })
             .collect()
     }
@@ -414,4 +427,38 @@ mod tests {
             "{e}"
         );
     }
+}
+
+/// The participation factors `|w_k·v_k| / |w·v|` of the eigenvalue `re + i·im` of `a` (right
+/// eigenvector `v`, left `w`, by two steps of inverse iteration at a shift just off the
+/// eigenvalue), or `None` where they are not defined to working accuracy (a repeated or
+/// defective eigenvalue: `|w·v|` vanishes against `‖w‖·‖v‖`).
+fn participation(a: &Mat, re: f64, im: f64) -> Option<Vec<f64>> {
+    use rideheight_equations::nalgebra::{Complex, DMatrix, DVector};
+    let n = a.nrows();
+    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
+    let lam = Complex::new(re, im);
+    let shift = lam + Complex::new(1.0, 1.0) * (1e-9 * lam.norm().max(1e-6));
+    let m = &ac - DMatrix::<Complex<f64>>::identity(n, n) * shift;
+    let lu = m.clone().lu();
+    let lut = m.adjoint().lu();
+    let start = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64));
+    let iterate = |f: &dyn Fn(&DVector<Complex<f64>>) -> Option<DVector<Complex<f64>>>| {
+        let mut v = start.clone();
+        for _ in 0..2 {
+            v = f(&v)?;
+            let nv = v.norm();
+            if !(nv.is_finite() && nv > 0.0) {
+                return None;
+            }
+            v /= Complex::new(nv, 0.0);
+        }
+        Some(v)
+    };
+    let v = iterate(&|x| lu.solve(x))?;
+    let w = iterate(&|x| lut.solve(x))?;
+    // w holds the left eigenvector's conjugate (a solve with the adjoint).
+    let p: Vec<f64> = (0..n).map(|k| (w[k].conj() * v[k]).norm()).collect();
+    let dot = (0..n).map(|k| w[k].conj() * v[k]).sum::<Complex<f64>>().norm();
+    (dot > 1e-8).then_some(p)
 }
