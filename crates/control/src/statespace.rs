@@ -443,7 +443,8 @@ fn participation(a: &Mat, re: f64, im: f64) -> Option<Vec<f64>> {
     let lu = m.clone().lu();
     let lut = m.adjoint().lu();
     let start = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64));
-    let iterate = |f: &dyn Fn(&DVector<Complex<f64>>) -> Option<DVector<Complex<f64>>>| {
+    type Vc = DVector<Complex<f64>>;
+    let iterate = |f: &dyn Fn(&Vc) -> Option<Vc>| {
         let mut v = start.clone();
         for _ in 0..2 {
             v = f(&v)?;
