@@ -328,6 +328,41 @@ impl StateSpace {
     }
 }
 
+/// The participation factors `|w_k·v_k| / |w·v|` of the eigenvalue `re + i·im` of `a` (right
+/// eigenvector `v`, left `w`, by two steps of inverse iteration at a shift just off the
+/// eigenvalue), or `None` where they are not defined to working accuracy (a repeated or
+/// defective eigenvalue: `|w·v|` vanishes against `‖w‖·‖v‖`).
+fn participation(a: &Mat, re: f64, im: f64) -> Option<Vec<f64>> {
+    use rideheight_equations::nalgebra::{Complex, DMatrix, DVector};
+    let n = a.nrows();
+    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
+    let lam = Complex::new(re, im);
+    let shift = lam + Complex::new(1.0, 1.0) * (1e-9 * lam.norm().max(1e-6));
+    let m = &ac - DMatrix::<Complex<f64>>::identity(n, n) * shift;
+    let lu = m.clone().lu();
+    let lut = m.adjoint().lu();
+    let start = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64));
+    type Vc = DVector<Complex<f64>>;
+    let iterate = |f: &dyn Fn(&Vc) -> Option<Vc>| {
+        let mut v = start.clone();
+        for _ in 0..2 {
+            v = f(&v)?;
+            let nv = v.norm();
+            if !(nv.is_finite() && nv > 0.0) {
+                return None;
+            }
+            v /= Complex::new(nv, 0.0);
+        }
+        Some(v)
+    };
+    let v = iterate(&|x| lu.solve(x))?;
+    let w = iterate(&|x| lut.solve(x))?;
+    // w holds the left eigenvector's conjugate (a solve with the adjoint).
+    let p: Vec<f64> = (0..n).map(|k| (w[k].conj() * v[k]).norm()).collect();
+    let dot = (0..n).map(|k| w[k].conj() * v[k]).sum::<Complex<f64>>().norm();
+    (dot > 1e-8).then_some(p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -427,39 +462,4 @@ mod tests {
             "{e}"
         );
     }
-}
-
-/// The participation factors `|w_k·v_k| / |w·v|` of the eigenvalue `re + i·im` of `a` (right
-/// eigenvector `v`, left `w`, by two steps of inverse iteration at a shift just off the
-/// eigenvalue), or `None` where they are not defined to working accuracy (a repeated or
-/// defective eigenvalue: `|w·v|` vanishes against `‖w‖·‖v‖`).
-fn participation(a: &Mat, re: f64, im: f64) -> Option<Vec<f64>> {
-    use rideheight_equations::nalgebra::{Complex, DMatrix, DVector};
-    let n = a.nrows();
-    let ac: DMatrix<Complex<f64>> = a.map(|x| Complex::new(x, 0.0));
-    let lam = Complex::new(re, im);
-    let shift = lam + Complex::new(1.0, 1.0) * (1e-9 * lam.norm().max(1e-6));
-    let m = &ac - DMatrix::<Complex<f64>>::identity(n, n) * shift;
-    let lu = m.clone().lu();
-    let lut = m.adjoint().lu();
-    let start = DVector::<Complex<f64>>::from_fn(n, |i, _| Complex::new(1.0 + 0.37 * i as f64, 0.11 * i as f64));
-    type Vc = DVector<Complex<f64>>;
-    let iterate = |f: &dyn Fn(&Vc) -> Option<Vc>| {
-        let mut v = start.clone();
-        for _ in 0..2 {
-            v = f(&v)?;
-            let nv = v.norm();
-            if !(nv.is_finite() && nv > 0.0) {
-                return None;
-            }
-            v /= Complex::new(nv, 0.0);
-        }
-        Some(v)
-    };
-    let v = iterate(&|x| lu.solve(x))?;
-    let w = iterate(&|x| lut.solve(x))?;
-    // w holds the left eigenvector's conjugate (a solve with the adjoint).
-    let p: Vec<f64> = (0..n).map(|k| (w[k].conj() * v[k]).norm()).collect();
-    let dot = (0..n).map(|k| w[k].conj() * v[k]).sum::<Complex<f64>>().norm();
-    (dot > 1e-8).then_some(p)
 }
