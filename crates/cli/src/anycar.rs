@@ -861,7 +861,7 @@ const MAX_FULL_SWEEP: usize = 10_000;
 /// corner force and state, the forces of the metrics summed per axle.
 pub(crate) fn sweep_full(car: &FullCarParams, a: &crate::design::SweepArgs) -> Result<(), Failure> {
     use rideheight_study::fullcar_sweep::sweep;
-    use rideheight_study::sweep::{InitialPitch, logspace};
+    use rideheight_study::sweep::InitialPitch;
     count(
         "points",
         a.points,
@@ -874,117 +874,22 @@ pub(crate) fn sweep_full(car: &FullCarParams, a: &crate::design::SweepArgs) -> R
     }
     let road = tracks(car, "paper", "1 cm", None)?;
     let sys = rideheight_vehicle::fullcar::model(car)?;
-    let rhos = logspace(1e0, 1e9, a.points);
-    let mut file = match &a.out {
-        Some(path) => Some(crate::args::open_out_file(path, a.force)?),
-        None => None,
-    };
-    let stdout = std::io::stdout();
-    let mut lock = std::io::BufWriter::new(stdout.lock());
-    let sink: &mut dyn std::io::Write = match &mut file {
-        Some(f) => f,
-        None => &mut lock,
-    };
-    let io_fail = |e: std::io::Error| -> Failure {
-        match &a.out {
-            Some(p) => write_failure("out", p, &e),
-            None => Failure::compute(format!("cannot write to standard output: {e}")),
-        }
-    };
-    let bar = Progress::new(
-        &format!("sweep: {} full-car designs", a.points),
-        Some(a.points as u64),
-        a.points > 200,
-    );
-    let mut head = String::new();
-    if a.json {
-        head.push('[');
-    } else {
-        let mut header: Vec<String> = vec!["rho".into()];
-        for u in &sys.inputs {
-            for s in &sys.states {
-                header.push(format!("F1_{}_{}", u.name, s.name));
-            }
-        }
-        header.extend(
-            [
-                "max_re_chassis_pole",
-                "peak_F_front_axle_N",
-                "peak_F_rear_axle_N",
-                "pitch_settling_s",
-                "cpdp_settling_s",
-                "force_settling_s",
-                "pitch_ise",
-                "cpdp_ise",
-            ]
-            .iter()
-            .map(|s| s.to_string()),
-        );
-        head = header.join(",") + "\n";
-    }
-    sink.write_all(head.as_bytes()).map_err(io_fail)?;
-    let mut first = true;
-    let mut text = String::new();
-    for chunk in rhos.chunks(256) {
-        let pts = sweep(car, &road, chunk, InitialPitch::PAPER, &|| bar.inc(1))?;
-        text.clear();
-        for pt in &pts {
-            if a.json {
-                let el = serde_json::to_string_pretty(pt).expect("serializable");
-                text.push_str(if first { "\n" } else { ",\n" });
-                for (i, l) in el.lines().enumerate() {
-                    if i > 0 {
-                        text.push('\n');
-                    }
-                    text.push_str("  ");
-                    text.push_str(l);
-                }
-            } else {
-                let m = &pt.metrics;
-                let mut row = vec![pt.rho];
-                row.extend(pt.f1.iter().flatten());
-                row.extend([
-                    pt.max_re_chassis_pole,
-                    m.peak_front_force,
-                    m.peak_rear_force,
-                    m.pitch_settling,
-                    m.cpdp_settling,
-                    m.force_settling,
-                    m.pitch_ise,
-                    m.cpdp_ise,
-                ]);
-                rideheight_study::output::csv_line(&row, &mut text);
-            }
-            first = false;
-        }
-        match sink.write_all(text.as_bytes()) {
-            Err(e) if a.out.is_none() && e.kind() == std::io::ErrorKind::BrokenPipe => return Ok(()),
-            r => r.map_err(io_fail)?,
-        }
-    }
-    if a.json {
-        sink.write_all(if first { b"]\n" } else { b"\n]\n" }).map_err(io_fail)?;
-    }
-    match file {
-        Some(mut f) => {
-            f.flush().map_err(io_fail)?;
-            f.commit().map_err(io_fail)?;
-            bar.finish();
-            eprintln!(
-                "wrote {} ({} designs of {})",
-                a.out.as_ref().expect("file").display(),
-                a.points,
-                car.name
-            );
-        }
-        None => {
-            if let Err(e) = lock.flush()
-                && e.kind() != std::io::ErrorKind::BrokenPipe
-            {
-                return Err(io_fail(e));
-            }
-            bar.finish();
-        }
-    }
-    Ok(())
+    crate::design::stream_sweep(
+        a,
+        &sys,
+        ["peak_F_front_axle_N", "peak_F_rear_axle_N"],
+        "full-car designs",
+        200,
+        256,
+        |chunk, tick| {
+            let pts = sweep(car, &road, chunk, InitialPitch::PAPER, tick)?;
+            Ok(pts
+                .into_iter()
+                .map(|pt| {
+                    let row = crate::design::sweep_row(pt.rho, &pt.f1, pt.max_re_chassis_pole, &pt.metrics);
+                    (pt, row)
+                })
+                .collect())
+        },
+    )
 }

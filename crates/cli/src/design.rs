@@ -699,6 +699,73 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     }
     let sys = model_from(&p, a.car.matrices.into());
     let ad = road_filter(&p);
+    let chassis_max_re = |pt: &rideheight_study::sweep::SweepPoint, reg: &Regulator| {
+        let chassis = sys.chassis_flags(&(&sys.a - &sys.b * &reg.f1), &reg.closed_loop_poles);
+        pt.poles
+            .iter()
+            .zip(&chassis)
+            .filter(|(_, c)| **c)
+            .map(|(e, _)| e[0])
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    // Chunks in order, each designed in parallel, written as it finishes: memory stays flat.
+    stream_sweep(
+        &a,
+        &sys,
+        ["peak_F_f_N", "peak_F_r_N"],
+        "designs",
+        2000,
+        512,
+        |chunk, tick| {
+            let pts = run_sweep(
+                &sys,
+                &ad,
+                chunk,
+                Some(rideheight_study::sweep::InitialPitch::PAPER),
+                tick,
+            )?;
+            Ok(pts
+                .into_iter()
+                .map(|(pt, reg)| {
+                    let m: &Metrics = pt.metrics.as_ref().expect("simulated");
+                    let row = sweep_row(pt.rho, &pt.f1, chassis_max_re(&pt, &reg), m);
+                    (pt, row)
+                })
+                .collect())
+        },
+    )
+}
+
+/// One CSV row of a sweep: ρ, `F1` row by row, the slowest chassis pole, the metrics.
+pub(crate) fn sweep_row(rho: f64, f1: &[Vec<f64>], max_re_chassis: f64, m: &Metrics) -> Vec<f64> {
+    let mut row = vec![rho];
+    row.extend(f1.iter().flatten());
+    row.extend([
+        max_re_chassis,
+        m.peak_front_force,
+        m.peak_rear_force,
+        m.pitch_settling,
+        m.cpdp_settling,
+        m.force_settling,
+        m.pitch_ise,
+        m.cpdp_ise,
+    ]);
+    row
+}
+
+/// Streams a ρ sweep of either car to standard output or `--out` (CSV, or with `--json` one
+/// JSON array), chunk by chunk as `compute` designs them (in order), with progress beyond
+/// `slow_above` designs: the header names `F1` by input and state and the two force columns
+/// `force_columns` (the half-car's per axle, the full car's summed per axle).
+pub(crate) fn stream_sweep<P: serde::Serialize>(
+    a: &SweepArgs,
+    sys: &rideheight_control::StateSpace,
+    force_columns: [&str; 2],
+    what: &str,
+    slow_above: usize,
+    chunk: usize,
+    mut compute: impl FnMut(&[f64], &(dyn Fn() + Sync)) -> Result<Vec<(P, Vec<f64>)>, Failure>,
+) -> Result<(), Failure> {
     let rhos = logspace(1e0, 1e9, a.points);
     let mut file = match &a.out {
         Some(path) => Some(open_out_file(path, a.force)?),
@@ -717,9 +784,9 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         }
     };
     let bar = Progress::new(
-        &format!("sweep: {} designs", a.points),
+        &format!("sweep: {} {what}", a.points),
         Some(a.points as u64),
-        a.points > 2000,
+        a.points > slow_above,
     );
     let mut head = String::new();
     if a.json {
@@ -731,11 +798,10 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                 header.push(format!("F1_{}_{}", u.name, s.name));
             }
         }
+        header.push("max_re_chassis_pole".into());
+        header.extend(force_columns.iter().map(|s| s.to_string()));
         header.extend(
             [
-                "max_re_chassis_pole",
-                "peak_F_f_N",
-                "peak_F_r_N",
                 "pitch_settling_s",
                 "cpdp_settling_s",
                 "force_settling_s",
@@ -750,17 +816,10 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
     sink.write_all(head.as_bytes()).map_err(io_fail)?;
     let mut first = true;
     let mut text = String::new();
-    // Chunks in order, each designed in parallel, written as it finishes: memory stays flat.
-    for chunk in rhos.chunks(512) {
-        let pts = run_sweep(
-            &sys,
-            &ad,
-            chunk,
-            Some(rideheight_study::sweep::InitialPitch::PAPER),
-            &|| bar.inc(1),
-        )?;
+    for rhos in rhos.chunks(chunk) {
+        let pts = compute(rhos, &|| bar.inc(1))?;
         text.clear();
-        for (pt, reg) in &pts {
+        for (pt, row) in &pts {
             if a.json {
                 let el = serde_json::to_string_pretty(pt).expect("serializable");
                 text.push_str(if first { "\n" } else { ",\n" });
@@ -772,28 +831,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
                     text.push_str(l);
                 }
             } else {
-                let m: &Metrics = pt.metrics.as_ref().expect("simulated");
-                let mut row = vec![pt.rho];
-                row.extend(pt.f1.iter().flatten());
-                let chassis = sys.chassis_flags(&(&sys.a - &sys.b * &reg.f1), &reg.closed_loop_poles);
-                let maxre = pt
-                    .poles
-                    .iter()
-                    .zip(&chassis)
-                    .filter(|(_, c)| **c)
-                    .map(|(e, _)| e[0])
-                    .fold(f64::NEG_INFINITY, f64::max);
-                row.extend([
-                    maxre,
-                    m.peak_front_force,
-                    m.peak_rear_force,
-                    m.pitch_settling,
-                    m.cpdp_settling,
-                    m.force_settling,
-                    m.pitch_ise,
-                    m.cpdp_ise,
-                ]);
-                rideheight_study::output::csv_line(&row, &mut text);
+                rideheight_study::output::csv_line(row, &mut text);
             }
             first = false;
         }
@@ -810,7 +848,7 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         Some(mut f) => {
             f.flush().map_err(io_fail)?;
             let path = f.commit().map_err(io_fail)?;
-            eprintln!("wrote {} ({} designs)", path.display(), a.points);
+            eprintln!("wrote {} ({} {what})", path.display(), a.points);
         }
         None => match lock.flush() {
             Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(io_fail(e)),
