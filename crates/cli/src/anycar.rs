@@ -98,7 +98,6 @@ fn designed(car: &FullCarParams, w: &WeightArgs, road: &FourTracks) -> Result<Fu
 /// The design's gains and closed-loop modes as text.
 fn design_text(car: &FullCarParams, d: &FullCarDesign, road: &FourTracks) -> String {
     let mut o = String::new();
-    let sys = &d.sys;
     let _ = writeln!(o, "{}", car.name);
     let _ = writeln!(
         o,
@@ -107,25 +106,7 @@ fn design_text(car: &FullCarParams, d: &FullCarDesign, road: &FourTracks) -> Str
         road.describe(),
         d.road_states
     );
-    let _ = writeln!(o, "F1 (N per state unit), u = −F1·x − F2·x_d:");
-    for (i, u) in sys.inputs.iter().enumerate() {
-        let row: Vec<String> = sys
-            .states
-            .iter()
-            .enumerate()
-            .filter(|(j, _)| d.regulator.f1[(i, *j)] != 0.0)
-            .map(|(j, s)| format!("{} {:.4e}", s.name, d.regulator.f1[(i, j)]))
-            .collect();
-        let _ = writeln!(o, "  {}: {}", u.name, row.join(", "));
-    }
-    let _ = writeln!(o, "closed-loop modes:");
-    for m in closed_loop_modes(d) {
-        let _ = writeln!(
-            o,
-            "  {:>10.4} {:>+10.4}i  {:7.2} Hz  damping {:6.3}  {}",
-            m.eigenvalue[0], m.eigenvalue[1], m.frequency_hz, m.damping_ratio, m.kind
-        );
-    }
+    crate::fullcar::gains_and_modes(d, &closed_loop_modes(d), &mut o);
     if let Some(ric) = &d.regulator.riccati {
         let _ = writeln!(o, "{}", ric.statement);
         let _ = writeln!(

@@ -158,12 +158,11 @@ pub(crate) fn to_json(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalys
     })
 }
 
-pub(crate) fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> String {
+/// The design's `F1` by corner and state (zero gains left out) and its closed-loop modes, as
+/// text lines appended to `o`.
+pub(crate) fn gains_and_modes(d: &FullCarDesign, modes: &[rideheight_study::fullcar::NamedMode], o: &mut String) {
     use std::fmt::Write as _;
-    let mut o = String::new();
     let sys = &d.sys;
-    let _ = writeln!(o, "{}", car.name);
-    let _ = writeln!(o, "{}; road: {}", d.describe(), an.road);
     let _ = writeln!(o, "F1 (N per state unit), u = −F1·x − F2·x_d:");
     for (i, u) in sys.inputs.iter().enumerate() {
         let row: Vec<String> = sys
@@ -176,13 +175,21 @@ pub(crate) fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis
         let _ = writeln!(o, "  {}: {}", u.name, row.join(", "));
     }
     let _ = writeln!(o, "closed-loop modes:");
-    for m in &an.modes {
+    for m in modes {
         let _ = writeln!(
             o,
             "  {:>10.4} {:>+10.4}i  {:7.2} Hz  damping {:6.3}  {}",
             m.eigenvalue[0], m.eigenvalue[1], m.frequency_hz, m.damping_ratio, m.kind
         );
     }
+}
+
+pub(crate) fn table(car: &FullCarParams, d: &FullCarDesign, an: &FullCarAnalysis) -> String {
+    use std::fmt::Write as _;
+    let mut o = String::new();
+    let _ = writeln!(o, "{}", car.name);
+    let _ = writeln!(o, "{}; road: {}", d.describe(), an.road);
+    gains_and_modes(d, &an.modes, &mut o);
     let _ = writeln!(o, "stationary RMS values on the random road (exact):");
     for q in &an.quantities {
         match q.value {
