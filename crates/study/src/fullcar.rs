@@ -334,6 +334,25 @@ pub fn closed_loop_modes(d: &FullCarDesign) -> Vec<NamedMode> {
     named_modes(&acl, &state_names)
 }
 
+/// The car on its four tracks, `z = [x; x_r]`: `z' = [[A − B·F1, E_w·R + E_rate,w·R·A_r − B·F2_r],
+/// [0, A_r]]·z + [E_rate,w·R·G_r; G_r]·r` (module docs), with the gains `f1` and the
+/// feedforward `f2r` on the road states (zero for the car without control); returns the
+/// matrix and the noise input `G`. Used by the stationary analysis, the time responses and the
+/// LQG's truth model.
+pub fn road_loop(sys: &StateSpace, rd: &rideheight_vehicle::road::RoadDynamics, f1: &Mat, f2r: &Mat) -> (Mat, Mat) {
+    let (n, nr, q) = (sys.n(), rd.a.nrows(), rd.g.ncols());
+    let (ew, erw) = (sys.e.columns(0, 4).into_owned(), sys.e_rate.columns(0, 4).into_owned());
+    let mut az = Mat::zeros(n + nr, n + nr);
+    az.view_mut((0, 0), (n, n)).copy_from(&(&sys.a - &sys.b * f1));
+    az.view_mut((0, n), (n, nr))
+        .copy_from(&(&ew * &rd.r + &erw * &rd.r * &rd.a - &sys.b * f2r));
+    az.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
+    let mut g = Mat::zeros(n + nr, q);
+    g.view_mut((0, 0), (n, q)).copy_from(&(&erw * &rd.r * &rd.g));
+    g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
+    (az, g)
+}
+
 /// The stationary RMS value of every output, commanded force, stroke and tyre load of `d` on
 /// its road `road` (the analysis of [`analyze`] without the modes).
 pub fn stationary(
@@ -343,18 +362,9 @@ pub fn stationary(
 ) -> Result<Vec<FullCarQuantity>, StudyError> {
     let sys = &d.sys;
     let rd = road.dynamics();
-    let (n, nr, q) = (sys.n(), rd.a.nrows(), rd.g.ncols());
+    let (n, nr) = (sys.n(), rd.a.nrows());
     let f2r = d.regulator.f2.columns(0, d.road_states).into_owned();
-    let (ew, erw) = (sys.e.columns(0, 4).into_owned(), sys.e_rate.columns(0, 4).into_owned());
-    let mut az = Mat::zeros(n + nr, n + nr);
-    az.view_mut((0, 0), (n, n))
-        .copy_from(&(&sys.a - &sys.b * &d.regulator.f1));
-    az.view_mut((0, n), (n, nr))
-        .copy_from(&(&ew * &rd.r + &erw * &rd.r * &rd.a - &sys.b * &f2r));
-    az.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
-    let mut g = Mat::zeros(n + nr, q);
-    g.view_mut((0, 0), (n, q)).copy_from(&(&erw * &rd.r * &rd.g));
-    g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
+    let (az, g) = road_loop(sys, &rd, &d.regulator.f1, &f2r);
     let mut names: Vec<String> = sys.states.iter().map(|s| s.name.clone()).collect();
     names.extend((0..nr).map(|i| format!("road{}", i + 1)));
     // Rows over z: the outputs, the commanded forces, the strokes, the tyre loads (spring
@@ -559,18 +569,10 @@ pub fn simulate_lqg(
     use rideheight_control::sampled::{Policy, SampledOptions, SensedPlant, run_sampled};
     let (n, m) = (sys.n(), sys.m());
     let rd = road.dynamics();
-    let (nr, q) = (rd.a.nrows(), rd.g.ncols());
-    let (ew, erw) = (sys.e.columns(0, 4).into_owned(), sys.e_rate.columns(0, 4).into_owned());
-    let mut a = Mat::zeros(n + nr, n + nr);
-    a.view_mut((0, 0), (n, n)).copy_from(&sys.a);
-    a.view_mut((0, n), (n, nr))
-        .copy_from(&(&ew * &rd.r + &erw * &rd.r * &rd.a));
-    a.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
+    let nr = rd.a.nrows();
+    let (a, g) = road_loop(sys, &rd, &Mat::zeros(m, n), &Mat::zeros(m, nr));
     let mut b = Mat::zeros(n + nr, m);
     b.view_mut((0, 0), (n, m)).copy_from(&sys.b);
-    let mut g = Mat::zeros(n + nr, q);
-    g.view_mut((0, 0), (n, q)).copy_from(&(&erw * &rd.r * &rd.g));
-    g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
     let force = &b * b.transpose() * 100.0;
     let noise = &g * &rd.w * g.transpose() + force;
     let mut c = Mat::zeros(l.plant.c.nrows(), n + nr);

@@ -176,19 +176,7 @@ pub fn stream<E: From<StudyError>>(
             let rd = road.dynamics();
             let nr = rd.a.nrows();
             let f2r = d.regulator.f2.columns(0, d.road_states).into_owned();
-            let (ew, erw) = (
-                sys.e.columns(0, TRACKS).into_owned(),
-                sys.e_rate.columns(0, TRACKS).into_owned(),
-            );
-            let mut az = Mat::zeros(n + nr, n + nr);
-            az.view_mut((0, 0), (n, n)).copy_from(&acl);
-            az.view_mut((0, n), (n, nr))
-                .copy_from(&(&ew * &rd.r + &erw * &rd.r * &rd.a - &sys.b * &f2r));
-            az.view_mut((n, n), (nr, nr)).copy_from(&rd.a);
-            let q = rd.g.ncols();
-            let mut g = Mat::zeros(n + nr, q);
-            g.view_mut((0, 0), (n, q)).copy_from(&(&erw * &rd.r * &rd.g));
-            g.view_mut((n, 0), (nr, q)).copy_from(&rd.g);
+            let (az, g) = crate::fullcar::road_loop(sys, &rd, &d.regulator.f1, &f2r);
             let noise = &g * &rd.w * g.transpose();
             let noise = (&noise + noise.transpose()) * 0.5;
             let dz = Discretized::new(&az, &Mat::zeros(n + nr, 0), h, Some(&noise)).map_err(StudyError::from)?;
