@@ -683,6 +683,9 @@ pub struct SweepArgs {
 
 /// Runs `rideheight sweep`.
 pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::sweep_full(&car, &a);
+    }
     count(
         "points",
         a.points,
@@ -690,9 +693,6 @@ pub fn sweep(a: SweepArgs) -> Result<(), Failure> {
         MAX_SWEEP,
         "about a minute of designs on two cores",
     )?;
-    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
-        return crate::anycar::sweep_full(&car, &a);
-    }
     let p = load_car(&a.car)?;
     if let Some(out) = &a.out {
         check_out_file(out, a.force, &[("--car", a.car.car.as_deref())])?;
@@ -1123,6 +1123,9 @@ pub struct TradeoffArgs {
 
 /// Runs `rideheight tradeoff`.
 pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
+    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
+        return crate::anycar::tradeoff_full(&car, &a);
+    }
     count(
         "points",
         a.points,
@@ -1130,9 +1133,6 @@ pub fn tradeoff(a: TradeoffArgs) -> Result<(), Failure> {
         10_000,
         "three sweeps of that many designs, about half a minute",
     )?;
-    if let rideheight_vehicle::AnyCar::Full(car) = crate::anycar::load_any(&a.car)? {
-        return crate::anycar::tradeoff_full(&car, &a);
-    }
     let p = load_car(&a.car)?;
     let sys = model_from(&p, a.car.matrices.into());
     // Every design is for the road analysed (tradeoff::tradeoff); `ad` is the filter of the
