@@ -23,24 +23,7 @@ use rideheight_equations::nalgebra::DVector;
 /// `a` (the structural closure), in order.
 pub fn cost_states(a: &Mat, q: &Mat) -> Vec<usize> {
     let n = a.nrows();
-    let mut need: Vec<bool> = (0..n).map(|j| (0..n).any(|i| q[(i, j)] != 0.0)).collect();
-    loop {
-        let mut changed = false;
-        for i in 0..n {
-            if need[i] {
-                for j in 0..n {
-                    if !need[j] && a[(i, j)] != 0.0 {
-                        need[j] = true;
-                        changed = true;
-                    }
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    (0..n).filter(|&i| need[i]).collect()
+    crate::digital::closure(a, (0..n).map(|j| (0..n).any(|i| q[(i, j)] != 0.0)).collect())
 }
 
 /// The design problem of `d` with the cost's response from `state = value` (module docs),

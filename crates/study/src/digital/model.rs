@@ -109,23 +109,7 @@ pub fn digital_plant(p: &HalfCarParams, extra: &Mat, dist: &Disturbances) -> Dig
             need[j] = true;
         }
     }
-    loop {
-        let mut changed = false;
-        for i in 0..nf {
-            if need[i] {
-                for j in 0..nf {
-                    if !need[j] && full_a[(i, j)] != 0.0 {
-                        need[j] = true;
-                        changed = true;
-                    }
-                }
-            }
-        }
-        if !changed {
-            break;
-        }
-    }
-    let keep: Vec<usize> = (0..nf).filter(|&i| need[i]).collect();
+    let keep = closure(&full_a, need);
     let k = keep.len();
     let a = Mat::from_fn(k, k, |i, j| full_a[(keep[i], keep[j])]);
     let b = Mat::from_fn(k, full_b.ncols(), |i, j| full_b[(keep[i], j)]);
@@ -145,6 +129,29 @@ pub fn digital_plant(p: &HalfCarParams, extra: &Mat, dist: &Disturbances) -> Dig
         gwg,
         states,
     }
+}
+
+/// The states marked in `need` and every state they depend on through `a` (the structural
+/// closure: `j` is needed when a needed state's derivative has `a_ij ≠ 0`), in order.
+pub fn closure(a: &Mat, mut need: Vec<bool>) -> Vec<usize> {
+    let n = a.nrows();
+    loop {
+        let mut changed = false;
+        for i in 0..n {
+            if need[i] {
+                for j in 0..n {
+                    if !need[j] && a[(i, j)] != 0.0 {
+                        need[j] = true;
+                        changed = true;
+                    }
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    (0..n).filter(|&i| need[i]).collect()
 }
 
 pub(super) fn weights_matrices(plant: &DigitalPlant, w: &Weights) -> (Mat, Mat) {
