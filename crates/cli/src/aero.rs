@@ -291,7 +291,6 @@ fn road(a: RoadArgs) -> Result<(), Failure> {
     if a.common.json {
         return print(&pretty(&json));
     }
-    let mm = |x: Option<f64>| x.map_or("unbounded".to_string(), |v| format!("{:.4}", v * 1e3));
     let mut txt = format!(
         "{}\nat {v:.2} m/s (c.p. ride height {:.2} mm), road {} ({})\n  {:62} {:>12} {:>14} {:>14} {:>12}\n",
         car.car.name,
@@ -309,8 +308,8 @@ fn road(a: RoadArgs) -> Result<(), Failure> {
             "  {:62} {:>12.4e} {:>14} {:>14} {:>12}\n",
             e.label,
             e.f2_norm,
-            mm(e.rms_ride_height_mean_plane),
-            mm(e.rms_ride_height_local_track),
+            e.mm(e.rms_ride_height_mean_plane, 4),
+            e.mm(e.rms_ride_height_local_track, 4),
             e.floor_contact_probability.map_or("—".into(), |p| format!("{p:.3e}"))
         ));
     }

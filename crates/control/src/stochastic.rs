@@ -23,6 +23,17 @@
 //! without springs the road never reaches the chassis, whose aerodynamic negative spring
 //! makes it diverge at +9.2 rad/s. This is checked on the observable part of `(A, C)` (the
 //! observability staircase of the whole system).
+//!
+//! Before either staircase the request is reduced **structurally**, exactly: a state that no
+//! chain of nonzero entries of `A` connects to a column of `G` (not excited) or to a nonzero
+//! column of `C` (not seen) is dropped by selecting rows and columns, which rounds nothing
+//! (Lin 1974's structural controllability; e.g. Reinschke, *Multivariable Control: A
+//! Graph-theoretic Approach*, 1988, ch. 3). The numerical staircases then work only on what
+//! the structure cannot settle. This matters where states differ in scale by many orders (a
+//! force in newtons beside a displacement in metres): the orthogonal staircase mixes them, and
+//! a coupling that is exactly zero in the model comes back as rounding of order `ε·‖A‖`, which
+//! its rank decision may take for a real one (the paper's undamped wheel hop, exactly unseen
+//! by a chassis output, was once reported as making it unbounded).
 
 use crate::{ControlError, Mat};
 use rideheight_equations::{Mode, controllability, lyapunov, observability};
@@ -55,7 +66,16 @@ impl Stationary {
 /// (module docs: excited and seen part by staircases, then Bartels–Stewart; the seen part of
 /// the whole system must be asymptotically stable too).
 pub fn output_covariance(a: &Mat, g: &Mat, w: &Mat, c: &Mat) -> Result<Stationary, ControlError> {
-    let s = excited_covariance(a, g, w, c)?;
+    let n = a.nrows();
+    let keep = structural_part(a, Some(g), c);
+    let s = if keep.is_empty() {
+        Stationary::Bounded(Mat::zeros(c.nrows(), c.nrows()))
+    } else if keep.len() == n {
+        excited_covariance(a, g, w, c, None)?
+    } else {
+        let (ak, gk, ck) = select(a, g, c, &keep);
+        excited_covariance(&ak, &gk, w, &ck, Some((&keep, n)))?
+    };
     if let Stationary::Bounded(_) = &s {
         let unstable = seen_unstable_modes(a, c)?;
         if !unstable.is_empty() {
@@ -65,31 +85,92 @@ pub fn output_covariance(a: &Mat, g: &Mat, w: &Mat, c: &Mat) -> Result<Stationar
     Ok(s)
 }
 
+/// The states, in order, that a chain of nonzero entries of `A` connects from a nonzero row
+/// of `G` (when given) and to a nonzero column of `C` (module docs: the structural part).
+/// State `j` drives state `i` when `A[i, j] ≠ 0`.
+pub fn structural_part(a: &Mat, g: Option<&Mat>, c: &Mat) -> Vec<usize> {
+    let n = a.nrows();
+    // Forward from the excited states: j → i when A[i, j] ≠ 0.
+    let reach = |start: Vec<bool>, forward: bool| -> Vec<bool> {
+        let mut mark = start;
+        let mut stack: Vec<usize> = (0..n).filter(|&i| mark[i]).collect();
+        while let Some(j) = stack.pop() {
+            for i in 0..n {
+                let entry = if forward { a[(i, j)] } else { a[(j, i)] };
+                if !mark[i] && entry != 0.0 {
+                    mark[i] = true;
+                    stack.push(i);
+                }
+            }
+        }
+        mark
+    };
+    let excited = match g {
+        Some(g) => reach((0..n).map(|i| g.row(i).iter().any(|&v| v != 0.0)).collect(), true),
+        None => vec![true; n],
+    };
+    let seen = reach((0..n).map(|j| c.column(j).iter().any(|&v| v != 0.0)).collect(), false);
+    (0..n).filter(|&i| excited[i] && seen[i]).collect()
+}
+
+/// `A`, `G`, `C` on the states `keep` only.
+fn select(a: &Mat, g: &Mat, c: &Mat, keep: &[usize]) -> (Mat, Mat, Mat) {
+    let k = keep.len();
+    let ak = Mat::from_fn(k, k, |i, j| a[(keep[i], keep[j])]);
+    let gk = Mat::from_fn(k, g.ncols(), |i, j| g[(keep[i], j)]);
+    let ck = Mat::from_fn(c.nrows(), k, |i, j| c[(i, keep[j])]);
+    (ak, gk, ck)
+}
+
 /// The modes of `A` that `C` sees and that are not asymptotically stable (`Re λ ≥ −tol`,
 /// `tol = 100·n·ε·‖A‖`), from the observability staircase of `(A, C)`.
 pub fn seen_unstable_modes(a: &Mat, c: &Mat) -> Result<Vec<Mode>, ControlError> {
+    let n_all = a.nrows();
+    let keep = structural_part(a, None, c);
+    if keep.is_empty() {
+        return Ok(Vec::new());
+    }
+    let (a, _, c) = select(a, &Mat::zeros(n_all, 0), c, &keep);
     let n = a.nrows();
-    let obs = observability(a, c, None)?;
+    let obs = observability(&a, &c, None)?;
     let so = &obs.staircase;
     let no = so.n_controllable;
     if no == 0 {
         return Ok(Vec::new());
     }
     let zo = so.z.columns(0, no).into_owned();
-    let ao = zo.transpose() * a * &zo;
+    let ao = zo.transpose() * &a * &zo;
     let tol = 1e2 * (n as f64) * f64::EPSILON * ao.norm().max(1.0);
     let eig = rideheight_equations::eigenvalues(&ao)?;
     if eig.iter().all(|e| e.0 < -tol) {
         return Ok(Vec::new());
     }
-    Ok(rideheight_equations::mode::describe(&ao, &zo, 1e-8, None)
-        .into_iter()
-        .filter(|m| m.re >= -tol)
-        .collect())
+    Ok(
+        rideheight_equations::mode::describe(&ao, &embed_rows(&zo, &keep, n_all), 1e-8, None)
+            .into_iter()
+            .filter(|m| m.re >= -tol)
+            .collect(),
+    )
 }
 
-/// The excited-and-seen part only (module docs).
-fn excited_covariance(a: &Mat, g: &Mat, w: &Mat, c: &Mat) -> Result<Stationary, ControlError> {
+/// The rows of `basis` (over the states `keep`) placed at those states among `n_all`.
+fn embed_rows(basis: &Mat, keep: &[usize], n_all: usize) -> Mat {
+    let mut full = Mat::zeros(n_all, basis.ncols());
+    for (i, &r) in keep.iter().enumerate() {
+        full.row_mut(r).copy_from(&basis.row(i));
+    }
+    full
+}
+
+/// The excited-and-seen part only (module docs). `embed`: the original states of these ones
+/// and the original number of states, to name offending modes in the original states.
+fn excited_covariance(
+    a: &Mat,
+    g: &Mat,
+    w: &Mat,
+    c: &Mat,
+    embed: Option<(&[usize], usize)>,
+) -> Result<Stationary, ControlError> {
     let n = a.nrows();
     let p = c.nrows();
     // Excited part.
@@ -119,7 +200,10 @@ fn excited_covariance(a: &Mat, g: &Mat, w: &Mat, c: &Mat) -> Result<Stationary, 
     let tol = 1e2 * (n as f64) * f64::EPSILON * ao.norm().max(1.0);
     if eig.iter().any(|e| e.0 >= -tol) {
         // Describe the offending modes in the original states.
-        let basis = &z1 * &zo;
+        let mut basis = &z1 * &zo;
+        if let Some((keep, n_all)) = embed {
+            basis = embed_rows(&basis, keep, n_all);
+        }
         let modes = rideheight_equations::mode::describe(&ao, &basis, 1e-8, None)
             .into_iter()
             .filter(|m| m.re >= -tol)
@@ -240,6 +324,41 @@ mod tests {
                 ((got - want) / want).abs() < 4.0 * kappa * f64::EPSILON,
                 "tail at {h} σ: {got:e}, want {want:e}"
             );
+        }
+    }
+
+    /// A badly scaled case built like the paper's car on a local track: an undamped
+    /// oscillator (the wheel hop, excited) beside a stable chassis whose output never sees
+    /// it, with an orthogonal-staircase-unfriendly scale gap (a 1e6 feedback gain). The
+    /// structural reduction drops the oscillator exactly; the chassis variance is the closed
+    /// form of the one-degree-of-freedom oscillator.
+    #[test]
+    fn exactly_unseen_undamped_mode_leaves_a_badly_scaled_output_bounded() {
+        let (om, zeta, k) = (164.56f64, 0.3f64, 1e6f64);
+        // States: wheel x, wheel v, chassis z, chassis ż; chassis driven by the noise too.
+        #[rustfmt::skip]
+        let a = Mat::from_row_slice(4, 4, &[
+            0.0, 1.0, 0.0, 0.0,
+            -om * om, 0.0, k / 1e4, 0.0,
+            0.0, 0.0, 0.0, 1.0,
+            0.0, 0.0, -k / 1e4, -2.0 * zeta * (k / 1e4).sqrt(),
+        ]);
+        let g = Mat::from_row_slice(4, 1, &[0.0, om * om, 0.0, 1.0]);
+        let w = Mat::identity(1, 1);
+        let c = Mat::from_row_slice(1, 4, &[0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(structural_part(&a, Some(&g), &c), vec![2, 3]);
+        let wn = (k / 1e4).sqrt();
+        let want = 1.0 / (4.0 * zeta * wn.powi(3));
+        let got = output_covariance(&a, &g, &w, &c).unwrap().bounded().unwrap()[(0, 0)];
+        assert!(((got - want) / want).abs() < 1e-12, "{got:e} vs {want:e}");
+        // The wheel itself is unbounded, and named by its states.
+        let cw = Mat::from_row_slice(1, 4, &[1.0, 0.0, 0.0, 0.0]);
+        match output_covariance(&a, &g, &w, &cw).unwrap() {
+            Stationary::Unbounded(m) => {
+                assert!(m.iter().all(|m| (m.im.abs() - om).abs() < 1e-9 * om));
+                assert!(m.iter().all(|m| m.states.iter().all(|s| s.0 < 2)));
+            }
+            other => panic!("must be unbounded, got {other:?}"),
         }
     }
 

@@ -364,6 +364,47 @@ fn the_local_track_gives_the_road_to_the_chassis() {
     assert!(e[2].f2_norm > 1e3, "{e:?}");
     // The paper's view: the mean-plane design on its own model never feels the road at the c.p.
     assert!(e[0].rms_ride_height_mean_plane.unwrap() < 1e-9, "{e:?}");
+    // On the local track the road reaches the chassis, but the chassis still never sees the
+    // paper's undamped wheels: bounded, and equal to the Lyapunov solution on the states
+    // other than the wheels', picked by name (no staircase), after checking that the
+    // chassis and the road rows do not read the wheel states at all.
+    for k in [1, 2] {
+        assert_eq!(e[k].status, "bounded", "{e:?}");
+    }
+    {
+        use rideheight_study::analysis::{closed_loop_with_road, design_for_road};
+        use rideheight_vehicle::aero::linearise::{RideHeightReference, linearise_with};
+        let mean = linearise_with(&car, &t, true, RideHeightReference::MeanPlane).sys;
+        let local = linearise_with(&car, &t, true, RideHeightReference::LocalTrack).sys;
+        let w = Weights::bryson(&DEFAULT_BRYSON[..2], &[DEFAULT_BRYSON[2]; 2]).unwrap();
+        let reg = design_for_road(&mean, &road, &w).unwrap();
+        let (az, g, wn, _, _) = closed_loop_with_road(&local, &reg, &road).unwrap();
+        let wheels: Vec<usize> = ["x1", "x2", "x5", "x6"]
+            .iter()
+            .map(|s| local.state_index(s).unwrap())
+            .collect();
+        let keep: Vec<usize> = (0..az.nrows()).filter(|i| !wheels.contains(i)).collect();
+        for &i in &keep {
+            for &j in &wheels {
+                assert_eq!(az[(i, j)], 0.0, "row {i} reads wheel state {j}");
+            }
+        }
+        let k = keep.len();
+        let ak = rideheight_control::Mat::from_fn(k, k, |i, j| az[(keep[i], keep[j])]);
+        let gk = rideheight_control::Mat::from_fn(k, g.ncols(), |i, j| g[(keep[i], j)]);
+        let q = &gk * &wn * gk.transpose();
+        let p = rideheight_equations::lyapunov(&ak, &q).unwrap().x;
+        let (x3, x7) = (local.state_index("x3").unwrap(), local.state_index("x7").unwrap());
+        let (i3, i7) = (
+            keep.iter().position(|&i| i == x3).unwrap(),
+            keep.iter().position(|&i| i == x7).unwrap(),
+        );
+        let d = HalfCarParams::march_83c().d();
+        let var = p[(i3, i3)] - 2.0 * d * p[(i3, i7)] + d * d * p[(i7, i7)];
+        let got = e[1].rms_ride_height_mean_plane.unwrap();
+        assert!((got - var.sqrt()).abs() < 1e-9 * got, "{got:e} vs {:e}", var.sqrt());
+        assert!(got > 1e-5, "the road reaches the chassis: {got:e}");
+    }
     let car = GroundEffectCar::ground_effect();
     let t = trim(&car, 60.0, [0.0; 2], [0.0; 4]).unwrap();
     let mut q = car.car.clone();

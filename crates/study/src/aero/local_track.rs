@@ -23,7 +23,7 @@
 
 use super::AeroStudyError;
 use crate::analysis::{closed_loop_with_road, design_for_road, passive};
-use rideheight_control::stochastic::{gaussian_tail, output_covariance};
+use rideheight_control::stochastic::{Stationary, gaussian_tail, output_covariance};
 use rideheight_control::{Mat, Regulator, StateSpace, Weights};
 use rideheight_vehicle::aero::GroundEffectCar;
 use rideheight_vehicle::aero::linearise::{RideHeightReference, linearise_with};
@@ -44,6 +44,18 @@ pub struct Evaluation {
     pub rms_ride_height_local_track: Option<f64>,
     /// Probability that the floor touches the local track at the c.p., if bounded.
     pub floor_contact_probability: Option<f64>,
+    /// `"bounded"`; `"unbounded"` (a mode the road excites and the ride height sees is not
+    /// asymptotically stable: the variance grows without bound); or `"unstable"` (a mode the
+    /// ride height sees is not asymptotically stable, excited or not: the loop has no
+    /// stationary state), from [`output_covariance`] of the ride height to the local track.
+    pub status: &'static str,
+}
+
+impl Evaluation {
+    /// A value in millimetres with `digits` decimals, or the status where there is none.
+    pub fn mm(&self, x: Option<f64>, digits: usize) -> String {
+        x.map_or(self.status.to_string(), |v| format!("{:.digits$}", v * 1e3))
+    }
 }
 
 /// The comparison at one trim.
@@ -82,18 +94,23 @@ fn evaluate(
     }
     // The excited and seen part only (undamped tyre modes the output does not see do not make
     // it unbounded): rideheight_control::stochastic::output_covariance.
-    let rms = |c: &Mat| -> Result<Option<f64>, AeroStudyError> {
-        Ok(output_covariance(&az, &g, &wn, c)?
-            .bounded()
-            .map(|m| m[(0, 0)].max(0.0).sqrt()))
+    let rms = |c: &Mat| -> Result<(Option<f64>, &'static str), AeroStudyError> {
+        let s = output_covariance(&az, &g, &wn, c)?;
+        let status = match &s {
+            Stationary::Bounded(_) => "bounded",
+            Stationary::Unbounded(_) => "unbounded",
+            Stationary::Unstable(_) => "unstable",
+        };
+        Ok((s.bounded().map(|m| m[(0, 0)].max(0.0).sqrt()), status))
     };
-    let local_rms = rms(&local)?;
+    let (local_rms, status) = rms(&local)?;
     Ok(Evaluation {
         label: label.into(),
         f2_norm: ff.norm(),
-        rms_ride_height_mean_plane: rms(&mean)?,
+        rms_ride_height_mean_plane: rms(&mean)?.0,
         rms_ride_height_local_track: local_rms,
         floor_contact_probability: local_rms.map(|s| gaussian_tail(trim.ride_height_cp, s)),
+        status,
     })
 }
 

@@ -992,7 +992,9 @@ pub fn write_road(
     dest: &Path,
 ) -> Result<PathBuf, StudyError> {
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
-    let mm = |x: Option<f64>| x.map_or("unbounded".to_string(), |v| html::fixed(v * 1e3, 4));
+    let mm = |e: &super::local_track::Evaluation, x: Option<f64>| {
+        x.map_or(e.status.to_string(), |v| html::fixed(v * 1e3, 4))
+    };
     let rows: Vec<Vec<String>> = c
         .evaluations
         .iter()
@@ -1000,8 +1002,8 @@ pub fn write_road(
             vec![
                 e.label.clone(),
                 html::sci(e.f2_norm, 4),
-                mm(e.rms_ride_height_mean_plane),
-                mm(e.rms_ride_height_local_track),
+                mm(e, e.rms_ride_height_mean_plane),
+                mm(e, e.rms_ride_height_local_track),
                 e.floor_contact_probability.map_or("—".into(), |p| html::sci(p, 3)),
             ]
         })
