@@ -123,8 +123,20 @@ pub struct StabilityArgs {
     bryson: String,
     /// The model the designs see: quasi-steady (no lag states: gains on what a controller
     /// measures) or lagged (the aero lag as states: gains on the lagged downforce too).
-    #[arg(long, default_value = "quasi-steady", value_parser = ["quasi-steady", "lagged"])]
-    design_model: String,
+    /// Default quasi-steady; with --controller lqg the lagged model (its estimator supplies
+    /// the lagged downforce).
+    #[arg(long, value_parser = ["quasi-steady", "lagged"])]
+    design_model: Option<String>,
+    /// The active car's controller: state (full-state feedback) or lqg (the regulator on the
+    /// lagged model with a steady-state Kalman filter that estimates the lagged downforce and
+    /// the road from --sensors).
+    #[arg(long, default_value = "state", value_parser = ["state", "lqg"])]
+    controller: String,
+    /// With --controller lqg: the sensors (laser_front, laser_rear, gyro, accel_front,
+    /// accel_rear, stroke_front, stroke_rear, force_front, force_rear; groups lasers,
+    /// accels, strokes, forces, all).
+    #[arg(long)]
+    sensors: Option<String>,
     /// Also schedule the gains on speed: N design speeds evenly over the range (2 … 50),
     /// interpolated linearly, checked at every speed of the sweep (0: no schedule).
     #[arg(long, default_value_t = 0)]
@@ -477,6 +489,39 @@ fn curves(
     Ok((p, g, act))
 }
 
+/// The LQG of `rideheight_study::aero::lqg` fixed at `design_speed` over the sweep, and,
+/// with `schedule ≥ 2`, scheduled on that many design speeds: the fixed curve, the designs
+/// (JSON: design speeds, sensors, the regulator's and filter's largest real parts) and the
+/// scheduled curve.
+fn lqg_curves(
+    car: &GroundEffectCar,
+    sw: &TrimSweep,
+    design_speed: f64,
+    b: [f64; 3],
+    set: &[rideheight_vehicle::sensors::Sensor],
+    schedule: usize,
+) -> Result<(StabilityCurve, serde_json::Value, Option<StabilityCurve>), Failure> {
+    use rideheight_study::aero::lqg;
+    let rest = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
+    let td = continue_to(car, &rest, design_speed, [0.0; 2])?;
+    let fixed = lqg::design(car, &td, b, set)?;
+    let names = set.iter().map(|s| s.name()).collect::<Vec<_>>().join(", ");
+    let label = format!("active (LQG at {design_speed:.1} m/s, sensors {names}, fixed)");
+    let act = lqg::stability_curve(car, sw, &|_| fixed.clone(), &label)?;
+    let mut designs = json!({"fixed": fixed});
+    let sc = if schedule >= 2 {
+        let v = &sw.points;
+        let ds = speed_grid(v[0].speed, v[v.len() - 1].speed, schedule)?;
+        let s = lqg::LqgSchedule::design(car, &ds, b, set)?;
+        designs["points"] = serde_json::to_value(&s.points).expect("serializable");
+        let label = format!("scheduled LQG ({schedule} designs, sensors {names})");
+        Some(lqg::stability_curve(car, sw, &|v| s.at(v), &label)?)
+    } else {
+        None
+    };
+    Ok((act, designs, sc))
+}
+
 fn curve_json(c: &StabilityCurve) -> serde_json::Value {
     json!({
         "label": c.label,
@@ -494,11 +539,35 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
     let speeds = speed_list(&a.speeds)?;
     let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
     let b = bryson(&a.bryson)?;
-    let model = if a.design_model == "lagged" {
-        DesignModel::Lagged
-    } else {
-        DesignModel::QuasiSteady
+    let lqg = a.controller == "lqg";
+    let model = match (a.design_model.as_deref(), lqg) {
+        (Some("quasi-steady"), true) => {
+            return Err(Failure::input(
+                "--design-model quasi-steady with --controller lqg: the LQG feeds back the lagged downforce its filter estimates, so it is designed on the lagged model (leave --design-model out, or give lagged)",
+            ));
+        }
+        (Some("lagged"), _) | (None, true) => DesignModel::Lagged,
+        _ => DesignModel::QuasiSteady,
     };
+    if a.sensors.is_some() && !lqg {
+        return Err(Failure::input(
+            "--sensors with --controller state: full-state feedback reads no sensors (give --controller lqg)",
+        ));
+    }
+    let sensor_set = if lqg {
+        let text = a
+            .sensors
+            .as_deref()
+            .unwrap_or(rideheight_study::aero::lqg::DEFAULT_SENSORS);
+        Some(rideheight_vehicle::sensors::parse_set(text).map_err(|e| Failure::input(format!("--{e}")))?)
+    } else {
+        None
+    };
+    if lqg && a.export.is_some() {
+        return Err(Failure::input(
+            "--export with --controller lqg: the embedded schedule holds state-feedback gains only (export the state-feedback schedule, or leave --export out)",
+        ));
+    }
     if a.schedule == 1 || a.schedule > 50 {
         return Err(Failure::input(format!(
             "--schedule {}: 0 (no schedule) or 2 to 50 design speeds",
@@ -518,24 +587,37 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
     );
     let sw = trim_sweep(&car, &speeds)?;
     let (p, g, act) = curves(&car, &sw, vd, b, model)?;
-    let sched = if a.schedule >= 2 {
+    let lqg_curves = match &sensor_set {
+        Some(set) => Some(lqg_curves(&car, &sw, vd, b, set, a.schedule)?),
+        None => None,
+    };
+    let sched = if a.schedule >= 2 && !lqg {
         let ds = speed_grid(speeds[0], speeds[speeds.len() - 1], a.schedule)?;
         let s = Schedule::design(&car, &ds, b, model)?;
         let c = s.check(&car, &sw)?;
-        Some((s, c))
+        Some((serde_json::to_value(&s).expect("serializable"), Some(s), c))
     } else {
         None
     };
     prog.finish();
+    let mut gains = serde_json::to_value(&g).expect("serializable");
+    let (act, sched) = match lqg_curves {
+        Some((act, designs, sc)) => {
+            gains = designs["fixed"].clone();
+            (act, sc.map(|c| (designs["points"].clone(), None, c)))
+        }
+        None => (act, sched),
+    };
     let mut json = curve_json(&p);
     json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
     json["active"] = curve_json(&act);
-    json["active"]["gains"] = serde_json::to_value(&g).expect("serializable");
+    json["active"]["controller"] = json!(a.controller);
+    json["active"][if lqg { "lqg" } else { "gains" }] = gains;
     json["active"]["design_model"] = json!(model);
     json["trim_stopped"] = json!(sw.stopped);
-    if let Some((s, c)) = &sched {
+    if let Some((s, _, c)) = &sched {
         json["scheduled"] = curve_json(c);
-        json["scheduled"]["schedule"] = serde_json::to_value(s).expect("serializable");
+        json["scheduled"]["schedule"] = s.clone();
         json["scheduled"]["worst_spectral_abscissa"] = json!(
             c.speeds
                 .iter()
@@ -543,12 +625,12 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
                 .fold(f64::NEG_INFINITY, f64::max)
         );
     }
-    if let (Some(e), Some((sc, _))) = (&export, &sched) {
+    if let (Some(e), Some((_, Some(sc), _))) = (&export, &sched) {
         let dir = write_dir(e, |pth| sc.write(pth))?;
         eprintln!("wrote {}", dir.join("schedule.rs").display());
     }
     let mut all: Vec<&StabilityCurve> = vec![&p, &act];
-    if let Some((_, c)) = &sched {
+    if let Some((_, _, c)) = &sched {
         all.push(c);
     }
     if let Some(d) = &dest {

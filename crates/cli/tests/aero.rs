@@ -52,6 +52,34 @@ fn trim_and_stability_print_their_named_fields() {
             .is_some_and(|e| e.len() == 2)
     );
     assert!(s["active"]["hopf_speed"].is_null());
+    // The LQG: fixed at 30 m/s it reaches a Hopf below 140 m/s, scheduled it does not.
+    let l = json(&[
+        "aero",
+        "stability",
+        "--points",
+        "27",
+        "--speed-max",
+        "140 m/s",
+        "--controller",
+        "lqg",
+        "--design-speed",
+        "30 m/s",
+        "--schedule",
+        "3",
+    ]);
+    assert_eq!(l["active"]["controller"], "lqg");
+    assert!(
+        l["active"]["lqg"]["filter_abscissa"].as_f64().is_some_and(|x| x < 0.0),
+        "{}",
+        l["active"]["lqg"]
+    );
+    assert!(
+        l["active"]["hopf_speed"]
+            .as_f64()
+            .is_some_and(|v| (100.0..140.0).contains(&v))
+    );
+    assert!(l["scheduled"]["hopf_speed"].is_null() && l["scheduled"]["divergence_speed"].is_null());
+    assert_eq!(l["scheduled"]["schedule"].as_array().map(Vec::len), Some(3));
 }
 
 #[test]
@@ -97,6 +125,35 @@ fn bad_input_is_one_line_and_exit_2() {
         (vec!["aero", "porpoise", "--step", "5 ms"], "step"),
         (vec!["aero", "porpoise", "--map-size", "41,40"], "1640"),
         (vec!["aero", "stability", "--speed-min", "-3 m/s"], "speed-min"),
+        (
+            vec!["aero", "stability", "--controller", "lqg", "--sensors", "sonar"],
+            "\"sonar\"",
+        ),
+        (vec!["aero", "stability", "--sensors", "gyro"], "--controller lqg"),
+        (
+            vec![
+                "aero",
+                "stability",
+                "--controller",
+                "lqg",
+                "--design-model",
+                "quasi-steady",
+            ],
+            "lagged model",
+        ),
+        (
+            vec![
+                "aero",
+                "stability",
+                "--controller",
+                "lqg",
+                "--schedule",
+                "2",
+                "--export",
+                "x",
+            ],
+            "state-feedback",
+        ),
     ] {
         let o = bin().args(&args).output().unwrap();
         let err = String::from_utf8_lossy(&o.stderr);

@@ -161,46 +161,58 @@ pub struct SensorRows {
     pub sigma: Vec<f64>,
 }
 
-/// The rows of `set` (module docs). `sys` must be `model(p)`: 8 states, or 10 with the
-/// actuator lag (forces as states x9, x10).
+/// The rows of `set` (module docs) on the states of `sys`: a half-car model of
+/// [`crate::halfcar`] or one built on it (the paper's `x1 … x8` by name, then any further
+/// states, e.g. the actuator lag's or the aero lag's). A load cell reads the actual force
+/// where the actuator has a lag (the input then enters one state only, its lag state:
+/// found from `B`, whatever it is named), else the applied command.
 pub fn rows(p: &HalfCarParams, sys: &StateSpace, set: &[Sensor]) -> SensorRows {
     let (n, m) = (sys.n(), sys.m());
-    let lag = n == 10;
+    let at = |name: &str| {
+        sys.state_index(name)
+            .unwrap_or_else(|e| panic!("sensor rows need the half-car's states: {e}"))
+    };
+    let (x3, x4, x7, x8) = (at("x3"), at("x4"), at("x7"), at("x8"));
+    // The paper's states x1 … x8 in order, for the stroke rows (over those 8 states).
+    let paper: Vec<usize> = (1..=8).map(|k| at(&format!("x{k}"))).collect();
+    let lag_state = |i: usize| -> Option<usize> {
+        let hit: Vec<usize> = (0..n).filter(|&j| sys.b[(j, i)] != 0.0).collect();
+        (hit.len() == 1).then(|| hit[0])
+    };
     let mut c = Mat::zeros(set.len(), n);
     let mut d = Mat::zeros(set.len(), m);
     let (sf, sr) = suspension_travel_rows(p);
     for (r, s) in set.iter().enumerate() {
         match s {
             Sensor::LaserFront => {
-                c[(r, 2)] = 1.0;
-                c[(r, 6)] = p.l_f;
+                c[(r, x3)] = 1.0;
+                c[(r, x7)] = p.l_f;
             }
             Sensor::LaserRear => {
-                c[(r, 2)] = 1.0;
-                c[(r, 6)] = -p.l_r;
+                c[(r, x3)] = 1.0;
+                c[(r, x7)] = -p.l_r;
             }
-            Sensor::Gyro => c[(r, 7)] = 1.0,
+            Sensor::Gyro => c[(r, x8)] = 1.0,
             Sensor::AccelFront | Sensor::AccelRear => {
                 let arm = if *s == Sensor::AccelFront { p.l_f } else { -p.l_r };
                 for j in 0..n {
-                    c[(r, j)] = sys.a[(3, j)] + arm * sys.a[(7, j)];
+                    c[(r, j)] = sys.a[(x4, j)] + arm * sys.a[(x8, j)];
                 }
                 for j in 0..m {
-                    d[(r, j)] = sys.b[(3, j)] + arm * sys.b[(7, j)];
+                    d[(r, j)] = sys.b[(x4, j)] + arm * sys.b[(x8, j)];
                 }
             }
             Sensor::StrokeFront | Sensor::StrokeRear => {
                 let row = if *s == Sensor::StrokeFront { &sf } else { &sr };
-                for j in 0..8 {
-                    c[(r, j)] = row[(0, j)];
+                for (j, &k) in paper.iter().enumerate() {
+                    c[(r, k)] = row[(0, j)];
                 }
             }
             Sensor::ForceFront | Sensor::ForceRear => {
                 let i = if *s == Sensor::ForceFront { 0 } else { 1 };
-                if lag {
-                    c[(r, 8 + i)] = 1.0;
-                } else {
-                    d[(r, i)] = 1.0;
+                match lag_state(i) {
+                    Some(k) => c[(r, k)] = 1.0,
+                    None => d[(r, i)] = 1.0,
                 }
             }
         }

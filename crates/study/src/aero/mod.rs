@@ -1,12 +1,13 @@
 //! The aero platform's studies: the trim over speed ([`trim`]), stability against speed with
 //! the divergence and Hopf speeds ([`stability`]), porpoising of the non-linear car
-//! ([`porpoise`]) and their pages and figures ([`report`], [`contour`]).
+//! ([`porpoise`]), LQG with an estimator of the lagged downforce ([`lqg`]) and their pages and figures ([`report`], [`contour`]).
 //!
 //! Every study works on a [`rideheight_vehicle::aero::GroundEffectCar`] and refuses work
 //! beyond the limits below before starting.
 
 pub mod contour;
 pub mod local_track;
+pub mod lqg;
 pub mod porpoise;
 pub mod report;
 pub mod schedule;

@@ -277,19 +277,40 @@ pub fn stability_curve_with(
     gains: &dyn Fn(f64) -> Option<FixedGains>,
     label: &str,
 ) -> Result<StabilityCurve, AeroStudyError> {
+    stability_curve_by(
+        car,
+        sweep,
+        &|t: &Trim| Ok(system_matrix(car, t, gains(t.speed).as_ref())),
+        label,
+    )
+}
+
+/// The closed loop's system matrix at a trim, and the car's linear model there (whose states
+/// lead the matrix's; a dynamic controller's states follow them).
+pub type LoopMatrix<'a> = dyn Fn(&Trim) -> Result<(Mat, StateSpace), AeroStudyError> + 'a;
+
+/// [`stability_curve`] for any loop: `matrix(trim)` gives the closed loop's system matrix at
+/// each trim (a dynamic controller's states after the car's), e.g. an LQG's
+/// ([`super::lqg`]).
+pub fn stability_curve_by(
+    car: &GroundEffectCar,
+    sweep: &TrimSweep,
+    matrix: &LoopMatrix,
+    label: &str,
+) -> Result<StabilityCurve, AeroStudyError> {
     let mut speeds = Vec::with_capacity(sweep.points.len());
     let mut divergence = None;
     let mut hopf = None;
     let mut prev: Option<(&Trim, Vec<[f64; 2]>)> = None;
     for p in &sweep.points {
-        let (a, _) = system_matrix(car, &p.trim, gains(p.speed).as_ref());
+        let (a, _) = matrix(&p.trim)?;
         let e = eig(&a, p.speed)?;
         let alpha = e.iter().map(|x| x[0]).fold(f64::NEG_INFINITY, f64::max);
         if let Some((pt, pe)) = &prev {
             for real in [true, false] {
                 let slot = if real { &mut divergence } else { &mut hopf };
                 if slot.is_none() && abscissa(pe, real) < 0.0 && abscissa(&e, real) >= 0.0 {
-                    *slot = Some(locate(car, pt, p.speed, gains, real)?);
+                    *slot = Some(locate(car, pt, p.speed, matrix, real)?);
                 }
             }
         }
@@ -315,7 +336,7 @@ fn locate(
     car: &GroundEffectCar,
     a: &Trim,
     hi: f64,
-    gains: &dyn Fn(f64) -> Option<FixedGains>,
+    matrix: &LoopMatrix,
     real: bool,
 ) -> Result<Crossing, AeroStudyError> {
     let (mut lo, mut hi) = (a.clone(), hi);
@@ -323,7 +344,7 @@ fn locate(
     while hi - lo.speed > 1e-9 * hi {
         let mid = 0.5 * (lo.speed + hi);
         let t = continue_to(car, &lo, mid, [0.0; 2])?;
-        let (m, _) = system_matrix(car, &t, gains(mid).as_ref());
+        let (m, _) = matrix(&t)?;
         if abscissa(&eig(&m, mid)?, real) < 0.0 {
             lo = t;
         } else {
@@ -335,7 +356,7 @@ fn locate(
         Some(t) => t,
         None => continue_to(car, &lo, hi, [0.0; 2])?,
     };
-    let (m, sys) = system_matrix(car, &t, gains(t.speed).as_ref());
+    let (m, sys) = matrix(&t)?;
     let e = eig(&m, t.speed)?;
     let lam = e
         .iter()
