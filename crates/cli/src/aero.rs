@@ -505,8 +505,7 @@ fn lqg_curves(
     let rest = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
     let td = continue_to(car, &rest, design_speed, [0.0; 2])?;
     let fixed = lqg::design(car, &td, b, set)?;
-    let names = set.iter().map(|s| s.name()).collect::<Vec<_>>().join(", ");
-    let label = format!("active (LQG at {design_speed:.1} m/s, sensors {names}, fixed)");
+    let label = format!("active (LQG at {design_speed:.1} m/s, fixed)");
     let act = lqg::stability_curve(car, sw, &|_| fixed.clone(), &label)?;
     let mut designs = json!({"fixed": fixed});
     let sc = if schedule >= 2 {
@@ -514,7 +513,7 @@ fn lqg_curves(
         let ds = speed_grid(v[0].speed, v[v.len() - 1].speed, schedule)?;
         let s = lqg::LqgSchedule::design(car, &ds, b, set)?;
         designs["points"] = serde_json::to_value(&s.points).expect("serializable");
-        let label = format!("scheduled LQG ({schedule} designs, sensors {names})");
+        let label = format!("scheduled LQG ({schedule} designs)");
         Some(lqg::stability_curve(car, sw, &|v| s.at(v), &label)?)
     } else {
         None
@@ -648,6 +647,12 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
         speeds[speeds.len() - 1],
         speeds.len()
     );
+    if let Some(set) = &sensor_set {
+        t.push_str(&format!(
+            "LQG: regulator on the lagged model, Kalman filter from {}\n",
+            set.iter().map(|s| s.name()).collect::<Vec<_>>().join(", ")
+        ));
+    }
     for c in &all {
         t.push_str(&format!("{}:\n", c.label));
         if c.unstable_at_lowest_speed {

@@ -552,6 +552,22 @@ fn crossing_rows(c: &StabilityCurve) -> Vec<(String, String, String, String)> {
     v
 }
 
+/// What the active car's controller is, from the command's JSON (`active.controller`).
+fn controller_text(json: &serde_json::Value) -> String {
+    if json["active"]["controller"] == "lqg" {
+        let sensors: Vec<&str> = json["active"]["lqg"]["sensors"]
+            .as_array()
+            .map(|a| a.iter().filter_map(|s| s.as_str()).collect())
+            .unwrap_or_default();
+        format!(
+            "the active car with an LQG designed at one speed: the regulator on the lagged model (it feeds back the lagged downforce) and a steady-state Kalman filter that estimates the car's states, the lagged downforce and the road from the sensors {} (noise per the car file, as white noise at 1 kHz), fixed, and where scheduled interpolated in speed",
+            sensors.join(", ")
+        )
+    } else {
+        "the active car with an LQR designed at one speed and its gains kept fixed".into()
+    }
+}
+
 /// `aero stability --out DIR`: eigenvalues against speed, spectral abscissa, crossings.
 pub fn write_stability(
     car: &GroundEffectCar,
@@ -714,7 +730,7 @@ pub fn write_stability(
         heading: "Stability against speed",
         car: &car.car.name,
         map: car.map.describe(),
-        intro: vec!["The car linearised at its trim at each speed (the map's stiffness matrix, which the moving centre of pressure makes non-symmetric, and the aero lag as two states); the active car with an LQR designed at one speed and its gains kept fixed. Divergence: a real eigenvalue crosses zero; Hopf: a complex pair crosses the imaginary axis, located by bisection to 1e-9 in speed, with its mode shape from the eigenvector (inverse iteration).".into()],
+        intro: vec![format!("The car linearised at its trim at each speed (the map's stiffness matrix, which the moving centre of pressure makes non-symmetric, and the aero lag as two states); {}. Divergence: a real eigenvalue crosses zero; Hopf: a complex pair crosses the imaginary axis, located by bisection to 1e-9 in speed, with its mode shape from the eigenvector (inverse iteration).", controller_text(json))],
         warnings: Vec::new(),
         summary: curves.iter().flat_map(|c| crossing_rows(c)).collect(),
         figures,
