@@ -624,6 +624,16 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
                 .fold(f64::NEG_INFINITY, f64::max)
         );
     }
+    if let (Some(_), Some((_, Some(_), c))) = (&export, &sched) {
+        // Never export a schedule whose check failed: the worst frozen-speed loop must be
+        // asymptotically stable on the whole grid.
+        if let Some(w) = c.speeds.iter().find(|x| !(x.spectral_abscissa < 0.0)) {
+            return Err(Failure::uncertified(format!(
+                "--export: the scheduled loop is not stable at {:.3} m/s (largest real part {:.4} 1/s); nothing was written (more design speeds with --schedule, or a narrower speed range)",
+                w.speed, w.spectral_abscissa
+            )));
+        }
+    }
     if let (Some(e), Some((_, Some(sc), _))) = (&export, &sched) {
         let dir = write_dir(e, |pth| sc.write(pth))?;
         eprintln!("wrote {}", dir.join("schedule.rs").display());

@@ -195,3 +195,33 @@ fn the_shown_map_reads_back_as_a_map_file() {
         }
     }
 }
+
+/// A schedule whose check finds an unstable frozen-speed loop is never exported: exit 3, the
+/// speed named, nothing written (two designs over 10–200 m/s fail at 116 m/s).
+#[test]
+fn an_unstable_schedule_is_not_exported() {
+    let d = tempfile::tempdir().unwrap();
+    let dest = d.path().join("sched");
+    let o = bin()
+        .args([
+            "aero",
+            "stability",
+            "--speed-max",
+            "200 m/s",
+            "--points",
+            "96",
+            "--schedule",
+            "2",
+            "--export",
+        ])
+        .arg(&dest)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(
+        err.contains("not stable at") && err.contains("nothing was written"),
+        "{err}"
+    );
+    assert!(!dest.exists());
+}

@@ -730,11 +730,18 @@ pub fn write_stability(
         heading: "Stability against speed",
         car: &car.car.name,
         map: car.map.describe(),
-        intro: vec![format!("The car linearised at its trim at each speed (the map's stiffness matrix, which the moving centre of pressure makes non-symmetric, and the aero lag as two states); {}. Divergence: a real eigenvalue crosses zero; Hopf: a complex pair crosses the imaginary axis, located by bisection to 1e-9 in speed, with its mode shape from the eigenvector (inverse iteration).", controller_text(json))],
+        intro: vec![format!(
+            "The car linearised at its trim at each speed (the map's stiffness matrix, which the moving centre of pressure makes non-symmetric, and the aero lag as two states); {}. Divergence: a real eigenvalue crosses zero; Hopf: a complex pair crosses the imaginary axis, located by bisection to 1e-9 in speed, with its mode shape from the eigenvector (inverse iteration).",
+            controller_text(json)
+        )],
         warnings: Vec::new(),
         summary: curves.iter().flat_map(|c| crossing_rows(c)).collect(),
         figures,
-        tables: vec![Table { caption: "At each speed".into(), header, rows }],
+        tables: vec![Table {
+            caption: "At each speed".into(),
+            header,
+            rows,
+        }],
         files,
     };
     finish(out, "aero-stability", page, json, Some(csv), dest)
