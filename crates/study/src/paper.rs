@@ -133,7 +133,18 @@ pub fn run_study(
     opts: &StudyOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<PaperStudy, StudyError> {
-    let sys = model_from(car, opts.source);
+    run_study_on(car, model_from(car, opts.source), opts, progress)
+}
+
+/// [`run_study`] on a given model of the car (the paper's states and inputs; e.g. the car on
+/// the paper's linear aero map, [`rideheight_vehicle::aero::linearise`]): `car` gives the
+/// road filter, the wheelbase and the speed.
+pub fn run_study_on(
+    car: &HalfCarParams,
+    sys: StateSpace,
+    opts: &StudyOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<PaperStudy, StudyError> {
     let a_d = road_filter(car);
     let delay = car.wheelbase() / car.speed;
     let mut designs = Vec::new();
