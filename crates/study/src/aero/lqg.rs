@@ -41,8 +41,9 @@
 //! with the road's own (separation principle; tested).
 
 use super::AeroStudyError;
+use super::schedule::{at_design_speeds, bracket};
 use super::stability::{LoopMatrix, StabilityCurve, stability_curve_by};
-use super::trim::{TrimSweep, continue_to};
+use super::trim::TrimSweep;
 use crate::digital::Disturbances;
 use rideheight_control::kalman::{detectability, kalman_continuous};
 use rideheight_control::{Mat, StateSpace, Weights, design_lqr_feedforward_model};
@@ -226,29 +227,17 @@ impl LqgSchedule {
         bryson: [f64; 3],
         sensors: &[Sensor],
     ) -> Result<Self, AeroStudyError> {
-        if speeds.len() < 2 || speeds.windows(2).any(|w| !(w[1] > w[0])) {
-            return Err(AeroStudyError::Invalid {
-                what: "schedule design speeds".into(),
-                value: format!("{speeds:?}"),
-                allowed: "two or more increasing speeds".into(),
-            });
-        }
-        let mut t = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
-        let mut points = Vec::with_capacity(speeds.len());
-        for &v in speeds {
-            t = continue_to(car, &t, v, [0.0; 2])?;
-            points.push(design(car, &t, bryson, sensors)?);
-        }
-        Ok(Self { points })
+        Ok(Self {
+            points: at_design_speeds(car, speeds, |t| design(car, t, bryson, sensors))?,
+        })
     }
 
     /// The controller at speed `v`: `A_c`, `L`, `K` interpolated linearly between the
-    /// neighbouring design speeds, held beyond the ends.
+    /// neighbouring design speeds, held beyond the ends ([`bracket`]).
     pub fn at(&self, v: f64) -> AeroLqg {
         let p = &self.points;
-        let k = p.partition_point(|g| g.design_speed <= v).clamp(1, p.len() - 1) - 1;
+        let (k, s) = bracket(&p.iter().map(|g| g.design_speed).collect::<Vec<_>>(), v);
         let (a, b) = (&p[k], &p[k + 1]);
-        let s = ((v - a.design_speed) / (b.design_speed - a.design_speed)).clamp(0.0, 1.0);
         let mix = |x: &Mat, y: &Mat| x * (1.0 - s) + y * s;
         AeroLqg {
             design_speed: v,

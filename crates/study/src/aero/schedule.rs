@@ -10,6 +10,7 @@ use super::AeroStudyError;
 use super::stability::{DesignModel, FixedGains, StabilityCurve, design_at, stability_curve_with};
 use super::trim::{TrimSweep, continue_to};
 use rideheight_vehicle::aero::GroundEffectCar;
+use rideheight_vehicle::aero::trim::Trim;
 use serde::Serialize;
 
 /// A schedule: the design speeds and their gains.
@@ -27,29 +28,17 @@ impl Schedule {
         bryson: [f64; 3],
         model: DesignModel,
     ) -> Result<Self, AeroStudyError> {
-        if speeds.len() < 2 || speeds.windows(2).any(|w| !(w[1] > w[0])) {
-            return Err(AeroStudyError::Invalid {
-                what: "schedule design speeds".into(),
-                value: format!("{speeds:?}"),
-                allowed: "two or more increasing speeds".into(),
-            });
-        }
-        let mut t = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
-        let mut points = Vec::with_capacity(speeds.len());
-        for &v in speeds {
-            t = continue_to(car, &t, v, [0.0; 2])?;
-            points.push(design_at(car, &t, bryson, model)?);
-        }
-        Ok(Self { points })
+        Ok(Self {
+            points: at_design_speeds(car, speeds, |t| design_at(car, t, bryson, model))?,
+        })
     }
 
     /// The gains at speed `v`: linear interpolation between the neighbouring design points
     /// `F(V) = (1 − s)·F_k + s·F_{k+1}`, `s = (V − V_k)/(V_{k+1} − V_k)`, clamped at the ends.
     pub fn at(&self, v: f64) -> FixedGains {
         let p = &self.points;
-        let k = p.partition_point(|g| g.design_speed <= v).clamp(1, p.len() - 1) - 1;
+        let (k, s) = bracket(&p.iter().map(|g| g.design_speed).collect::<Vec<_>>(), v);
         let (a, b) = (&p[k], &p[k + 1]);
-        let s = ((v - a.design_speed) / (b.design_speed - a.design_speed)).clamp(0.0, 1.0);
         FixedGains {
             design_speed: v,
             states: a.states.clone(),
@@ -68,6 +57,38 @@ impl Schedule {
         let label = format!("scheduled ({} design speeds)", self.points.len());
         stability_curve_with(car, sweep, &|v| Some(self.at(v)), &label)
     }
+}
+
+/// `design(trim)` at the trim of each of `speeds` (two or more, increasing), the trims by
+/// continuation in speed from rest.
+pub fn at_design_speeds<T>(
+    car: &GroundEffectCar,
+    speeds: &[f64],
+    design: impl Fn(&Trim) -> Result<T, AeroStudyError>,
+) -> Result<Vec<T>, AeroStudyError> {
+    if speeds.len() < 2 || speeds.windows(2).any(|w| !(w[1] > w[0])) {
+        return Err(AeroStudyError::Invalid {
+            what: "schedule design speeds".into(),
+            value: format!("{speeds:?}"),
+            allowed: "two or more increasing speeds".into(),
+        });
+    }
+    let mut t = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
+    let mut points = Vec::with_capacity(speeds.len());
+    for &v in speeds {
+        t = continue_to(car, &t, v, [0.0; 2])?;
+        points.push(design(&t)?);
+    }
+    Ok(points)
+}
+
+/// The interval `[V_k, V_{k+1}]` of the design speeds `speeds` (two or more, increasing) that
+/// holds `v`, and where in it: `(k, s)`, `s = (V − V_k)/(V_{k+1} − V_k)` clamped to `[0, 1]`
+/// (held beyond the ends).
+pub fn bracket(speeds: &[f64], v: f64) -> (usize, f64) {
+    let k = speeds.partition_point(|&x| x <= v).clamp(1, speeds.len() - 1) - 1;
+    let s = ((v - speeds[k]) / (speeds[k + 1] - speeds[k])).clamp(0.0, 1.0);
+    (k, s)
 }
 
 fn num(v: f64) -> String {
