@@ -631,15 +631,16 @@ pub fn stream<E: From<ControlError>>(
     Ok(steps + 1)
 }
 
-/// A tiny seeded normal generator for the initial road state (independent of the
-/// simulation's stream).
-mod rand_chacha_like {
+/// A tiny seeded generator (SplitMix64, S. Vigna) for the initial road state (independent of
+/// the simulation's stream) and the aero runs' road realisations.
+pub(crate) mod rand_chacha_like {
     pub struct Rng(u64);
     impl Rng {
         pub fn new(seed: u64) -> Self {
             Self(seed ^ 0x9E37_79B9_7F4A_7C15)
         }
-        fn next(&mut self) -> f64 {
+        /// Uniform on (0, 1).
+        pub fn next(&mut self) -> f64 {
             // SplitMix64
             self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
             let mut z = self.0;

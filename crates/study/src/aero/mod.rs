@@ -6,6 +6,7 @@
 //! beyond the limits below before starting.
 
 pub mod contour;
+pub mod held;
 pub mod local_track;
 pub mod porpoise;
 pub mod report;

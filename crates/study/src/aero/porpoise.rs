@@ -26,10 +26,10 @@
 //! as two branches.
 
 use super::AeroStudyError;
+use super::held::{FeedforwardTable, GainLaw, Hold, Loop, LoopEnd};
 use super::stability::FixedGains;
 use rayon::prelude::*;
 use rideheight_control::Mat;
-use rideheight_vehicle::aero::dynamics::Dynamics;
 use rideheight_vehicle::aero::trim::Trim;
 use rideheight_vehicle::aero::{FlowState, GroundEffectCar};
 use serde::Serialize;
@@ -135,6 +135,8 @@ pub struct Trace {
 
 /// Simulates the car at speed `trim.speed` from `x0` (and flow `flow0`) for `n` steps of `h`;
 /// returns the final state and flow, the c.p. ride height at every step and the fractions.
+/// The active car (`gains`, over the car's states) holds `trim` with its actuator forces as
+/// feedforward (zero at a passive trim): the loop of [`super::held`].
 pub fn simulate(
     car: &GroundEffectCar,
     trim: &Trim,
@@ -144,66 +146,51 @@ pub fn simulate(
     h: f64,
     n: usize,
 ) -> (Vec<f64>, FlowState, Vec<f64>, [f64; 3]) {
-    let d = Dynamics::new(car, trim.speed);
-    let dim = d.layout.n;
-    let mut x = x0.to_vec();
-    let mut flow = flow0;
-    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
-    let mut tmp = vec![0.0; dim];
+    let law = gains.map(|f| GainLaw::matrix(f.clone()));
+    let (end, hcp, fr) = simulate_law(
+        car,
+        &FeedforwardTable::single(trim),
+        law.as_ref(),
+        x0,
+        [0.0; 2],
+        flow0,
+        h,
+        n,
+    );
+    (end.x, end.flow, hcp, fr)
+}
+
+/// [`simulate`] with a [`GainLaw`] (integral action, the integrators starting at `xi0`) about
+/// a [`FeedforwardTable`] at the speed of its first trim.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_law(
+    car: &GroundEffectCar,
+    table: &FeedforwardTable,
+    law: Option<&GainLaw>,
+    x0: &[f64],
+    xi0: [f64; 2],
+    flow0: FlowState,
+    h: f64,
+    n: usize,
+) -> (LoopEnd, Vec<f64>, [f64; 3]) {
+    let v = table.trims[0].speed;
+    let lp = Loop {
+        car,
+        table: law.map(|_| table),
+        gains: law,
+        road: None,
+    };
     let mut hcp = Vec::with_capacity(n);
     let (mut contact, mut stalled, mut sat) = (0usize, 0usize, 0usize);
-    let lim = car.car.force_limit;
-    let control = |x: &[f64]| -> [f64; 2] {
-        match gains {
-            Some(f) => {
-                let mut u = [0.0; 2];
-                for i in 0..2 {
-                    let mut s = 0.0;
-                    for j in 0..dim {
-                        s -= f[(i, j)] * (x[j] - trim.x[j]);
-                    }
-                    u[i] = s;
-                }
-                u
-            }
-            None => [0.0; 2],
-        }
-    };
-    for _ in 0..n {
-        let u = control(&x);
-        if (0..2).any(|i| lim[i].is_some_and(|l| u[i].abs() >= l)) {
-            sat += 1;
-        }
-        // RK4 with the command held over the step (a zero-order hold at the step).
-        d.rhs(&x, u, [0.0; 2], [0.0; 2], flow, &mut k[0]);
-        for (s, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
-            for i in 0..dim {
-                tmp[i] = x[i] + s * h * k[c - 1][i];
-            }
-            let (lo, hi) = k.split_at_mut(c);
-            let _ = lo;
-            d.rhs(&tmp, u, [0.0; 2], [0.0; 2], flow, &mut hi[0]);
-        }
-        for i in 0..dim {
-            x[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
-        }
-        let rh = d.ride_heights(&x);
-        flow = car.map.next_flow(flow, rh);
-        if rh[0] < 0.0 || rh[1] < 0.0 {
-            contact += 1;
-        }
-        if flow == FlowState::Stalled {
-            stalled += 1;
-        }
-        hcp.push(car.h_cp(rh));
-    }
+    let end = lp.simulate(x0, xi0, flow0, h, n, &|_| v, &mut |s| {
+        contact += usize::from(s.ride_height[0] < 0.0 || s.ride_height[1] < 0.0);
+        stalled += usize::from(s.flow == FlowState::Stalled);
+        sat += usize::from(s.saturated);
+        hcp.push(car.h_cp(s.ride_height));
+    });
+    hcp.resize(n, f64::NAN);
     let nf = n.max(1) as f64;
-    (
-        x,
-        flow,
-        hcp,
-        [contact as f64 / nf, stalled as f64 / nf, sat as f64 / nf],
-    )
+    (end, hcp, [contact as f64 / nf, stalled as f64 / nf, sat as f64 / nf])
 }
 
 /// Peak-to-peak value and frequency of `y` sampled every `h` (upward crossings of the mean).
@@ -264,6 +251,45 @@ pub fn kicked(trim: &Trim, kick: f64) -> Vec<f64> {
     x
 }
 
+/// The active car of a run: its gains (fixed; with integral action when they have the
+/// integrator states of [`super::held`]), what it holds and the car its feedforward is
+/// computed on (None: the simulated car itself; another car: a controller with a wrong map).
+#[derive(Clone, Copy, Debug)]
+pub struct Active<'a> {
+    /// The gains.
+    pub gains: &'a FixedGains,
+    /// What it holds.
+    pub hold: Hold,
+    /// The car the feedforward table is computed on.
+    pub controller: Option<&'a GroundEffectCar>,
+}
+
+impl<'a> Active<'a> {
+    /// The gains holding the passive trim (no feedforward), as the runs always did.
+    pub fn trim(gains: &'a FixedGains) -> Self {
+        Self {
+            gains,
+            hold: Hold::Trim,
+            controller: None,
+        }
+    }
+
+    /// The reference at the passive trim `t` of `car`: `t` itself, or the held trim at its speed.
+    pub fn reference(&self, car: &GroundEffectCar, t: &Trim) -> Result<FeedforwardTable, AeroStudyError> {
+        match self.hold {
+            Hold::Trim if self.controller.is_none() => Ok(FeedforwardTable::single(t)),
+            _ => FeedforwardTable::new(self.controller.unwrap_or(car), self.hold, &[t.speed]),
+        }
+    }
+
+    /// The reference and the gains over the states at the passive trim `t`.
+    pub fn law(&self, car: &GroundEffectCar, t: &Trim) -> Result<(FeedforwardTable, GainLaw), AeroStudyError> {
+        let table = self.reference(car, t)?;
+        let law = GainLaw::fixed(car, &table.trims[0], self.gains);
+        Ok((table, law))
+    }
+}
+
 /// One constant-speed run from the trim perturbed by `o.kick` (module docs).
 pub fn run(
     car: &GroundEffectCar,
@@ -271,13 +297,38 @@ pub fn run(
     gains: Option<&FixedGains>,
     o: &RunOptions,
 ) -> Result<(RunResult, Trace), AeroStudyError> {
+    run_active(car, trim, gains.map(Active::trim).as_ref(), o)
+}
+
+/// [`run`] with the active car of `active` (holding a set point, integral action): from its
+/// reference trim at `trim.speed` perturbed by `o.kick`.
+pub fn run_active(
+    car: &GroundEffectCar,
+    trim: &Trim,
+    active: Option<&Active>,
+    o: &RunOptions,
+) -> Result<(RunResult, Trace), AeroStudyError> {
     let n = o.check()?;
-    let f = gains.map(|g| gain_matrix(car, trim, g));
-    let (_, _, hcp, fr) = simulate(car, trim, f.as_ref(), &kicked(trim, o.kick), trim.flow, o.step, n);
+    let (table, law) = match active {
+        Some(a) => {
+            let (t, l) = a.law(car, trim)?;
+            (t, Some(l))
+        }
+        None => (FeedforwardTable::single(trim), None),
+    };
+    let start = &table.trims[0];
+    let (_, hcp, fr) = simulate_law(
+        car,
+        &table,
+        law.as_ref(),
+        &kicked(start, o.kick),
+        [0.0; 2],
+        start.flow,
+        o.step,
+        n,
+    );
     finite(&hcp, trim.speed)?;
     let keep = (n / 4000).max(1);
-    let d = Dynamics::new(car, trim.speed);
-    let _ = d;
     let trace = Trace {
         t: (0..n).step_by(keep).map(|i| (i + 1) as f64 * o.step).collect(),
         h_cp: hcp.iter().step_by(keep).copied().collect(),
@@ -323,6 +374,17 @@ pub fn bifurcation(
     gains: Option<&FixedGains>,
     o: &RunOptions,
 ) -> Result<Vec<SweepStep>, AeroStudyError> {
+    bifurcation_active(car, trims, gains.map(Active::trim).as_ref(), o)
+}
+
+/// [`bifurcation`] with the active car of `active`: at each speed of `trims` (the passive
+/// trims) it holds its reference there, the integrators continuing from dwell to dwell.
+pub fn bifurcation_active(
+    car: &GroundEffectCar,
+    trims: &[Trim],
+    active: Option<&Active>,
+    o: &RunOptions,
+) -> Result<Vec<SweepStep>, AeroStudyError> {
     let n = o.check()?;
     if trims.len() * 2 * n > 50 * MAX_STEPS {
         return Err(AeroStudyError::Invalid {
@@ -331,25 +393,34 @@ pub fn bifurcation(
             allowed: format!("at most {} steps in all", 50 * MAX_STEPS),
         });
     }
+    let laws = trims
+        .iter()
+        .map(|t| match active {
+            Some(a) => a.law(car, t).map(|(tb, l)| (tb, Some(l))),
+            None => Ok((FeedforwardTable::single(t), None)),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let mut out = Vec::new();
-    let mut x = kicked(&trims[0], o.kick);
-    let mut flow = trims[0].flow;
+    let first = &laws[0].0.trims[0];
+    let mut x = kicked(first, o.kick);
+    let mut xi = [0.0; 2];
+    let mut flow = first.flow;
     let order: Vec<(usize, &'static str)> = (0..trims.len())
         .map(|i| (i, "up"))
         .chain((0..trims.len()).rev().map(|i| (i, "down")))
         .collect();
     for (i, dir) in order {
-        let t = &trims[i];
-        let f = gains.map(|g| gain_matrix(car, t, g));
-        let (xe, fe, hcp, fr) = simulate(car, t, f.as_ref(), &x, flow, o.step, n);
-        finite(&hcp, t.speed)?;
+        let (table, law) = &laws[i];
+        let (end, hcp, fr) = simulate_law(car, table, law.as_ref(), &x, xi, flow, o.step, n);
+        finite(&hcp, trims[i].speed)?;
         out.push(SweepStep {
             direction: dir,
-            result: classify(t.speed, &hcp, o.step, fr),
-            flow: fe,
+            result: classify(trims[i].speed, &hcp, o.step, fr),
+            flow: end.flow,
         });
-        x = xe;
-        flow = fe;
+        x = end.x;
+        xi = end.xi;
+        flow = end.flow;
     }
     Ok(out)
 }
@@ -396,6 +467,24 @@ pub fn porpoising_map(
     o: &RunOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<MapCell>, AeroStudyError> {
+    porpoising_map_held(car, speeds, axis, offsets, gains, Hold::Trim, o, progress)
+}
+
+/// [`porpoising_map`] with the active car holding `hold` in each cell: the passive trim, the
+/// cell car's ride heights at rest, or a set point moved by the cell's ride-height offset;
+/// the feedforward from the cell's car. A cell whose set point cannot be held within the force
+/// limits still runs (the feedforward is clipped with the rest of the command).
+#[allow(clippy::too_many_arguments)]
+pub fn porpoising_map_held(
+    car: &GroundEffectCar,
+    speeds: &[f64],
+    axis: MapAxis,
+    offsets: &[f64],
+    gains: Option<&FixedGains>,
+    hold: Hold,
+    o: &RunOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<MapCell>, AeroStudyError> {
     let n = o.check()?;
     let cells = speeds.len() * offsets.len();
     if cells > MAX_CELLS {
@@ -422,10 +511,35 @@ pub fn porpoising_map(
             c.car.k_sr *= factor;
             let rest = rideheight_vehicle::aero::trim::trim(&c, 0.0, [0.0; 2], [0.0; 4])?;
             let trim = super::trim::continue_to(&c, &rest, speeds[i], [0.0; 2]).ok();
+            let cell_hold = match hold {
+                Hold::SetPoint(h) => Hold::SetPoint(h.map(|x| x + offset)),
+                other => other,
+            };
             let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
                 let Some(t) = &trim else { return Ok(None) };
-                let f = g.map(|g| gain_matrix(&c, t, g));
-                let (_, _, hcp, fr) = simulate(&c, t, f.as_ref(), &kicked(t, o.kick), t.flow, o.step, n);
+                let (table, law) = match g {
+                    Some(g) => {
+                        let a = Active {
+                            gains: g,
+                            hold: cell_hold,
+                            controller: None,
+                        };
+                        let (tb, l) = a.law(&c, t)?;
+                        (tb, Some(l))
+                    }
+                    None => (FeedforwardTable::single(t), None),
+                };
+                let s = &table.trims[0];
+                let (_, hcp, fr) = simulate_law(
+                    &c,
+                    &table,
+                    law.as_ref(),
+                    &kicked(s, o.kick),
+                    [0.0; 2],
+                    s.flow,
+                    o.step,
+                    n,
+                );
                 finite(&hcp, t.speed)?;
                 Ok(Some(classify(t.speed, &hcp, o.step, fr)))
             };
@@ -464,7 +578,7 @@ pub struct RampRun {
 
 /// The car over a speed ramp: the speed moves linearly from the first to the last trim of
 /// `trims` (increasing or decreasing, by continuation; at least two) over `duration`, the
-/// equations of [`Dynamics`] rebuilt at every step's speed (the downforce's dynamic pressure
+/// equations of [`rideheight_vehicle::aero::dynamics::Dynamics`] rebuilt at every step's speed (the downforce's dynamic pressure
 /// and lag follow it), from the first trim perturbed by `kick`. The active car holds the
 /// passive trim interpolated linearly between the neighbouring trims of the list, with the
 /// fixed gains. RK4 at `step`, the speed held over a step.
@@ -472,6 +586,20 @@ pub fn ramp(
     car: &GroundEffectCar,
     trims: &[Trim],
     gains: Option<&FixedGains>,
+    duration: f64,
+    step: f64,
+    kick: f64,
+) -> Result<RampRun, AeroStudyError> {
+    ramp_active(car, trims, gains.map(Active::trim).as_ref(), duration, step, kick)
+}
+
+/// [`ramp`] with the active car of `active`: its reference (the passive trims, or the held
+/// trims with their feedforward, computed at the speeds of `trims`) interpolated linearly in
+/// speed.
+pub fn ramp_active(
+    car: &GroundEffectCar,
+    trims: &[Trim],
+    active: Option<&Active>,
     duration: f64,
     step: f64,
     kick: f64,
@@ -486,12 +614,30 @@ pub fn ramp(
         });
     }
     let (v0, v1) = (trims[0].speed, trims[trims.len() - 1].speed);
-    let f = gains.map(|g| gain_matrix(car, &trims[0], g));
-    let dim = trims[0].x.len();
-    let mut x = kicked(&trims[0], kick);
-    let mut flow = trims[0].flow;
-    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
-    let mut tmp = vec![0.0; dim];
+    let (table, law) = match active {
+        Some(a) => {
+            let table = match (a.hold, a.controller) {
+                (Hold::Trim, None) => FeedforwardTable::from_trims(trims),
+                _ => {
+                    let mut sp: Vec<f64> = trims.iter().map(|t| t.speed).collect();
+                    sp.sort_by(f64::total_cmp);
+                    FeedforwardTable::new(a.controller.unwrap_or(car), a.hold, &sp)?
+                }
+            };
+            let first = if v0 <= v1 { 0 } else { table.trims.len() - 1 };
+            let law = GainLaw::fixed(car, &table.trims[first], a.gains);
+            (Some(table), Some(law))
+        }
+        None => (None, None),
+    };
+    let start = match &table {
+        Some(tb) => tb
+            .trims
+            .iter()
+            .min_by(|a, b| (a.speed - v0).abs().total_cmp(&(b.speed - v0).abs()))
+            .unwrap_or(&trims[0]),
+        None => &trims[0],
+    };
     let keep = (n / 4000).max(1);
     let mut out = RampRun {
         t: Vec::new(),
@@ -501,65 +647,34 @@ pub fn ramp(
     };
     let win = (0.5 / step).round().max(1.0) as usize;
     let (mut lo, mut hi, mut vsum, mut cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
-    let setpoint = |v: f64| -> Vec<f64> {
-        let i = trims
-            .windows(2)
-            .position(|w| (w[0].speed - v) * (w[1].speed - v) <= 0.0)
-            .unwrap_or(trims.len() - 2);
-        let (a, b) = (&trims[i], &trims[i + 1]);
-        let s = if b.speed == a.speed {
-            0.0
-        } else {
-            ((v - a.speed) / (b.speed - a.speed)).clamp(0.0, 1.0)
-        };
-        a.x.iter().zip(&b.x).map(|(p, q)| p + s * (q - p)).collect()
+    let lp = Loop {
+        car,
+        table: table.as_ref(),
+        gains: law.as_ref(),
+        road: None,
     };
-    for i in 0..n {
-        let v = v0 + (v1 - v0) * (i as f64 + 0.5) / n as f64;
-        let d = Dynamics::new(car, v);
-        let u = match &f {
-            Some(f) => {
-                let xs = setpoint(v);
-                let mut u = [0.0; 2];
-                for r in 0..2 {
-                    u[r] = -(0..dim).map(|j| f[(r, j)] * (x[j] - xs[j])).sum::<f64>();
-                }
-                u
-            }
-            None => [0.0; 2],
-        };
-        d.rhs(&x, u, [0.0; 2], [0.0; 2], flow, &mut k[0]);
-        for (sc, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
-            for j in 0..dim {
-                tmp[j] = x[j] + sc * step * k[c - 1][j];
-            }
-            let (_, hi_k) = k.split_at_mut(c);
-            d.rhs(&tmp, u, [0.0; 2], [0.0; 2], flow, &mut hi_k[0]);
-        }
-        for j in 0..dim {
-            x[j] += step / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
-        }
-        let rh = d.ride_heights(&x);
-        flow = car.map.next_flow(flow, rh);
-        let h = car.h_cp(rh);
-        if !h.is_finite() {
-            return Err(AeroStudyError::Unresolved(format!(
-                "the ramp produced a non-finite ride height at {v:.3} m/s (reduce the step)"
-            )));
-        }
-        if i % keep == 0 {
-            out.t.push((i + 1) as f64 * step);
-            out.speed.push(v);
+    let speed = |i: usize| v0 + (v1 - v0) * (i as f64 + 0.5) / n as f64;
+    let end: LoopEnd = lp.simulate(&kicked(start, kick), [0.0; 2], start.flow, step, n, &speed, &mut |s| {
+        let h = car.h_cp(s.ride_height);
+        if s.i % keep == 0 {
+            out.t.push((s.i + 1) as f64 * step);
+            out.speed.push(s.speed);
             out.h_cp.push(h);
         }
         lo = lo.min(h);
         hi = hi.max(h);
-        vsum += v;
+        vsum += s.speed;
         cnt += 1;
         if cnt == win {
             out.envelope.push((vsum / cnt as f64, hi - lo));
             (lo, hi, vsum, cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
         }
+    });
+    if end.steps < n || out.h_cp.iter().any(|h| !h.is_finite()) {
+        return Err(AeroStudyError::Unresolved(format!(
+            "the ramp produced a non-finite ride height at {:.3} m/s (reduce the step)",
+            speed(end.steps)
+        )));
     }
     Ok(out)
 }

@@ -128,7 +128,31 @@ impl<'a> Dynamics<'a> {
     }
 
     /// `ẋ = f(x, u, w, ẇ)` (module docs): commands `u` (N), road `w` and its rate (m, m/s).
+    /// The floor sees the same road under each axle when [`Self::local_track`] is set, the
+    /// mean plane otherwise ([`Self::rhs_tracks`] with `w_floor = w` or 0).
     pub fn rhs(&self, x: &[f64], u: [f64; 2], w: [f64; 2], w_rate: [f64; 2], flow: FlowState, dx: &mut [f64]) {
+        let (wf, wf_rate) = if self.local_track {
+            (w, w_rate)
+        } else {
+            ([0.0; 2], [0.0; 2])
+        };
+        self.rhs_tracks(x, u, [w, w_rate], [wf, wf_rate], flow, dx);
+    }
+
+    /// `ẋ = f(x, u, w, ẇ)` with the track the tyres roll on, `tyre = [w, ẇ]`, apart from the
+    /// track the floor sees at each axle, `floor = [w_a, ẇ_a]` (m, m/s): the aero ride heights
+    /// and the floor's contact are `h_i − w_a,i` (the local track, e.g. averaged over the
+    /// floor's length; zero: the mean plane).
+    pub fn rhs_tracks(
+        &self,
+        x: &[f64],
+        u: [f64; 2],
+        tyre: [[f64; 2]; 2],
+        floor: [[f64; 2]; 2],
+        flow: FlowState,
+        dx: &mut [f64],
+    ) {
+        let [w, w_rate] = tyre;
         let c = self.car;
         let p = &c.car;
         let (lf, lr) = (p.l_f, p.l_r);
@@ -152,11 +176,9 @@ impl<'a> Dynamics<'a> {
         }
         let mut h = self.ride_heights(x);
         let mut hd = [x[3] + lf * x[7], x[3] - lr * x[7]];
-        if self.local_track {
-            for i in 0..2 {
-                h[i] -= w[i];
-                hd[i] -= w_rate[i];
-            }
+        for i in 0..2 {
+            h[i] -= floor[0][i];
+            hd[i] -= floor[1][i];
         }
         let mut g = [0.0; 2];
         for i in 0..2 {
