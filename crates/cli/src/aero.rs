@@ -30,6 +30,9 @@ pub enum AeroCommand {
     /// The ride height to the local track against the paper's mean plane, on a random road:
     /// F2, RMS ride heights, floor-contact probability, side by side.
     Road(RoadArgs),
+    /// The non-linear car over a lap's speed trace: gains fixed at one speed against gains
+    /// scheduled on speed, about a held set point with the feedforward at the current speed.
+    Lap(crate::aero_runs::LapArgs),
 }
 
 /// Arguments of `aero road`.
@@ -56,20 +59,20 @@ pub struct Common {
     /// an illustrative car with an analytic floor), builtin:march-83c-linear (the paper's car,
     /// its k_a as a linear map), builtin:march-83c-active-linear.
     #[arg(long, default_value = "builtin:ground-effect")]
-    car: String,
+    pub(crate) car: String,
     /// Replace the car's map with a map file: CSV (`ride_height_front (mm),ride_height_rear
     /// (mm),downforce_front (N),downforce_rear (N)`, `# reference_speed = …`) or TOML.
     #[arg(long)]
-    map: Option<PathBuf>,
+    pub(crate) map: Option<PathBuf>,
     /// Print JSON (SI units, named fields) instead of the table.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
     /// Also write the HTML page, its figures (SVG, PNG), JSON and CSV into this directory.
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// With --out: write beside files rideheight did not write (never replacing them).
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// Arguments of `aero show`.
@@ -197,7 +200,7 @@ impl From<rideheight_vehicle::aero::AeroError> for Failure {
     }
 }
 
-fn load_car(c: &Common) -> Result<GroundEffectCar, Failure> {
+pub(crate) fn load_car(c: &Common) -> Result<GroundEffectCar, Failure> {
     let mut car = match c.car.strip_prefix("builtin:") {
         Some(name) => GroundEffectCar::builtin(name).map_err(|e| Failure::input(format!("--car {}: {e}", c.car)))?,
         None => {
@@ -228,7 +231,7 @@ fn speed_list(s: &Speeds) -> Result<Vec<f64>, Failure> {
     Ok(speed_grid(lo, hi, s.points)?)
 }
 
-fn bryson(text: &str) -> Result<[f64; 3], Failure> {
+pub(crate) fn bryson(text: &str) -> Result<[f64; 3], Failure> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 3 {
         return Err(Failure::input(format!(
@@ -242,7 +245,7 @@ fn bryson(text: &str) -> Result<[f64; 3], Failure> {
     ])
 }
 
-fn print(text: &str) -> Result<(), Failure> {
+pub(crate) fn print(text: &str) -> Result<(), Failure> {
     use std::io::Write as _;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
@@ -252,7 +255,7 @@ fn print(text: &str) -> Result<(), Failure> {
     }
 }
 
-fn pretty(v: &serde_json::Value) -> String {
+pub(crate) fn pretty(v: &serde_json::Value) -> String {
     format!("{}\n", serde_json::to_string_pretty(v).expect("serializable"))
 }
 
@@ -264,6 +267,7 @@ pub fn run(c: AeroCommand) -> Result<(), Failure> {
         AeroCommand::Stability(a) => stability(a),
         AeroCommand::Porpoise(a) => porpoise_cmd(a),
         AeroCommand::Road(a) => road(a),
+        AeroCommand::Lap(a) => crate::aero_runs::lap(a),
     }
 }
 

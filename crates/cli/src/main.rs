@@ -29,6 +29,7 @@ macro_rules! out_file_help {
 }
 
 mod aero;
+mod aero_runs;
 mod anycar;
 mod args;
 mod car;

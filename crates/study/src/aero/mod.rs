@@ -7,11 +7,14 @@
 
 pub mod contour;
 pub mod held;
+pub mod lap;
+pub mod lap_report;
 pub mod local_track;
 pub mod porpoise;
 pub mod report;
 pub mod schedule;
 pub mod stability;
+pub mod track;
 pub mod trim;
 
 /// At most this many speeds in a sweep.

@@ -28,6 +28,7 @@
 use super::AeroStudyError;
 use super::held::{FeedforwardTable, GainLaw, Hold, Loop, LoopEnd};
 use super::stability::FixedGains;
+use super::track::Road;
 use rayon::prelude::*;
 use rideheight_control::Mat;
 use rideheight_vehicle::aero::trim::Trim;
@@ -151,6 +152,7 @@ pub fn simulate(
         car,
         &FeedforwardTable::single(trim),
         law.as_ref(),
+        None,
         x0,
         [0.0; 2],
         flow0,
@@ -161,12 +163,14 @@ pub fn simulate(
 }
 
 /// [`simulate`] with a [`GainLaw`] (integral action, the integrators starting at `xi0`) about
-/// a [`FeedforwardTable`] at the speed of its first trim.
+/// a [`FeedforwardTable`] at the speed of its first trim, on a road if given (from distance 0;
+/// the c.p. ride height is then the one to the track the floor sees).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_law(
     car: &GroundEffectCar,
     table: &FeedforwardTable,
     law: Option<&GainLaw>,
+    road: Option<&Road>,
     x0: &[f64],
     xi0: [f64; 2],
     flow0: FlowState,
@@ -174,11 +178,14 @@ pub fn simulate_law(
     n: usize,
 ) -> (LoopEnd, Vec<f64>, [f64; 3]) {
     let v = table.trims[0].speed;
+    let tracks = road.map(|r| move |_: f64, s: f64, v: f64| r.tracks(s, v));
     let lp = Loop {
         car,
         table: law.map(|_| table),
         gains: law,
-        road: None,
+        road: tracks
+            .as_ref()
+            .map(|f| f as &(dyn Fn(f64, f64, f64) -> super::held::Tracks + Sync)),
     };
     let mut hcp = Vec::with_capacity(n);
     let (mut contact, mut stalled, mut sat) = (0usize, 0usize, 0usize);
@@ -297,15 +304,16 @@ pub fn run(
     gains: Option<&FixedGains>,
     o: &RunOptions,
 ) -> Result<(RunResult, Trace), AeroStudyError> {
-    run_active(car, trim, gains.map(Active::trim).as_ref(), o)
+    run_active(car, trim, gains.map(Active::trim).as_ref(), None, o)
 }
 
-/// [`run`] with the active car of `active` (holding a set point, integral action): from its
-/// reference trim at `trim.speed` perturbed by `o.kick`.
+/// [`run`] with the active car of `active` (holding a set point, integral action), on `road`
+/// if given: from its reference trim at `trim.speed` perturbed by `o.kick`.
 pub fn run_active(
     car: &GroundEffectCar,
     trim: &Trim,
     active: Option<&Active>,
+    road: Option<&Road>,
     o: &RunOptions,
 ) -> Result<(RunResult, Trace), AeroStudyError> {
     let n = o.check()?;
@@ -321,6 +329,7 @@ pub fn run_active(
         car,
         &table,
         law.as_ref(),
+        road,
         &kicked(start, o.kick),
         [0.0; 2],
         start.flow,
@@ -374,15 +383,17 @@ pub fn bifurcation(
     gains: Option<&FixedGains>,
     o: &RunOptions,
 ) -> Result<Vec<SweepStep>, AeroStudyError> {
-    bifurcation_active(car, trims, gains.map(Active::trim).as_ref(), o)
+    bifurcation_active(car, trims, gains.map(Active::trim).as_ref(), None, o)
 }
 
 /// [`bifurcation`] with the active car of `active`: at each speed of `trims` (the passive
-/// trims) it holds its reference there, the integrators continuing from dwell to dwell.
+/// trims) it holds its reference there, the integrators continuing from dwell to dwell; on
+/// `road` if given (each dwell from distance 0 of the same realisation).
 pub fn bifurcation_active(
     car: &GroundEffectCar,
     trims: &[Trim],
     active: Option<&Active>,
+    road: Option<&Road>,
     o: &RunOptions,
 ) -> Result<Vec<SweepStep>, AeroStudyError> {
     let n = o.check()?;
@@ -411,7 +422,7 @@ pub fn bifurcation_active(
         .collect();
     for (i, dir) in order {
         let (table, law) = &laws[i];
-        let (end, hcp, fr) = simulate_law(car, table, law.as_ref(), &x, xi, flow, o.step, n);
+        let (end, hcp, fr) = simulate_law(car, table, law.as_ref(), road, &x, xi, flow, o.step, n);
         finite(&hcp, trims[i].speed)?;
         out.push(SweepStep {
             direction: dir,
@@ -467,7 +478,7 @@ pub fn porpoising_map(
     o: &RunOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<MapCell>, AeroStudyError> {
-    porpoising_map_held(car, speeds, axis, offsets, gains, Hold::Trim, o, progress)
+    porpoising_map_held(car, speeds, axis, offsets, gains, Hold::Trim, None, o, progress)
 }
 
 /// [`porpoising_map`] with the active car holding `hold` in each cell: the passive trim, the
@@ -482,6 +493,7 @@ pub fn porpoising_map_held(
     offsets: &[f64],
     gains: Option<&FixedGains>,
     hold: Hold,
+    road: Option<&Road>,
     o: &RunOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<MapCell>, AeroStudyError> {
@@ -534,6 +546,7 @@ pub fn porpoising_map_held(
                     &c,
                     &table,
                     law.as_ref(),
+                    road,
                     &kicked(s, o.kick),
                     [0.0; 2],
                     s.flow,

@@ -19,25 +19,25 @@ use std::path::{Path, PathBuf};
 
 /// A table of a page.
 pub(crate) struct Table {
-    caption: String,
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
+    pub(crate) caption: String,
+    pub(crate) header: Vec<String>,
+    pub(crate) rows: Vec<Vec<String>>,
 }
 
 #[derive(askama::Template)]
 #[template(path = "aero.html")]
-struct AeroPage<'a> {
-    command: &'a str,
-    heading: &'a str,
-    car: &'a str,
-    map: String,
-    intro: Vec<String>,
-    warnings: Vec<String>,
+pub(crate) struct AeroPage<'a> {
+    pub(crate) command: &'a str,
+    pub(crate) heading: &'a str,
+    pub(crate) car: &'a str,
+    pub(crate) map: String,
+    pub(crate) intro: Vec<String>,
+    pub(crate) warnings: Vec<String>,
     /// `(name, value, unit, what)`.
-    summary: Vec<(String, String, String, String)>,
-    figures: Vec<Figure>,
-    tables: Vec<Table>,
-    files: Vec<FileLink>,
+    pub(crate) summary: Vec<(String, String, String, String)>,
+    pub(crate) figures: Vec<Figure>,
+    pub(crate) tables: Vec<Table>,
+    pub(crate) files: Vec<FileLink>,
 }
 
 fn opt(v: Option<f64>, digits: usize) -> String {
@@ -90,7 +90,7 @@ fn contour(
     }
 }
 
-fn page_files(extra: &[(&str, &str)], figs: &[Figure]) -> Vec<FileLink> {
+pub(crate) fn page_files(extra: &[(&str, &str)], figs: &[Figure]) -> Vec<FileLink> {
     let mut v: Vec<FileLink> = extra.iter().map(|(n, w)| FileLink::new(*n, *w)).collect();
     for f in figs {
         v.push(FileLink::new(format!("{}.svg", f.id), "figure (SVG)"));
@@ -99,7 +99,7 @@ fn page_files(extra: &[(&str, &str)], figs: &[Figure]) -> Vec<FileLink> {
     v
 }
 
-fn finish(
+pub(crate) fn finish(
     out: OutputDir,
     name: &str,
     page: AeroPage<'_>,
