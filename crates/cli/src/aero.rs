@@ -4,6 +4,7 @@
 
 use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
+use rideheight_study::aero::held::Hold;
 use rideheight_study::aero::porpoise::{self, MapCell, RunOptions, SweepStep};
 use rideheight_study::aero::report::{self, PorpoiseResults};
 use rideheight_study::aero::schedule::Schedule;
@@ -180,6 +181,8 @@ pub struct PorpoiseArgs {
     /// (passive and active; 0: no ramps).
     #[arg(long, default_value = "60 s", allow_hyphen_values = true)]
     ramp: String,
+    #[command(flatten)]
+    active: crate::aero_runs::ActiveArgs,
 }
 
 impl From<AeroStudyError> for Failure {
@@ -689,27 +692,41 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         .transpose()?;
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
+    let act = a.active.parse(&car)?;
+    let road = act.road.as_ref();
     let sw = trim_sweep(&car, &speeds)?;
     let (p, g, _) = curves(&car, &sw, vd, b, DesignModel::QuasiSteady)?;
+    let g = if act.hold == Hold::Trim && act.integral.is_none() {
+        g
+    } else {
+        let td = rideheight_study::aero::held::reference_trim(&car, act.hold, vd)?;
+        rideheight_study::aero::held::design(&car, &td, b, DesignModel::QuasiSteady, act.integral)?
+    };
+    let active = porpoise::Active {
+        gains: &g,
+        hold: act.hold,
+        controller: None,
+    };
+    let hold_label = act.hold.label(&car);
     let v_run = v_run.unwrap_or_else(|| {
         p.hopf_speed()
             .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))
     });
     let rest = rideheight_vehicle::aero::trim::trim(&car, 0.0, [0.0; 2], [0.0; 4])?;
     let t_run = continue_to(&car, &rest, v_run, [0.0; 2])?;
-    let (rp, tp) = porpoise::run(&car, &t_run, None, &opts)?;
-    let (ra, ta) = porpoise::run(&car, &t_run, Some(&g), &opts)?;
+    let (rp, tp) = porpoise::run_active(&car, &t_run, None, road, &opts)?;
+    let (ra, ta) = porpoise::run_active(&car, &t_run, Some(&active), road, &opts)?;
     let trims: Vec<_> = sw.points.iter().map(|q| q.trim.clone()).collect();
     let prog = crate::progress::Progress::new("aero porpoise: bifurcation sweeps", None, true);
-    let bp: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, None, &opts)?;
-    let ba: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, Some(&g), &opts)?;
+    let bp: Vec<SweepStep> = porpoise::bifurcation_active(&car, &trims, None, road, &opts)?;
+    let ba: Vec<SweepStep> = porpoise::bifurcation_active(&car, &trims, Some(&active), road, &opts)?;
     prog.finish();
     let mut ramps = Vec::new();
     if ramp_t > 0.0 {
         let down: Vec<_> = trims.iter().rev().cloned().collect();
-        for (label, g) in [("passive", None), ("active", Some(&g))] {
+        for (label, g) in [("passive", None), ("active", Some(&active))] {
             for (dir, tr) in [("up", &trims), ("down", &down)] {
-                let r = porpoise::ramp(&car, tr, g, ramp_t, step, 1e-3)?;
+                let r = porpoise::ramp_active(&car, tr, g, ramp_t, step, 1e-3)?;
                 ramps.push((format!("{label}, speed {dir}"), r));
             }
         }
@@ -723,7 +740,9 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                 .collect(),
         };
         let prog = crate::progress::Progress::new("aero porpoise: porpoising map", Some((nm * nh) as u64), true);
-        let r = porpoise::porpoising_map(&car, &ms, axis, &offs, Some(&g), &opts, &|k, _| prog.set(k as u64))?;
+        let r = porpoise::porpoising_map_held(&car, &ms, axis, &offs, Some(&g), act.hold, road, &opts, &|k, _| {
+            prog.set(k as u64)
+        })?;
         prog.finish();
         Some(r)
     } else {
@@ -754,7 +773,8 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         "speeds_down": per_speed(&bp, "down"),
         "onset_speed_up": onset(&bp, "up"),
         "lowest_porpoising_speed_down": onset(&bp, "down"),
-        "active": {"design_speed": vd, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up")},
+        "active": {"design_speed": vd, "hold": act.hold, "integral_time": act.integral, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up"), "lowest_porpoising_speed_down": onset(&ba, "down")},
+        "road": road.map(|r| json!({"name": r.name, "floor": r.floor, "rms": r.front.rms()})),
         "run": {"speed": v_run, "passive": rp, "active": ra},
         "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
         "map": map,
@@ -800,7 +820,10 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         ];
         let res = PorpoiseResults {
             speed: v_run,
-            traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
+            traces: vec![
+                ("passive".into(), &tp),
+                (format!("active (LQR at {vd:.0} m/s, holding {hold_label})"), &ta),
+            ],
             sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
             map: map.as_deref().map(|m| (m, axis)),
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
@@ -813,6 +836,22 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         return print(&pretty(&json));
     }
     let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
+    t.push_str(&format!(
+        "active: LQR at {vd:.1} m/s holding {hold_label}{}; road: {}\n",
+        act.integral
+            .map_or(String::new(), |ti| format!(", integral action (T_I = {ti} s)")),
+        road.map_or("smooth".into(), |r| format!(
+            "{} (RMS {:.2} mm), floor to {}",
+            r.name,
+            r.front.rms() * 1e3,
+            r.floor.describe()
+        ))
+    ));
+    t.push_str(&format!(
+        "active onset, speed up: {}; lowest active limit cycle, speed down: {}\n",
+        onset(&ba, "up").map_or("none".into(), |v| format!("{v:.2} m/s")),
+        onset(&ba, "down").map_or("none".into(), |v| format!("{v:.2} m/s"))
+    ));
     t.push_str(&format!(
         "run at {v_run:.2} m/s, {dwell} s: passive {:?}, amplitude {:.3} mm at {:.3} Hz (floor contact {:.0} %, stalled {:.0} %); active {:?}, amplitude {:.3} mm (saturated {:.0} %)\n",
         rp.outcome, rp.amplitude * 1e3, rp.frequency, rp.contact_fraction * 100.0, rp.stalled_fraction * 100.0, ra.outcome, ra.amplitude * 1e3, ra.saturated_fraction * 100.0

@@ -19,7 +19,7 @@
 //! the error, split into consecutive windows of [`WINDOW`] with each window's least-squares
 //! line removed, has a peak-to-peak above [`PORPOISE_THRESHOLD`] in at least
 //! [`PORPOISE_WINDOWS`] consecutive windows while oscillating (at least two upward crossings
-//! of the line in each), or the run diverges (a ride height beyond ±[`DIVERGED`] from the
+//! of the line in each; windows after the first [`SETTLE`] seconds), or the run diverges (a ride height beyond ±[`DIVERGED`] from the
 //! reference, or a non-finite state), which ends it.
 
 use super::AeroStudyError;
@@ -33,6 +33,9 @@ use serde::Serialize;
 
 /// Windows of the porpoising detector (s).
 pub const WINDOW: f64 = 0.5;
+/// The first seconds of a lap, the start's transient, are not judged by the porpoising
+/// detector (the run starts in the reference trim, which a car at its force limits cannot hold).
+pub const SETTLE: f64 = 2.0;
 /// Peak-to-peak c.p. ride-height error of a porpoising window (m).
 pub const PORPOISE_THRESHOLD: f64 = 2e-3;
 /// Consecutive windows above the threshold that make porpoising.
@@ -290,7 +293,9 @@ pub fn run(
                 tr.ride_height_ref.push(s.ride_height_ref);
                 tr.force.push(s.force);
             }
-            window.push(e);
+            if t > SETTLE {
+                window.push(e);
+            }
             if window.len() == win {
                 let (p2p, ups) = detrended(&window);
                 if p2p > PORPOISE_THRESHOLD && ups >= 2 {

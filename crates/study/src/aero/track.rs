@@ -142,6 +142,17 @@ pub enum FloorTrack {
     Averaged(f64),
 }
 
+impl FloorTrack {
+    /// What the floor is measured to, in words.
+    pub fn describe(&self) -> String {
+        match self {
+            FloorTrack::MeanPlane => "the mean track plane".into(),
+            FloorTrack::Local => "the local track under each axle".into(),
+            FloorTrack::Averaged(l) => format!("the local track averaged over {:.2} m", l),
+        }
+    }
+}
+
 /// A road under the car: the tracks of the front and rear wheels and what the floor sees.
 #[derive(Clone, Debug, Serialize)]
 pub struct Road {
