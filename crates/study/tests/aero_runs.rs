@@ -1,7 +1,7 @@
 //! The non-linear runs over a lap's speed trace (fixed against scheduled gains) and on a road
 //! (the floor measured to the local track, averaged over its length).
 
-use rideheight_study::aero::held::{FeedforwardTable, Hold, Loop, Tracks, reference_trim};
+use rideheight_study::aero::held::{FeedforwardTable, Hold, Loop, reference_trim};
 use rideheight_study::aero::lap::{LapOptions, SpeedTrace, compare};
 use rideheight_study::aero::stability::{DEFAULT_BRYSON, DesignModel};
 use rideheight_study::aero::track::{FloorTrack, Profile, Road};
@@ -74,13 +74,11 @@ fn scheduled_gains_stay_bounded_where_fixed_gains_porpoise() {
 
 fn passive_on(car: &GroundEffectCar, road: &Road, v: f64, secs: f64) -> (f64, f64) {
     let t = reference_trim(car, Hold::Trim, v).unwrap();
-    let tracks = |_: f64, s: f64, v: f64| road.tracks(s, v);
-    let f: &(dyn Fn(f64, f64, f64) -> Tracks + Sync) = &tracks;
     let lp = Loop {
         car,
         table: None,
         gains: None,
-        road: Some(f),
+        road: Some(road),
     };
     let h = 5e-4;
     let n = (secs / h) as usize;

@@ -403,8 +403,8 @@ pub struct Loop<'a> {
     pub table: Option<&'a FeedforwardTable>,
     /// The gains (None: passive car).
     pub gains: Option<&'a GainLaw>,
-    /// The tracks at time `t` and distance `s` travelled (None: the smooth mean plane).
-    pub road: Option<&'a (dyn Fn(f64, f64, f64) -> Tracks + Sync)>,
+    /// The road (None: the smooth mean plane).
+    pub road: Option<&'a super::track::Road>,
 }
 
 /// The final state of a [`Loop::simulate`].
@@ -486,9 +486,8 @@ impl Loop<'_> {
             }
             let saturated = (0..2).any(|r| lim[r].is_some_and(|l| u[r].abs() >= l));
             let integrate = integral && !saturated;
-            let t0 = i as f64 * h;
             let tracks = |c: f64| match self.road {
-                Some(r) => r(t0 + c * h, dist + v * c * h, v),
+                Some(r) => r.tracks(dist + v * c * h, v),
                 None => [[[0.0; 2]; 2]; 2],
             };
             let stage = |y: &[f64], tr: Tracks, out: &mut [f64]| {

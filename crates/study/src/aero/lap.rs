@@ -23,7 +23,7 @@
 //! reference, or a non-finite state), which ends it.
 
 use super::AeroStudyError;
-use super::held::{FeedforwardTable, GainLaw, Hold, Loop, Tracks, design, reference_trim};
+use super::held::{FeedforwardTable, GainLaw, Hold, Loop, design, reference_trim};
 use super::schedule::Schedule;
 use super::stability::{DesignModel, FixedGains};
 use super::track::Road;
@@ -243,12 +243,11 @@ pub fn run(
         let k = t.partition_point(|q| q.speed <= v0).clamp(1, t.len()) - 1;
         t[k].clone()
     };
-    let tracks = road.map(|r| move |_: f64, s: f64, v: f64| r.tracks(s, v));
     let lp = Loop {
         car,
         table: Some(table),
         gains: Some(law),
-        road: tracks.as_ref().map(|f| f as &(dyn Fn(f64, f64, f64) -> Tracks + Sync)),
+        road,
     };
     let keep = (n / 6000).max(1);
     let win = (WINDOW / step).round().max(2.0) as usize;

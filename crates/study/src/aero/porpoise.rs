@@ -178,14 +178,11 @@ pub fn simulate_law(
     n: usize,
 ) -> (LoopEnd, Vec<f64>, [f64; 3]) {
     let v = table.trims[0].speed;
-    let tracks = road.map(|r| move |_: f64, s: f64, v: f64| r.tracks(s, v));
     let lp = Loop {
         car,
         table: law.map(|_| table),
         gains: law,
-        road: tracks
-            .as_ref()
-            .map(|f| f as &(dyn Fn(f64, f64, f64) -> super::held::Tracks + Sync)),
+        road,
     };
     let mut hcp = Vec::with_capacity(n);
     let (mut contact, mut stalled, mut sat) = (0usize, 0usize, 0usize);
@@ -297,6 +294,19 @@ impl<'a> Active<'a> {
     }
 }
 
+/// The reference at the passive trim `t` and the gains of `active` (None: the passive car,
+/// its own trim).
+fn reference_and_law(
+    car: &GroundEffectCar,
+    t: &Trim,
+    active: Option<&Active>,
+) -> Result<(FeedforwardTable, Option<GainLaw>), AeroStudyError> {
+    match active {
+        Some(a) => a.law(car, t).map(|(tb, l)| (tb, Some(l))),
+        None => Ok((FeedforwardTable::single(t), None)),
+    }
+}
+
 /// One constant-speed run from the trim perturbed by `o.kick` (module docs).
 pub fn run(
     car: &GroundEffectCar,
@@ -317,13 +327,7 @@ pub fn run_active(
     o: &RunOptions,
 ) -> Result<(RunResult, Trace), AeroStudyError> {
     let n = o.check()?;
-    let (table, law) = match active {
-        Some(a) => {
-            let (t, l) = a.law(car, trim)?;
-            (t, Some(l))
-        }
-        None => (FeedforwardTable::single(trim), None),
-    };
+    let (table, law) = reference_and_law(car, trim, active)?;
     let start = &table.trims[0];
     let (_, hcp, fr) = simulate_law(
         car,
@@ -406,10 +410,7 @@ pub fn bifurcation_active(
     }
     let laws = trims
         .iter()
-        .map(|t| match active {
-            Some(a) => a.law(car, t).map(|(tb, l)| (tb, Some(l))),
-            None => Ok((FeedforwardTable::single(t), None)),
-        })
+        .map(|t| reference_and_law(car, t, active))
         .collect::<Result<Vec<_>, _>>()?;
     let mut out = Vec::new();
     let first = &laws[0].0.trims[0];
@@ -529,18 +530,12 @@ pub fn porpoising_map_held(
             };
             let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
                 let Some(t) = &trim else { return Ok(None) };
-                let (table, law) = match g {
-                    Some(g) => {
-                        let a = Active {
-                            gains: g,
-                            hold: cell_hold,
-                            controller: None,
-                        };
-                        let (tb, l) = a.law(&c, t)?;
-                        (tb, Some(l))
-                    }
-                    None => (FeedforwardTable::single(t), None),
-                };
+                let a = g.map(|g| Active {
+                    gains: g,
+                    hold: cell_hold,
+                    controller: None,
+                });
+                let (table, law) = reference_and_law(&c, t, a.as_ref())?;
                 let s = &table.trims[0];
                 let (_, hcp, fr) = simulate_law(
                     &c,
