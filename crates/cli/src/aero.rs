@@ -693,7 +693,9 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let act = a.active.parse(&car)?;
-    let road = act.road.as_ref();
+    let road_len = speeds[speeds.len() - 1].max(v_run.unwrap_or(0.0)) * dwell + 10.0;
+    let road = act.road.clone().map(|r| r.tabulated(road_len)).transpose()?;
+    let road = road.as_ref();
     let sw = trim_sweep(&car, &speeds)?;
     let (p, g, _) = curves(&car, &sw, vd, b, DesignModel::QuasiSteady)?;
     let g = if act.hold == Hold::Trim && act.integral.is_none() {

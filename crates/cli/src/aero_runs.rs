@@ -158,6 +158,7 @@ fn run_json(r: &LapRun) -> serde_json::Value {
         "floor_contact_time": m.floor_contact_time,
         "saturation_time": m.saturation_time,
         "porpoising": m.porpoising,
+        "porpoising_judged": m.porpoising_judged,
         "porpoising_onset_time": m.porpoising_onset.map(|p| p.0),
         "porpoising_onset_speed": m.porpoising_onset.map(|p| p.1),
         "diverged_at": m.diverged_at,
@@ -226,8 +227,12 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
         integral_time: act.integral,
         hold: act.hold,
     };
+    let road = act
+        .road
+        .map(|r| r.tabulated(trace.range().1 * trace.duration() + 10.0))
+        .transpose()?;
     let prog = crate::progress::Progress::new("aero lap: fixed and scheduled runs", Some(2), true);
-    let c = compare(&car, &trace, act.road.as_ref(), &o, &|k, _| prog.set(k as u64))?;
+    let c = compare(&car, &trace, road.as_ref(), &o, &|k, _| prog.set(k as u64))?;
     prog.finish();
     let json = lap_json(&c);
     if let Some(d) = &dest {
@@ -283,6 +288,7 @@ pub fn lap(a: LapArgs) -> Result<(), Failure> {
     let p = |r: &LapRun| match (r.metrics.porpoising_onset, r.metrics.diverged_at) {
         (_, Some(t)) => format!("diverged at {t:.2} s"),
         (Some((t, v)), None) => format!("from {t:.2} s ({v:.1} m/s)"),
+        (None, None) if !r.metrics.porpoising_judged => "not judged on a road".into(),
         (None, None) => "no".into(),
     };
     t.push_str(&format!(

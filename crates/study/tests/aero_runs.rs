@@ -167,3 +167,26 @@ fn the_floor_average_is_the_moving_average_and_removes_its_own_wavelength() {
     let var: f64 = 16e-6 * 4f64.powi(2) * 0.01 * (1.0 / 0.011 - 1.0 / 2.83);
     assert!((rms * rms / var - 1.0).abs() < 0.01, "{} against {}", rms * rms, var);
 }
+
+/// The tabulated road (cubic Hermite on 5 cm samples of the exact heights and slopes) against
+/// the summed cosines, within 10⁻³ of the road's RMS height, on both tracks and the floor's.
+#[test]
+fn the_tabulated_road_is_the_realisation() {
+    let wb = 2.7;
+    let exact = Road::parse("iso:C+independent", 3, wb, FloorTrack::Averaged(3.0)).unwrap();
+    let fast = exact.clone().tabulated(500.0).unwrap();
+    let rms = exact.front.rms();
+    let mut worst: f64 = 0.0;
+    for k in 0..997 {
+        let s = k as f64 * 0.4999;
+        let (a, b) = (exact.tracks(s, 50.0), fast.tracks(s, 50.0));
+        for (ta, tb) in a.iter().zip(&b) {
+            for i in 0..2 {
+                worst = worst.max((ta[0][i] - tb[0][i]).abs());
+            }
+        }
+    }
+    println!("tabulated against summed: {worst:.2e} m (RMS {rms:.2e} m)");
+    assert!(worst < 1e-3 * rms, "{worst:e}");
+    assert!(exact.clone().tabulated(1e6).is_err());
+}

@@ -20,7 +20,8 @@
 //! line removed, has a peak-to-peak above [`PORPOISE_THRESHOLD`] in at least
 //! [`PORPOISE_WINDOWS`] consecutive windows while oscillating (at least two upward crossings
 //! of the line in each; windows after the first [`SETTLE`] seconds), or the run diverges (a ride height beyond ±[`DIVERGED`] from the
-//! reference, or a non-finite state), which ends it.
+//! reference, or a non-finite state), which ends it. On a road the detector is not applied (the
+//! road's response alone exceeds the threshold), only a divergence is reported.
 
 use super::AeroStudyError;
 use super::held::{FeedforwardTable, GainLaw, Hold, Loop, design, reference_trim};
@@ -156,8 +157,11 @@ pub struct LapMetrics {
     pub floor_contact_time: f64,
     /// Time an actuator was at its force limit (s).
     pub saturation_time: f64,
-    /// Whether the car porpoised (or diverged).
+    /// Whether the car porpoised (or diverged). On a road the detector is not applied (the
+    /// road's own response exceeds its threshold): only a divergence counts there.
     pub porpoising: bool,
+    /// Whether the porpoising detector was applied (false on a road).
+    pub porpoising_judged: bool,
     /// Time and speed where porpoising was first detected (start of the first window of the
     /// run of windows; s, m/s).
     pub porpoising_onset: Option<(f64, f64)>,
@@ -326,8 +330,9 @@ pub fn run(
             min_ride_height: hmin,
             floor_contact_time: contact as f64 * step,
             saturation_time: sat as f64 * step,
-            porpoising: onset.is_some() || diverged.is_some(),
-            porpoising_onset: onset,
+            porpoising: (road.is_none() && onset.is_some()) || diverged.is_some(),
+            porpoising_judged: road.is_none(),
+            porpoising_onset: if road.is_none() { onset } else { None },
             diverged_at: diverged,
         },
         trace: tr,

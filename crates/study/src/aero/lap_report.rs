@@ -49,6 +49,7 @@ fn metric_rows(c: &LapComparison) -> Vec<Vec<String>> {
             &|r| match (r.metrics.porpoising_onset, r.metrics.diverged_at) {
                 (_, Some(t)) => format!("diverged at {t:.2} s"),
                 (Some((t, v)), None) => format!("yes, from {t:.2} s ({v:.1} m/s)"),
+                (None, None) if !r.metrics.porpoising_judged => "not judged on a road".into(),
                 (None, None) => "no".into(),
             },
         ),

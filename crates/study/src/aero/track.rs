@@ -129,6 +129,70 @@ impl Profile {
     }
 }
 
+/// Sample spacing of a tabulated profile (m).
+pub const TABLE_SPACING: f64 = 0.05;
+/// The longest tabulated road (m).
+pub const MAX_TABLE_LENGTH: f64 = 50_000.0;
+
+/// A profile sampled every [`TABLE_SPACING`] with its exact slope and read by cubic Hermite
+/// interpolation: an error of about `(2π·n·Δx)⁴/384` of a component's amplitude (2·10⁻³ at
+/// ISO 8608's highest 2.83 cycles/m, less than 10⁻⁷ below 0.3 cycles/m). The samples come from
+/// a rotation recurrence per cosine (`e^{i2πnΔx}` applied at each sample, restarted from the
+/// exact value every 1000 samples).
+#[derive(Clone, Debug)]
+struct Table {
+    x0: f64,
+    w: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Table {
+    fn new(p: &Profile, x0: f64, length: f64) -> Self {
+        let n = (length / TABLE_SPACING).ceil() as usize + 2;
+        let (mut w, mut d) = (vec![0.0; n], vec![0.0; n]);
+        let tau = 2.0 * std::f64::consts::PI;
+        for c in &p.waves {
+            let k = tau * c.n;
+            let (rs, rc) = (k * TABLE_SPACING).sin_cos();
+            let (mut sn, mut cs) = (0.0, 0.0);
+            for i in 0..n {
+                if i % 1000 == 0 {
+                    (sn, cs) = (k * (x0 + i as f64 * TABLE_SPACING) + c.phase).sin_cos();
+                }
+                w[i] += c.amplitude * cs;
+                d[i] -= c.amplitude * k * sn;
+                (cs, sn) = (cs * rc - sn * rs, sn * rc + cs * rs);
+            }
+        }
+        Self { x0, w, d }
+    }
+
+    fn at(&self, x: f64) -> Option<(f64, f64)> {
+        let u = (x - self.x0) / TABLE_SPACING;
+        let i = u.floor();
+        if !(i >= 0.0 && (i as usize) + 1 < self.w.len()) {
+            return None;
+        }
+        let (i, t) = (i as usize, u - i);
+        let h = TABLE_SPACING;
+        let (y0, y1, m0, m1) = (self.w[i], self.w[i + 1], self.d[i] * h, self.d[i + 1] * h);
+        let (t2, t3) = (t * t, t * t * t);
+        let y =
+            (2.0 * t3 - 3.0 * t2 + 1.0) * y0 + (t3 - 2.0 * t2 + t) * m0 + (-2.0 * t3 + 3.0 * t2) * y1 + (t3 - t2) * m1;
+        let dy = ((6.0 * t2 - 6.0 * t) * y0
+            + (3.0 * t2 - 4.0 * t + 1.0) * m0
+            + (-6.0 * t2 + 6.0 * t) * y1
+            + (3.0 * t2 - 2.0 * t) * m1)
+            / h;
+        Some((y, dy))
+    }
+}
+
+/// A profile read from its table where it has one, else summed.
+fn read(p: &Profile, t: Option<&Table>, x: f64) -> (f64, f64) {
+    t.and_then(|t| t.at(x)).unwrap_or_else(|| p.at(x))
+}
+
 /// What the floor's ride height is measured to in a run on a road.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -169,6 +233,9 @@ pub struct Road {
     /// The averaged tracks (when `floor` averages).
     #[serde(skip)]
     averaged: Option<(Profile, Option<Profile>)>,
+    /// Tables of the front, rear, averaged front, averaged rear tracks ([`Road::tabulated`]).
+    #[serde(skip)]
+    tables: Vec<Option<Table>>,
 }
 
 impl Road {
@@ -185,7 +252,33 @@ impl Road {
             wheelbase,
             floor,
             averaged,
+            tables: Vec::new(),
         }
+    }
+
+    /// The road with its tracks tabulated over the first `length` metres (from a wheelbase and
+    /// a floor length behind the start), read by cubic Hermite interpolation (ten to a hundred
+    /// times faster than summing the cosines; beyond the table they are summed).
+    pub fn tabulated(mut self, length: f64) -> Result<Self, AeroStudyError> {
+        if !(length > 0.0 && length <= MAX_TABLE_LENGTH) {
+            return Err(AeroStudyError::Invalid {
+                what: "road length".into(),
+                value: format!("{length:.0} m"),
+                allowed: format!("at most {MAX_TABLE_LENGTH:.0} m of road per run"),
+            });
+        }
+        let back = self.wheelbase + 10.0;
+        let tab = |p: &Profile| Some(Table::new(p, -back, length + back));
+        let (af, ar) = match &self.averaged {
+            Some((f, r)) => (tab(f), r.as_ref().and_then(|r| tab(r))),
+            None => (None, None),
+        };
+        self.tables = vec![tab(&self.front), self.rear.as_ref().and_then(|r| tab(r)), af, ar];
+        Ok(self)
+    }
+
+    fn table(&self, k: usize) -> Option<&Table> {
+        self.tables.get(k).and_then(|t| t.as_ref())
     }
 
     /// `iso:A` … `iso:H`, optionally `+delay` (the default: the rear on the front's track) or
@@ -230,21 +323,21 @@ impl Road {
         ))
     }
 
-    fn pair(&self, front: &Profile, rear: Option<&Profile>, s: f64, v: f64) -> [[f64; 2]; 2] {
-        let (wf, df) = front.at(s);
+    fn pair(&self, front: &Profile, rear: Option<&Profile>, k: usize, s: f64, v: f64) -> [[f64; 2]; 2] {
+        let (wf, df) = read(front, self.table(k), s);
         let (wr, dr) = match rear {
-            Some(r) => r.at(s),
-            None => front.at(s - self.wheelbase),
+            Some(r) => read(r, self.table(k + 1), s),
+            None => read(front, self.table(k), s - self.wheelbase),
         };
         [[wf, wr], [v * df, v * dr]]
     }
 
     /// The tracks at distance `s` travelled at speed `v`: under the tyres and under the floor.
     pub fn tracks(&self, s: f64, v: f64) -> Tracks {
-        let tyre = self.pair(&self.front, self.rear.as_ref(), s, v);
+        let tyre = self.pair(&self.front, self.rear.as_ref(), 0, s, v);
         let floor = match (&self.floor, &self.averaged) {
             (FloorTrack::MeanPlane, _) => [[0.0; 2]; 2],
-            (FloorTrack::Averaged(_), Some((f, r))) => self.pair(f, r.as_ref(), s, v),
+            (FloorTrack::Averaged(_), Some((f, r))) => self.pair(f, r.as_ref(), 2, s, v),
             _ => tyre,
         };
         [tyre, floor]
