@@ -127,7 +127,7 @@ pub fn reference_trim(car: &GroundEffectCar, hold: Hold, v: f64) -> Result<Trim,
 /// The linear model `sys` augmented with the integrators of the ride heights at the axles
 /// (module docs): two states [`INTEGRATOR_STATES`] and two outputs, the same names.
 pub fn augment_integrators(sys: &StateSpace, l_f: f64, l_r: f64) -> Result<StateSpace, AeroStudyError> {
-    let (n, m) = (sys.n(), sys.m());
+    let n = sys.n();
     let (iz, ith) = (sys.state_index("x3")?, sys.state_index("x7")?);
     let na = n + 2;
     let mut a = Mat::zeros(na, na);
@@ -153,7 +153,6 @@ pub fn augment_integrators(sys: &StateSpace, l_f: f64, l_r: f64) -> Result<State
         states.push(s.clone());
         outputs.push(s);
     }
-    let _ = m;
     let out = StateSpace {
         a,
         b: pad(&sys.b),
@@ -211,7 +210,7 @@ pub fn closed_loop_matrix(car: &GroundEffectCar, t: &Trim, g: &FixedGains) -> Re
     Ok(&aug.a - &aug.b * g.over(&aug))
 }
 
-/// The states of the car in the layout of [`Dynamics`] at speed `v`, by name.
+/// The states of the car in the layout of [`Dynamics`] at the trim's speed, by name.
 fn state_names(car: &GroundEffectCar, t: &Trim) -> Vec<String> {
     linearise(car, t, true)
         .sys

@@ -10,7 +10,10 @@
 //! the map's hysteresis rule (a switch between steps, so the step bounds the switching
 //! time). The active car applies `u = −F·(x − x_trim)` (fixed gains, [`super::stability`]),
 //! clipped to its force limits: it holds the passive trim, so the static downforce needs no
-//! actuator force.
+//! actuator force; or, with [`Active`], it holds a ride-height set point with the map's static
+//! force as feedforward at the run's speed and optional integral action (the loop of
+//! [`super::held`], which every run here goes through). On a road ([`super::track`]) the
+//! classification below sees the road's response as well as any limit cycle.
 //!
 //! # Limit-cycle detection
 //!
