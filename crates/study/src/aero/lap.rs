@@ -234,7 +234,7 @@ pub fn run(
     label: String,
 ) -> Result<LapRun, AeroStudyError> {
     let n = (trace.duration() / step).round() as usize;
-    if !(step > 0.0 && step <= 2e-3) || !(30..=MAX_STEPS).contains(&n) {
+    if !(step > 0.0 && step <= 2e-3 && (30..=MAX_STEPS).contains(&n)) {
         return Err(AeroStudyError::Invalid {
             what: "lap step".into(),
             value: format!("{step} s ({n} steps)"),
@@ -289,7 +289,7 @@ pub fn run(
             hmin = hmin.min(s.ride_height[0].min(s.ride_height[1]));
             contact += usize::from(s.ride_height[0] < 0.0 || s.ride_height[1] < 0.0);
             sat += usize::from(s.saturated);
-            if i % keep == 0 {
+            if i.is_multiple_of(keep) {
                 tr.t.push(t);
                 tr.speed.push(s.speed);
                 tr.ride_height.push(s.ride_height);

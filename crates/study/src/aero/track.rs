@@ -270,10 +270,10 @@ impl Road {
         let back = self.wheelbase + 10.0;
         let tab = |p: &Profile| Some(Table::new(p, -back, length + back));
         let (af, ar) = match &self.averaged {
-            Some((f, r)) => (tab(f), r.as_ref().and_then(|r| tab(r))),
+            Some((f, r)) => (tab(f), r.as_ref().and_then(&tab)),
             None => (None, None),
         };
-        self.tables = vec![tab(&self.front), self.rear.as_ref().and_then(|r| tab(r)), af, ar];
+        self.tables = vec![tab(&self.front), self.rear.as_ref().and_then(&tab), af, ar];
         Ok(self)
     }
 
@@ -299,7 +299,7 @@ impl Road {
             .ok_or_else(bad)?;
         let rear = match suffix {
             None | Some("delay") => None,
-            Some("independent") => Some(Profile::iso(class, seed ^ 0x5EED_0F_2EA2)),
+            Some("independent") => Some(Profile::iso(class, seed ^ 0x005E_ED0F_2EA2)),
             Some(_) => return Err(bad()),
         };
         if let FloorTrack::Averaged(l) = floor
