@@ -802,6 +802,14 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                 "lowest speed of a limit cycle on the way down".into(),
             ),
             (
+                "active: holds".into(),
+                hold_label.clone(),
+                String::new(),
+                act.integral.map_or("no integral action".into(), |ti| {
+                    format!("integral action on the ride heights, T_I = {ti} s")
+                }),
+            ),
+            (
                 "active: onset, speed up".into(),
                 onset(&ba, "up").map_or("none".into(), |v| format!("{v:.2}")),
                 "m/s".into(),

@@ -82,6 +82,32 @@ fn porpoise_holds_a_set_point_on_a_road() {
     assert!(j["road"]["rms"].as_f64().is_some_and(|r| r > 1e-4));
 }
 
+/// A lap file with a speed column gives the trace; one without is refused by name.
+#[test]
+fn a_lap_file_gives_its_speed_trace() {
+    let d = tempfile::tempdir().unwrap();
+    let with = d.path().join("with.csv");
+    std::fs::write(
+        &with,
+        "time (s), speed (m/s), a_x (g), a_y (g)\n0,40,0,0\n5,80,0.8,0\n10,80,0,0\n12,40,-2,0\n15,40,0,3\n",
+    )
+    .unwrap();
+    let o = bin()
+        .args(["aero", "lap", "--json", "--quiet", "--lap"])
+        .arg(&with)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let s = j["schedule_speeds"].as_array().unwrap();
+    assert!((s[0].as_f64().unwrap() - 40.0).abs() < 1e-9 && (s[2].as_f64().unwrap() - 80.0).abs() < 1e-9);
+    let without = d.path().join("without.csv");
+    std::fs::write(&without, "time (s), a_x (g), a_y (g)\n0,0,0\n5,0,0\n").unwrap();
+    let o = bin().args(["aero", "lap", "--lap"]).arg(&without).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("speed column"));
+}
+
 #[test]
 fn bad_lap_and_hold_input_is_one_line_and_exit_2() {
     for (args, needle) in [
