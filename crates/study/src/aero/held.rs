@@ -326,6 +326,13 @@ impl FeedforwardTable {
     /// The table of `hold` on `controller` (the car the controller believes in) at `speeds`
     /// (increasing): held trims with their feedforward, or passive trims by continuation.
     pub fn new(controller: &GroundEffectCar, hold: Hold, speeds: &[f64]) -> Result<Self, AeroStudyError> {
+        if speeds.is_empty() || speeds.windows(2).any(|w| !(w[1] > w[0])) {
+            return Err(AeroStudyError::Invalid {
+                what: "feedforward table speeds".into(),
+                value: format!("{} speeds", speeds.len()),
+                allowed: "one or more increasing speeds".into(),
+            });
+        }
         let mut trims = Vec::with_capacity(speeds.len());
         match hold.set_point(controller) {
             Some(sp) => {
