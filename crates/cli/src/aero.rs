@@ -142,7 +142,7 @@ pub struct StabilityArgs {
 
 /// Arguments of `aero porpoise`.
 #[derive(clap::Args)]
-#[command(after_long_help = concat!(units_help!(), "Runs: one constant-speed run at --speed (passive and active) from the trim with 1 mm of heave added; the bifurcation diagram over the sweep's speeds, up then down, --dwell at each; with --map-size N,M the porpoising map over N speeds × M static ride-height offsets within ±--offset (passive and active, in parallel). The active car holds --hold (the passive trim, or a set point with the map's static force at the current speed as feedforward), with integral action on the ride heights if --integral is given; --road puts a seeded ISO 8608 realisation under the tyres (runs and sweeps; the ramps stay on the smooth track), the floor measured to --floor (on a road the classification includes the road's response). Limits: a step of at most 2 ms, at most 2e6 steps per run, at most 40 × 40 map cells, at most 50 km of road per run.\n\n", out_dir_help!()))]
+#[command(after_long_help = concat!(units_help!(), "Runs: one constant-speed run at --speed (passive and active) from the trim with 1 mm of heave added; the bifurcation diagram over the sweep's speeds, up then down, --dwell at each; with --map-size N,M the porpoising map over N speeds × M static ride-height offsets within ±--offset (passive and active, in parallel). The active car holds --hold (the passive trim, or a set point with the map's static force at the current speed as feedforward), with integral action on the ride heights if --integral is given; --road puts a seeded ISO 8608 realisation under the tyres (runs, sweeps and ramps), the floor measured to --floor (on a road the classification includes the road's response). Limits: a step of at most 2 ms, at most 2e6 steps per run, at most 40 × 40 map cells, at most 50 km of road per run.\n\n", out_dir_help!()))]
 pub struct PorpoiseArgs {
     #[command(flatten)]
     common: Common,
@@ -693,7 +693,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let act = a.active.parse(&car)?;
-    let road_len = speeds[speeds.len() - 1].max(v_run.unwrap_or(0.0)) * dwell + 10.0;
+    let road_len = speeds[speeds.len() - 1].max(v_run.unwrap_or(0.0)) * dwell.max(ramp_t) + 10.0;
     let road = act.road.clone().map(|r| r.tabulated(road_len)).transpose()?;
     let road = road.as_ref();
     let sw = trim_sweep(&car, &speeds)?;
@@ -728,7 +728,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         let down: Vec<_> = trims.iter().rev().cloned().collect();
         for (label, g) in [("passive", None), ("active", Some(&active))] {
             for (dir, tr) in [("up", &trims), ("down", &down)] {
-                let r = porpoise::ramp_active(&car, tr, g, ramp_t, step, 1e-3)?;
+                let r = porpoise::ramp_active(&car, tr, g, road, ramp_t, step, 1e-3)?;
                 ramps.push((format!("{label}, speed {dir}"), r));
             }
         }

@@ -601,16 +601,17 @@ pub fn ramp(
     step: f64,
     kick: f64,
 ) -> Result<RampRun, AeroStudyError> {
-    ramp_active(car, trims, gains.map(Active::trim).as_ref(), duration, step, kick)
+    ramp_active(car, trims, gains.map(Active::trim).as_ref(), None, duration, step, kick)
 }
 
 /// [`ramp`] with the active car of `active`: its reference (the passive trims, or the held
 /// trims with their feedforward, computed at the speeds of `trims`) interpolated linearly in
-/// speed.
+/// speed; on `road` if given (from distance 0).
 pub fn ramp_active(
     car: &GroundEffectCar,
     trims: &[Trim],
     active: Option<&Active>,
+    road: Option<&Road>,
     duration: f64,
     step: f64,
     kick: f64,
@@ -662,7 +663,7 @@ pub fn ramp_active(
         car,
         table: table.as_ref(),
         gains: law.as_ref(),
-        road: None,
+        road,
     };
     let speed = |i: usize| v0 + (v1 - v0) * (i as f64 + 0.5) / n as f64;
     let end: LoopEnd = lp.simulate(&kicked(start, kick), [0.0; 2], start.flow, step, n, &speed, &mut |s| {
