@@ -1,6 +1,9 @@
 //! The aero platform's studies: the trim over speed ([`trim`]), stability against speed with
-//! the divergence and Hopf speeds ([`stability`]), porpoising of the non-linear car
-//! ([`porpoise`]) and their pages and figures ([`report`], [`contour`]).
+//! the divergence and Hopf speeds ([`stability`]), gains scheduled on speed ([`schedule`]),
+//! porpoising of the non-linear car ([`porpoise`]) through the one closed loop of [`held`]
+//! (a held set point with feedforward, integral action), the non-linear lap over a speed trace
+//! ([`lap`]), a road under the car ([`track`]), the local track in the linear analysis
+//! ([`local_track`]) and their pages and figures ([`report`], [`lap_report`], [`contour`]).
 //!
 //! Every study works on a [`rideheight_vehicle::aero::GroundEffectCar`] and refuses work
 //! beyond the limits below before starting.
