@@ -4,6 +4,7 @@
 
 use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
+use rideheight_study::aero::held::Hold;
 use rideheight_study::aero::porpoise::{self, MapCell, RunOptions, SweepStep};
 use rideheight_study::aero::report::{self, PorpoiseResults};
 use rideheight_study::aero::schedule::Schedule;
@@ -30,6 +31,9 @@ pub enum AeroCommand {
     /// The ride height to the local track against the paper's mean plane, on a random road:
     /// F2, RMS ride heights, floor-contact probability, side by side.
     Road(RoadArgs),
+    /// The non-linear car over a lap's speed trace: gains fixed at one speed against gains
+    /// scheduled on speed, about a held set point with the feedforward at the current speed.
+    Lap(crate::aero_runs::LapArgs),
 }
 
 /// Arguments of `aero road`.
@@ -56,20 +60,20 @@ pub struct Common {
     /// an illustrative car with an analytic floor), builtin:march-83c-linear (the paper's car,
     /// its k_a as a linear map), builtin:march-83c-active-linear.
     #[arg(long, default_value = "builtin:ground-effect")]
-    car: String,
+    pub(crate) car: String,
     /// Replace the car's map with a map file: CSV (`ride_height_front (mm),ride_height_rear
     /// (mm),downforce_front (N),downforce_rear (N)`, `# reference_speed = …`) or TOML.
     #[arg(long)]
-    map: Option<PathBuf>,
+    pub(crate) map: Option<PathBuf>,
     /// Print JSON (SI units, named fields) instead of the table.
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
     /// Also write the HTML page, its figures (SVG, PNG), JSON and CSV into this directory.
     #[arg(long)]
-    out: Option<PathBuf>,
+    pub(crate) out: Option<PathBuf>,
     /// With --out: write beside files rideheight did not write (never replacing them).
     #[arg(long)]
-    force: bool,
+    pub(crate) force: bool,
 }
 
 /// Arguments of `aero show`.
@@ -150,7 +154,7 @@ pub struct StabilityArgs {
 
 /// Arguments of `aero porpoise`.
 #[derive(clap::Args)]
-#[command(after_long_help = concat!(units_help!(), "Runs: one constant-speed run at --speed (passive and active) from the trim with 1 mm of heave added; the bifurcation diagram over the sweep's speeds, up then down, --dwell at each; with --map-size N,M the porpoising map over N speeds × M static ride-height offsets within ±--offset (passive and active, in parallel). Limits: a step of at most 2 ms, at most 2e6 steps per run, at most 40 × 40 map cells.\n\n", out_dir_help!()))]
+#[command(after_long_help = concat!(units_help!(), "Runs: one constant-speed run at --speed (passive and active) from the trim with 1 mm of heave added; the bifurcation diagram over the sweep's speeds, up then down, --dwell at each; with --map-size N,M the porpoising map over N speeds × M static ride-height offsets within ±--offset (passive and active, in parallel). The active car holds --hold (the passive trim, or a set point with the map's static force at the current speed as feedforward), with integral action on the ride heights if --integral is given; --road puts a seeded ISO 8608 realisation under the tyres (runs, sweeps and ramps), the floor measured to --floor (on a road the classification includes the road's response). Limits: a step of at most 2 ms, at most 2e6 steps per run, at most 40 × 40 map cells, at most 50 km of road per run.\n\n", out_dir_help!()))]
 pub struct PorpoiseArgs {
     #[command(flatten)]
     common: Common,
@@ -189,6 +193,8 @@ pub struct PorpoiseArgs {
     /// (passive and active; 0: no ramps).
     #[arg(long, default_value = "60 s", allow_hyphen_values = true)]
     ramp: String,
+    #[command(flatten)]
+    active: crate::aero_runs::ActiveArgs,
 }
 
 impl From<AeroStudyError> for Failure {
@@ -209,7 +215,7 @@ impl From<rideheight_vehicle::aero::AeroError> for Failure {
     }
 }
 
-fn load_car(c: &Common) -> Result<GroundEffectCar, Failure> {
+pub(crate) fn load_car(c: &Common) -> Result<GroundEffectCar, Failure> {
     let mut car = match c.car.strip_prefix("builtin:") {
         Some(name) => GroundEffectCar::builtin(name).map_err(|e| Failure::input(format!("--car {}: {e}", c.car)))?,
         None => {
@@ -240,7 +246,7 @@ fn speed_list(s: &Speeds) -> Result<Vec<f64>, Failure> {
     Ok(speed_grid(lo, hi, s.points)?)
 }
 
-fn bryson(text: &str) -> Result<[f64; 3], Failure> {
+pub(crate) fn bryson(text: &str) -> Result<[f64; 3], Failure> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     if parts.len() != 3 {
         return Err(Failure::input(format!(
@@ -254,7 +260,7 @@ fn bryson(text: &str) -> Result<[f64; 3], Failure> {
     ])
 }
 
-fn print(text: &str) -> Result<(), Failure> {
+pub(crate) fn print(text: &str) -> Result<(), Failure> {
     use std::io::Write as _;
     match std::io::stdout().lock().write_all(text.as_bytes()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
@@ -264,7 +270,7 @@ fn print(text: &str) -> Result<(), Failure> {
     }
 }
 
-fn pretty(v: &serde_json::Value) -> String {
+pub(crate) fn pretty(v: &serde_json::Value) -> String {
     format!("{}\n", serde_json::to_string_pretty(v).expect("serializable"))
 }
 
@@ -276,6 +282,7 @@ pub fn run(c: AeroCommand) -> Result<(), Failure> {
         AeroCommand::Stability(a) => stability(a),
         AeroCommand::Porpoise(a) => porpoise_cmd(a),
         AeroCommand::Road(a) => road(a),
+        AeroCommand::Lap(a) => crate::aero_runs::lap(a),
     }
 }
 
@@ -781,27 +788,43 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         .transpose()?;
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
+    let act = a.active.parse(&car)?;
+    let road_len = speeds[speeds.len() - 1].max(v_run.unwrap_or(0.0)) * dwell.max(ramp_t) + 10.0;
+    let road = act.road.clone().map(|r| r.tabulated(road_len)).transpose()?;
+    let road = road.as_ref();
     let sw = trim_sweep(&car, &speeds)?;
     let (p, g, _) = curves(&car, &sw, vd, b, DesignModel::QuasiSteady)?;
+    let g = if act.hold == Hold::Trim && act.integral.is_none() {
+        g
+    } else {
+        let td = rideheight_study::aero::held::reference_trim(&car, act.hold, vd)?;
+        rideheight_study::aero::held::design(&car, &td, b, DesignModel::QuasiSteady, act.integral)?
+    };
+    let active = porpoise::Active {
+        gains: &g,
+        hold: act.hold,
+        controller: None,
+    };
+    let hold_label = act.hold.label(&car);
     let v_run = v_run.unwrap_or_else(|| {
         p.hopf_speed()
             .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))
     });
     let rest = rideheight_vehicle::aero::trim::trim(&car, 0.0, [0.0; 2], [0.0; 4])?;
     let t_run = continue_to(&car, &rest, v_run, [0.0; 2])?;
-    let (rp, tp) = porpoise::run(&car, &t_run, None, &opts)?;
-    let (ra, ta) = porpoise::run(&car, &t_run, Some(&g), &opts)?;
+    let (rp, tp) = porpoise::run_active(&car, &t_run, None, road, &opts)?;
+    let (ra, ta) = porpoise::run_active(&car, &t_run, Some(&active), road, &opts)?;
     let trims: Vec<_> = sw.points.iter().map(|q| q.trim.clone()).collect();
     let prog = crate::progress::Progress::new("aero porpoise: bifurcation sweeps", None, true);
-    let bp: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, None, &opts)?;
-    let ba: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, Some(&g), &opts)?;
+    let bp: Vec<SweepStep> = porpoise::bifurcation_active(&car, &trims, None, road, &opts)?;
+    let ba: Vec<SweepStep> = porpoise::bifurcation_active(&car, &trims, Some(&active), road, &opts)?;
     prog.finish();
     let mut ramps = Vec::new();
     if ramp_t > 0.0 {
         let down: Vec<_> = trims.iter().rev().cloned().collect();
-        for (label, g) in [("passive", None), ("active", Some(&g))] {
+        for (label, g) in [("passive", None), ("active", Some(&active))] {
             for (dir, tr) in [("up", &trims), ("down", &down)] {
-                let r = porpoise::ramp(&car, tr, g, ramp_t, step, 1e-3)?;
+                let r = porpoise::ramp_active(&car, tr, g, road, ramp_t, step, 1e-3)?;
                 ramps.push((format!("{label}, speed {dir}"), r));
             }
         }
@@ -815,7 +838,9 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                 .collect(),
         };
         let prog = crate::progress::Progress::new("aero porpoise: porpoising map", Some((nm * nh) as u64), true);
-        let r = porpoise::porpoising_map(&car, &ms, axis, &offs, Some(&g), &opts, &|k, _| prog.set(k as u64))?;
+        let r = porpoise::porpoising_map_held(&car, &ms, axis, &offs, Some(&g), act.hold, road, &opts, &|k, _| {
+            prog.set(k as u64)
+        })?;
         prog.finish();
         Some(r)
     } else {
@@ -846,7 +871,8 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         "speeds_down": per_speed(&bp, "down"),
         "onset_speed_up": onset(&bp, "up"),
         "lowest_porpoising_speed_down": onset(&bp, "down"),
-        "active": {"design_speed": vd, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up")},
+        "active": {"design_speed": vd, "hold": act.hold, "integral_time": act.integral, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up"), "lowest_porpoising_speed_down": onset(&ba, "down")},
+        "road": road.map(|r| json!({"name": r.name, "floor": r.floor, "rms": r.front.rms()})),
         "run": {"speed": v_run, "passive": rp, "active": ra},
         "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
         "map": map,
@@ -872,6 +898,14 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                 "lowest speed of a limit cycle on the way down".into(),
             ),
             (
+                "active: holds".into(),
+                hold_label.clone(),
+                String::new(),
+                act.integral.map_or("no integral action".into(), |ti| {
+                    format!("integral action on the ride heights, T_I = {ti} s")
+                }),
+            ),
+            (
                 "active: onset, speed up".into(),
                 onset(&ba, "up").map_or("none".into(), |v| format!("{v:.2}")),
                 "m/s".into(),
@@ -892,7 +926,10 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         ];
         let res = PorpoiseResults {
             speed: v_run,
-            traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
+            traces: vec![
+                ("passive".into(), &tp),
+                (format!("active (LQR at {vd:.0} m/s, holding {hold_label})"), &ta),
+            ],
             sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
             map: map.as_deref().map(|m| (m, axis)),
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
@@ -905,6 +942,22 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         return print(&pretty(&json));
     }
     let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
+    t.push_str(&format!(
+        "active: LQR at {vd:.1} m/s holding {hold_label}{}; road: {}\n",
+        act.integral
+            .map_or(String::new(), |ti| format!(", integral action (T_I = {ti} s)")),
+        road.map_or("smooth".into(), |r| format!(
+            "{} (RMS {:.2} mm), floor to {}",
+            r.name,
+            r.front.rms() * 1e3,
+            r.floor.describe()
+        ))
+    ));
+    t.push_str(&format!(
+        "active onset, speed up: {}; lowest active limit cycle, speed down: {}\n",
+        onset(&ba, "up").map_or("none".into(), |v| format!("{v:.2} m/s")),
+        onset(&ba, "down").map_or("none".into(), |v| format!("{v:.2} m/s"))
+    ));
     t.push_str(&format!(
         "run at {v_run:.2} m/s, {dwell} s: passive {:?}, amplitude {:.3} mm at {:.3} Hz (floor contact {:.0} %, stalled {:.0} %); active {:?}, amplitude {:.3} mm (saturated {:.0} %)\n",
         rp.outcome, rp.amplitude * 1e3, rp.frequency, rp.contact_fraction * 100.0, rp.stalled_fraction * 100.0, ra.outcome, ra.amplitude * 1e3, ra.saturated_fraction * 100.0
