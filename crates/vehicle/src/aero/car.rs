@@ -174,220 +174,255 @@ impl GroundEffectCar {
         let mut table: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| crate::VehicleError::Syntax(e.to_string().trim().replace('\n', " ")))?;
-        let aero = match table.remove("aero") {
-            Some(toml::Value::Table(t)) => t,
-            Some(other) => return Err(map_err("aero", other.to_string(), "a table [aero]")),
-            None => {
-                return Err(map_err(
-                    "[aero]",
-                    "missing",
-                    "a table [aero] with static_ride_height_front, static_ride_height_rear and map",
-                ));
-            }
-        };
+        let aero = take_aero_table(&mut table)?;
         let car = HalfCarParams::from_toml(&toml::to_string(&table).expect("a TOML table serializes"))?;
-        const KEYS: [&str; 8] = [
-            "lag_length",
-            "static_ride_height_front",
-            "static_ride_height_rear",
-            "air_density",
-            "floor_contact_stiffness",
-            "floor_contact_damping",
-            "map",
-            "floor",
-        ];
-        if let Some(k) = aero.keys().find(|k| !KEYS.contains(&k.as_str())) {
-            return Err(map_err(
-                format!("aero.{k}"),
-                "unknown key",
-                format!("one of {}", KEYS.join(", ")),
-            ));
-        }
-        let num =
-            |t: &toml::Table, prefix: &str, k: &str, dim: Dimension, default: Option<f64>| -> Result<f64, AeroError> {
-                let field = format!("{prefix}.{k}");
-                match t.get(k) {
-                    None => default.ok_or_else(|| map_err(field.clone(), "missing", format!("required ({dim})"))),
-                    Some(toml::Value::Integer(i)) => Ok(*i as f64),
-                    Some(toml::Value::Float(f)) if f.is_finite() => Ok(*f),
-                    Some(toml::Value::String(s)) => parse_quantity(s, dim).map_err(|e| {
-                        map_err(
-                            field.clone(),
-                            format!("{s:?}"),
-                            format!("{dim}: {e}; {}", crate::units::allowed_units(dim)),
-                        )
-                    }),
-                    Some(v) => Err(map_err(
-                        field,
-                        v.to_string(),
-                        format!("a number or a string with a unit ({dim})"),
-                    )),
-                }
-            };
-        let plain = |t: &toml::Table, prefix: &str, k: &str, default: f64| -> Result<f64, AeroError> {
-            match t.get(k) {
-                None => Ok(default),
-                Some(toml::Value::Integer(i)) => Ok(*i as f64),
-                Some(toml::Value::Float(f)) if f.is_finite() => Ok(*f),
-                Some(v) => Err(map_err(format!("{prefix}.{k}"), v.to_string(), "a plain finite number")),
-            }
-        };
-        let h = [
-            num(&aero, "aero", "static_ride_height_front", Dimension::Length, None)?,
-            num(&aero, "aero", "static_ride_height_rear", Dimension::Length, None)?,
-        ];
-        for (k, v) in ["static_ride_height_front", "static_ride_height_rear"].iter().zip(h) {
-            if !(v > 0.0) {
-                return Err(map_err(
-                    format!("aero.{k}"),
-                    format!("{v} m"),
-                    "a ride height greater than zero",
-                ));
-            }
-        }
-        let map = match aero.get("map").and_then(|v| v.as_str()) {
-            Some("linear") => AeroMap::Linear(LinearMap {
-                h_cp0: (car.p_r * h[0] + car.p_f * h[1]) / car.wheelbase(),
-                ..LinearMap::paper(&car)
-            }),
-            Some("floor") => {
-                let f = match aero.get("floor") {
-                    Some(toml::Value::Table(t)) => t,
-                    _ => {
-                        return Err(map_err(
-                            "aero.floor",
-                            "missing",
-                            "a table [aero.floor] with map = \"floor\"",
-                        ));
-                    }
-                };
-                const FLOOR: [&str; 12] = [
-                    "reference_speed",
-                    "peak_downforce",
-                    "critical_height",
-                    "cp_shift",
-                    "stall_height",
-                    "reattach_height",
-                    "stall_loss",
-                    "floor_length",
-                    "lag_factor",
-                    "wing_front",
-                    "wing_rear",
-                    "reference_density",
-                ];
-                if let Some(k) = f.keys().find(|k| !FLOOR.contains(&k.as_str())) {
-                    return Err(map_err(
-                        format!("aero.floor.{k}"),
-                        "unknown key",
-                        format!("one of {}", FLOOR.join(", ")),
-                    ));
-                }
-                let p = "aero.floor";
-                let hc = num(f, p, "critical_height", Dimension::Length, None)?;
-                let stall = num(f, p, "stall_height", Dimension::Length, Some(0.0))?;
-                let floor = GroundEffectFloor {
-                    peak_downforce: num(f, p, "peak_downforce", Dimension::Force, None)?,
-                    critical_height: hc,
-                    cp_shift: plain(f, p, "cp_shift", 0.0)?,
-                    reference_rake: h[1] - h[0],
-                    stall_height: stall,
-                    reattach_height: num(f, p, "reattach_height", Dimension::Length, Some(stall))?,
-                    stall_loss: plain(f, p, "stall_loss", 0.0)?,
-                    floor_length: num(f, p, "floor_length", Dimension::Length, None)?,
-                    lag_factor: plain(f, p, "lag_factor", 1.0)?,
-                    wing_front: num(f, p, "wing_front", Dimension::Force, Some(0.0))?,
-                    wing_rear: num(f, p, "wing_rear", Dimension::Force, Some(0.0))?,
-                    p_f: car.p_f,
-                    p_r: car.p_r,
-                    reference: AeroReference {
-                        speed: num(f, p, "reference_speed", Dimension::Speed, None)?,
-                        density: match f.get("reference_density") {
-                            Some(toml::Value::String(s)) => parse_density("aero.floor.reference_density", s)?,
-                            Some(v) => plain(f, p, "reference_density", v.as_float().unwrap_or(f64::NAN))?,
-                            None => ISA_DENSITY,
-                        },
-                    },
-                };
-                floor.check()?;
-                AeroMap::Floor(floor)
-            }
-            Some(file) => {
-                let path = match base {
-                    Some(b) => b.join(file),
-                    None => Path::new(file).to_path_buf(),
-                };
-                let text = std::fs::read_to_string(&path).map_err(|e| {
-                    map_err(
-                        "aero.map",
-                        format!("{:?}", path.display().to_string()),
-                        format!("a readable map file ({e})"),
-                    )
-                })?;
-                let m = if file.ends_with(".toml") {
-                    GridMap::from_toml(&text)
-                } else {
-                    GridMap::from_csv(&text)
-                }
-                .map_err(|e| map_err("aero.map", file.to_string(), e.to_string()))?;
-                AeroMap::Grid(m)
-            }
-            None => {
-                return Err(map_err(
-                    "aero.map",
-                    "missing",
-                    "\"floor\", \"linear\" or the path of a map file (CSV or TOML)",
-                ));
-            }
-        };
-        let density = match aero.get("air_density") {
-            Some(toml::Value::String(s)) => parse_density("aero.air_density", s)?,
-            Some(v) => plain(&aero, "aero", "air_density", v.as_float().unwrap_or(f64::NAN))?,
-            None => map.reference().density,
-        };
-        if !(density > 0.0) {
-            return Err(map_err(
-                "aero.air_density",
-                density.to_string(),
-                "a density greater than zero",
-            ));
-        }
-        let kc = num(
-            &aero,
-            "aero",
-            "floor_contact_stiffness",
-            Dimension::Stiffness,
-            Some(10.0 * car.k_f),
-        )?;
-        let cc = num(&aero, "aero", "floor_contact_damping", Dimension::Damping, Some(5000.0))?;
-        if !(kc > 0.0) || !(cc >= 0.0) {
-            return Err(map_err(
-                "aero.floor_contact_stiffness",
-                format!("{kc} N/m, damping {cc} N*s/m"),
-                "a stiffness greater than zero and a damping of zero or more",
-            ));
-        }
-        let lag_length = match aero.get("lag_length") {
-            None => None,
-            Some(_) => {
-                let l = num(&aero, "aero", "lag_length", Dimension::Length, None)?;
-                if !(l > 0.0) {
-                    return Err(map_err(
-                        "aero.lag_length",
-                        format!("{l} m"),
-                        "a length greater than zero",
-                    ));
-                }
-                Some(l)
-            }
-        };
+        let t = parse_aero_table(&aero, &LinearMap::paper(&car), car.wheelbase(), 10.0 * car.k_f, base)?;
         Ok(Self {
             car,
-            map,
-            static_ride_height: h,
-            air_density: density,
-            floor_contact_stiffness: kc,
-            floor_contact_damping: cc,
-            lag_length,
+            map: t.map,
+            static_ride_height: t.static_ride_height,
+            air_density: t.air_density,
+            floor_contact_stiffness: t.floor_contact_stiffness,
+            floor_contact_damping: t.floor_contact_damping,
+            lag_length: t.lag_length,
         })
     }
+}
+
+/// An `[aero]` table read (module docs): what a half-car and a full-car file share.
+pub(crate) struct AeroTable {
+    pub map: AeroMap,
+    pub static_ride_height: [f64; 2],
+    pub air_density: f64,
+    pub floor_contact_stiffness: f64,
+    pub floor_contact_damping: f64,
+    pub lag_length: Option<f64>,
+}
+
+/// Removes the `[aero]` table from a car file's table (an error naming it when missing).
+pub(crate) fn take_aero_table(table: &mut toml::Table) -> Result<toml::Table, AeroError> {
+    match table.remove("aero") {
+        Some(toml::Value::Table(t)) => Ok(t),
+        Some(other) => Err(map_err("aero", other.to_string(), "a table [aero]")),
+        None => Err(map_err(
+            "[aero]",
+            "missing",
+            "a table [aero] with static_ride_height_front, static_ride_height_rear and map",
+        )),
+    }
+}
+
+/// Reads an `[aero]` table (module docs): `linear` is the paper's map of the car (its `k_a`,
+/// c.p. and reference speed; `map = "linear"` moves its `h_cp0` to the static ride heights),
+/// `wheelbase` the car's `l_f + l_r`, `default_contact_stiffness` the skid block's stiffness
+/// when the table gives none.
+pub(crate) fn parse_aero_table(
+    aero: &toml::Table,
+    linear: &LinearMap,
+    wheelbase: f64,
+    default_contact_stiffness: f64,
+    base: Option<&Path>,
+) -> Result<AeroTable, AeroError> {
+    const KEYS: [&str; 8] = [
+        "lag_length",
+        "static_ride_height_front",
+        "static_ride_height_rear",
+        "air_density",
+        "floor_contact_stiffness",
+        "floor_contact_damping",
+        "map",
+        "floor",
+    ];
+    if let Some(k) = aero.keys().find(|k| !KEYS.contains(&k.as_str())) {
+        return Err(map_err(
+            format!("aero.{k}"),
+            "unknown key",
+            format!("one of {}", KEYS.join(", ")),
+        ));
+    }
+    let num =
+        |t: &toml::Table, prefix: &str, k: &str, dim: Dimension, default: Option<f64>| -> Result<f64, AeroError> {
+            let field = format!("{prefix}.{k}");
+            match t.get(k) {
+                None => default.ok_or_else(|| map_err(field.clone(), "missing", format!("required ({dim})"))),
+                Some(toml::Value::Integer(i)) => Ok(*i as f64),
+                Some(toml::Value::Float(f)) if f.is_finite() => Ok(*f),
+                Some(toml::Value::String(s)) => parse_quantity(s, dim).map_err(|e| {
+                    map_err(
+                        field.clone(),
+                        format!("{s:?}"),
+                        format!("{dim}: {e}; {}", crate::units::allowed_units(dim)),
+                    )
+                }),
+                Some(v) => Err(map_err(
+                    field,
+                    v.to_string(),
+                    format!("a number or a string with a unit ({dim})"),
+                )),
+            }
+        };
+    let plain = |t: &toml::Table, prefix: &str, k: &str, default: f64| -> Result<f64, AeroError> {
+        match t.get(k) {
+            None => Ok(default),
+            Some(toml::Value::Integer(i)) => Ok(*i as f64),
+            Some(toml::Value::Float(f)) if f.is_finite() => Ok(*f),
+            Some(v) => Err(map_err(format!("{prefix}.{k}"), v.to_string(), "a plain finite number")),
+        }
+    };
+    let h = [
+        num(&aero, "aero", "static_ride_height_front", Dimension::Length, None)?,
+        num(&aero, "aero", "static_ride_height_rear", Dimension::Length, None)?,
+    ];
+    for (k, v) in ["static_ride_height_front", "static_ride_height_rear"].iter().zip(h) {
+        if !(v > 0.0) {
+            return Err(map_err(
+                format!("aero.{k}"),
+                format!("{v} m"),
+                "a ride height greater than zero",
+            ));
+        }
+    }
+    let map = match aero.get("map").and_then(|v| v.as_str()) {
+        Some("linear") => AeroMap::Linear(LinearMap {
+            h_cp0: (linear.p_r * h[0] + linear.p_f * h[1]) / wheelbase,
+            ..linear.clone()
+        }),
+        Some("floor") => {
+            let f = match aero.get("floor") {
+                Some(toml::Value::Table(t)) => t,
+                _ => {
+                    return Err(map_err(
+                        "aero.floor",
+                        "missing",
+                        "a table [aero.floor] with map = \"floor\"",
+                    ));
+                }
+            };
+            const FLOOR: [&str; 12] = [
+                "reference_speed",
+                "peak_downforce",
+                "critical_height",
+                "cp_shift",
+                "stall_height",
+                "reattach_height",
+                "stall_loss",
+                "floor_length",
+                "lag_factor",
+                "wing_front",
+                "wing_rear",
+                "reference_density",
+            ];
+            if let Some(k) = f.keys().find(|k| !FLOOR.contains(&k.as_str())) {
+                return Err(map_err(
+                    format!("aero.floor.{k}"),
+                    "unknown key",
+                    format!("one of {}", FLOOR.join(", ")),
+                ));
+            }
+            let p = "aero.floor";
+            let hc = num(f, p, "critical_height", Dimension::Length, None)?;
+            let stall = num(f, p, "stall_height", Dimension::Length, Some(0.0))?;
+            let floor = GroundEffectFloor {
+                peak_downforce: num(f, p, "peak_downforce", Dimension::Force, None)?,
+                critical_height: hc,
+                cp_shift: plain(f, p, "cp_shift", 0.0)?,
+                reference_rake: h[1] - h[0],
+                stall_height: stall,
+                reattach_height: num(f, p, "reattach_height", Dimension::Length, Some(stall))?,
+                stall_loss: plain(f, p, "stall_loss", 0.0)?,
+                floor_length: num(f, p, "floor_length", Dimension::Length, None)?,
+                lag_factor: plain(f, p, "lag_factor", 1.0)?,
+                wing_front: num(f, p, "wing_front", Dimension::Force, Some(0.0))?,
+                wing_rear: num(f, p, "wing_rear", Dimension::Force, Some(0.0))?,
+                p_f: linear.p_f,
+                p_r: linear.p_r,
+                reference: AeroReference {
+                    speed: num(f, p, "reference_speed", Dimension::Speed, None)?,
+                    density: match f.get("reference_density") {
+                        Some(toml::Value::String(s)) => parse_density("aero.floor.reference_density", s)?,
+                        Some(v) => plain(f, p, "reference_density", v.as_float().unwrap_or(f64::NAN))?,
+                        None => ISA_DENSITY,
+                    },
+                },
+            };
+            floor.check()?;
+            AeroMap::Floor(floor)
+        }
+        Some(file) => {
+            let path = match base {
+                Some(b) => b.join(file),
+                None => Path::new(file).to_path_buf(),
+            };
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                map_err(
+                    "aero.map",
+                    format!("{:?}", path.display().to_string()),
+                    format!("a readable map file ({e})"),
+                )
+            })?;
+            let m = if file.ends_with(".toml") {
+                GridMap::from_toml(&text)
+            } else {
+                GridMap::from_csv(&text)
+            }
+            .map_err(|e| map_err("aero.map", file.to_string(), e.to_string()))?;
+            AeroMap::Grid(m)
+        }
+        None => {
+            return Err(map_err(
+                "aero.map",
+                "missing",
+                "\"floor\", \"linear\" or the path of a map file (CSV or TOML)",
+            ));
+        }
+    };
+    let density = match aero.get("air_density") {
+        Some(toml::Value::String(s)) => parse_density("aero.air_density", s)?,
+        Some(v) => plain(&aero, "aero", "air_density", v.as_float().unwrap_or(f64::NAN))?,
+        None => map.reference().density,
+    };
+    if !(density > 0.0) {
+        return Err(map_err(
+            "aero.air_density",
+            density.to_string(),
+            "a density greater than zero",
+        ));
+    }
+    let kc = num(
+        &aero,
+        "aero",
+        "floor_contact_stiffness",
+        Dimension::Stiffness,
+        Some(default_contact_stiffness),
+    )?;
+    let cc = num(&aero, "aero", "floor_contact_damping", Dimension::Damping, Some(5000.0))?;
+    if !(kc > 0.0) || !(cc >= 0.0) {
+        return Err(map_err(
+            "aero.floor_contact_stiffness",
+            format!("{kc} N/m, damping {cc} N*s/m"),
+            "a stiffness greater than zero and a damping of zero or more",
+        ));
+    }
+    let lag_length = match aero.get("lag_length") {
+        None => None,
+        Some(_) => {
+            let l = num(&aero, "aero", "lag_length", Dimension::Length, None)?;
+            if !(l > 0.0) {
+                return Err(map_err(
+                    "aero.lag_length",
+                    format!("{l} m"),
+                    "a length greater than zero",
+                ));
+            }
+            Some(l)
+        }
+    };
+    Ok(AeroTable {
+        map,
+        static_ride_height: h,
+        air_density: density,
+        floor_contact_stiffness: kc,
+        floor_contact_damping: cc,
+        lag_length,
+    })
 }

@@ -23,10 +23,18 @@
 //! | [`dynamics`] | the non-linear equations of motion on the map (bump stops, floor contact, actuator limits) |
 //! | [`trim`] | the static equilibrium at a speed (damped Newton) |
 //! | [`linearise`] | the linear model at a trim: the aero stiffness matrix and the lag as states |
+//! | [`fullcar`] | the full car with a map: [`FullGroundEffectCar`] (the map at the axle ride heights, each axle's downforce split equally left and right), its file format, the built-in car |
+//! | [`fullcar_dynamics`] | the full car's non-linear equations on the map (per corner: bump stops, floor contact, actuator limits and bandwidth; per axle: lag, hysteresis) |
+//! | [`fullcar_trim`] | the full car's static equilibrium in heave, pitch and roll (damped Newton) |
+//! | [`fullcar_linearise`] | the full car's linear model at a trim, with named states |
 
 pub mod car;
 pub mod dynamics;
 pub mod floor;
+pub mod fullcar;
+pub mod fullcar_dynamics;
+pub mod fullcar_linearise;
+pub mod fullcar_trim;
 pub mod grid;
 pub mod linear;
 pub mod linearise;
@@ -35,6 +43,7 @@ pub mod pchip;
 pub mod trim;
 
 pub use car::GroundEffectCar;
+pub use fullcar::FullGroundEffectCar;
 pub use map::{AeroMap, AeroSample, FlowState};
 
 /// Errors of the aero layer: every variant names the field or the speed and says why.

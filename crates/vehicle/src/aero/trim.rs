@@ -30,6 +30,7 @@ use super::car::GroundEffectCar;
 use super::dynamics::Dynamics;
 use super::map::FlowState;
 use super::{AeroError, map::AeroMap};
+use rideheight_equations::nalgebra::{Const, DimMin, SMatrix, SVector};
 use serde::Serialize;
 
 /// A trim (module docs).
@@ -94,30 +95,47 @@ fn state(dyn_: &Dynamics, q: &[f64; 4], u: [f64; 2], flow: FlowState) -> Vec<f64
     x
 }
 
-fn norm(r: &[f64; 4]) -> f64 {
+fn norm<const N: usize>(r: &[f64; N]) -> f64 {
     r.iter().fold(0.0f64, |a, b| a.max(b.abs()))
 }
 
 /// Newton on one flow branch from `q0`.
 fn newton(dyn_: &Dynamics, q0: [f64; 4], u: [f64; 2], flow: FlowState) -> Result<([f64; 4], usize, f64), AeroError> {
-    let v = dyn_.speed;
+    damped_newton(dyn_.speed, q0, |q| {
+        let (r, x) = residual(dyn_, q, u, flow);
+        let d = dyn_.downforce(&x, flow);
+        (r, 1e-6 * (1.0 + d[0].abs() + d[1].abs()))
+    })
+}
+
+/// The damped Newton iteration of the module docs on `N` positions: `f(q)` gives the residual
+/// `r(q)` (N, N·m) and its tolerance (1e-6 N per newton of downforce plus 1e-6 N). Shared by
+/// the half-car ([`trim`]) and the full car ([`super::fullcar_trim`]).
+pub(crate) fn damped_newton<const N: usize>(
+    v: f64,
+    q0: [f64; N],
+    f: impl Fn(&[f64; N]) -> ([f64; N], f64),
+) -> Result<([f64; N], usize, f64), AeroError>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
     let fail = |reason: String| AeroError::Trim { speed: v, reason };
     let mut q = q0;
-    let (mut r, _) = residual(dyn_, &q, u, flow);
+    let (mut r, _) = f(&q);
     for it in 1..=60 {
-        let mut jac = rideheight_equations::nalgebra::Matrix4::<f64>::zeros();
-        for j in 0..4 {
+        let mut jac = SMatrix::<f64, N, N>::zeros();
+        for j in 0..N {
             let h = 1e-7;
             let (mut a, mut b) = (q, q);
             a[j] += h;
             b[j] -= h;
-            let (ra, _) = residual(dyn_, &a, u, flow);
-            let (rb, _) = residual(dyn_, &b, u, flow);
-            for i in 0..4 {
+            let (ra, _) = f(&a);
+            let (rb, _) = f(&b);
+            for i in 0..N {
                 jac[(i, j)] = (ra[i] - rb[i]) / (2.0 * h);
             }
         }
-        let rv = rideheight_equations::nalgebra::Vector4::from_row_slice(&r);
+        let rv = SVector::<f64, N>::from_row_slice(&r);
         let step = jac
             .lu()
             .solve(&(-rv))
@@ -131,8 +149,8 @@ fn newton(dyn_: &Dynamics, q0: [f64; 4], u: [f64; 2], flow: FlowState) -> Result
         let mut t = 1.0;
         let mut accepted = false;
         for _ in 0..30 {
-            let qn = [0, 1, 2, 3].map(|k| q[k] + t * step[k]);
-            let (rn, _) = residual(dyn_, &qn, u, flow);
+            let qn: [f64; N] = std::array::from_fn(|k| q[k] + t * step[k]);
+            let (rn, _) = f(&qn);
             if norm(&rn) < r0 || r0 == 0.0 {
                 q = qn;
                 r = rn;
@@ -142,9 +160,7 @@ fn newton(dyn_: &Dynamics, q0: [f64; 4], u: [f64; 2], flow: FlowState) -> Result
             t *= 0.5;
         }
         let full = step.amax();
-        let (_, x) = residual(dyn_, &q, u, flow);
-        let d = dyn_.downforce(&x, flow);
-        let tol = 1e-6 * (1.0 + d[0].abs() + d[1].abs());
+        let (_, tol) = f(&q);
         if norm(&r) <= tol && (t == 1.0 && full <= 1e-12 || norm(&r) <= 1e-3 * tol) {
             return Ok((q, it, norm(&r)));
         }
@@ -206,23 +222,30 @@ pub fn trim(car: &GroundEffectCar, v: f64, u: [f64; 2], start: [f64; 4]) -> Resu
         x,
     };
     if t.outside_map
-        && let AeroMap::Grid(_) = &car.map
+        && let Some(e) = outside_grid(&car.map, v, h)
     {
-        let (a, b) = car.map.grid_range().expect("grid");
-        return Err(AeroError::Trim {
-            speed: v,
-            reason: format!(
-                "the trim ride heights h_f = {:.2} mm, h_r = {:.2} mm lie outside the map's grid ({:.1}…{:.1} mm front, {:.1}…{:.1} mm rear); extend the map",
-                h[0] * 1e3,
-                h[1] * 1e3,
-                a[0] * 1e3,
-                a[1] * 1e3,
-                b[0] * 1e3,
-                b[1] * 1e3
-            ),
-        });
+        return Err(e);
     }
     Ok(t)
+}
+
+/// The error of a trim at ride heights `h` beyond a tabulated map's grid (None for the other
+/// maps, which are defined everywhere).
+pub(crate) fn outside_grid(map: &AeroMap, v: f64, h: [f64; 2]) -> Option<AeroError> {
+    let AeroMap::Grid(_) = map else { return None };
+    let (a, b) = map.grid_range()?;
+    Some(AeroError::Trim {
+        speed: v,
+        reason: format!(
+            "the trim ride heights h_f = {:.2} mm, h_r = {:.2} mm lie outside the map's grid ({:.1}…{:.1} mm front, {:.1}…{:.1} mm rear); extend the map",
+            h[0] * 1e3,
+            h[1] * 1e3,
+            a[0] * 1e3,
+            a[1] * 1e3,
+            b[0] * 1e3,
+            b[1] * 1e3
+        ),
+    })
 }
 
 /// The positions `x1, z, x5, θ` of a trim, to start the next one from.
