@@ -20,7 +20,7 @@ fn main() {
     let car = GroundEffectCar::ground_effect();
     let rest = rideheight_vehicle::aero::trim::trim(&car, 0.0, [0.0; 2], [0.0; 4]).expect("rest");
     let t = continue_to(&car, &rest, speed, [0.0; 2]).expect("trim");
-    let x0 = kicked(&t, 1e-3);
+    let x0 = kicked::<GroundEffectCar>(&t, 1e-3);
     let (h, n) = (1e-3, 10_000);
     if args.first().map(String::as_str) == Some("--dump") {
         let (_, _, hcp, fr) = simulate(&car, &t, None, &x0, t.flow, h, n);

@@ -1,12 +1,16 @@
 //! The aero platform's studies: the trim over speed ([`trim`]), stability against speed with
 //! the divergence and Hopf speeds ([`stability`]), porpoising of the non-linear car
-//! ([`porpoise`]) and their pages and figures ([`report`], [`contour`]).
+//! ([`porpoise`]) and their pages and figures ([`report`], [`contour`]); the same studies on the
+//! full car ([`fullcar`]) through what both cars share ([`platform`]).
 //!
-//! Every study works on a [`rideheight_vehicle::aero::GroundEffectCar`] and refuses work
+//! Every study works on a [`rideheight_vehicle::aero::GroundEffectCar`] (the full-car ones on a
+//! [`rideheight_vehicle::aero::FullGroundEffectCar`]) and refuses work
 //! beyond the limits below before starting.
 
 pub mod contour;
+pub mod fullcar;
 pub mod local_track;
+pub mod platform;
 pub mod porpoise;
 pub mod report;
 pub mod schedule;

@@ -26,6 +26,7 @@
 //! as two branches.
 
 use super::AeroStudyError;
+use super::platform::{Platform, Rhs};
 use super::stability::FixedGains;
 use rayon::prelude::*;
 use rideheight_control::Mat;
@@ -144,52 +145,63 @@ pub fn simulate(
     h: f64,
     n: usize,
 ) -> (Vec<f64>, FlowState, Vec<f64>, [f64; 3]) {
-    let d = Dynamics::new(car, trim.speed);
-    let dim = d.layout.n;
+    simulate_on(car, trim, gains, x0, flow0, h, n)
+}
+
+/// [`simulate`] on either car ([`Platform`]): the gains `F` (one row per actuator) act on the
+/// deviation from the trim's state.
+pub fn simulate_on<P: Platform>(
+    car: &P,
+    trim: &P::Trim,
+    gains: Option<&Mat>,
+    x0: &[f64],
+    flow0: FlowState,
+    h: f64,
+    n: usize,
+) -> (Vec<f64>, FlowState, Vec<f64>, [f64; 3]) {
+    let d = car.dynamics(P::speed(trim));
+    let xt = P::state(trim);
+    let dim = d.dim();
+    let m = P::INPUTS;
     let mut x = x0.to_vec();
     let mut flow = flow0;
     let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
     let mut tmp = vec![0.0; dim];
     let mut hcp = Vec::with_capacity(n);
     let (mut contact, mut stalled, mut sat) = (0usize, 0usize, 0usize);
-    let lim = car.car.force_limit;
-    let control = |x: &[f64]| -> [f64; 2] {
-        match gains {
-            Some(f) => {
-                let mut u = [0.0; 2];
-                for i in 0..2 {
-                    let mut s = 0.0;
-                    for j in 0..dim {
-                        s -= f[(i, j)] * (x[j] - trim.x[j]);
-                    }
-                    u[i] = s;
+    let control = |x: &[f64]| -> [f64; 4] {
+        let mut u = [0.0; 4];
+        if let Some(f) = gains {
+            for i in 0..m {
+                let mut s = 0.0;
+                for j in 0..dim {
+                    s -= f[(i, j)] * (x[j] - xt[j]);
                 }
-                u
+                u[i] = s;
             }
-            None => [0.0; 2],
         }
+        u
     };
     for _ in 0..n {
         let u = control(&x);
-        if (0..2).any(|i| lim[i].is_some_and(|l| u[i].abs() >= l)) {
+        if (0..m).any(|i| car.force_limit(i).is_some_and(|l| u[i].abs() >= l)) {
             sat += 1;
         }
         // RK4 with the command held over the step (a zero-order hold at the step).
-        d.rhs(&x, u, [0.0; 2], [0.0; 2], flow, &mut k[0]);
+        d.rhs(&x, &u[..m], flow, &mut k[0]);
         for (s, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
             for i in 0..dim {
                 tmp[i] = x[i] + s * h * k[c - 1][i];
             }
-            let (lo, hi) = k.split_at_mut(c);
-            let _ = lo;
-            d.rhs(&tmp, u, [0.0; 2], [0.0; 2], flow, &mut hi[0]);
+            let (_, hi) = k.split_at_mut(c);
+            d.rhs(&tmp, &u[..m], flow, &mut hi[0]);
         }
         for i in 0..dim {
             x[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
         }
         let rh = d.ride_heights(&x);
-        flow = car.map.next_flow(flow, rh);
-        if rh[0] < 0.0 || rh[1] < 0.0 {
+        flow = car.map().next_flow(flow, rh);
+        if d.contact(&x, rh) {
             contact += 1;
         }
         if flow == FlowState::Stalled {
@@ -253,37 +265,41 @@ pub fn classify(speed: f64, hcp: &[f64], h: f64, fractions: [f64; 3]) -> RunResu
     }
 }
 
-/// The initial state: the trim with heave (the state named `x3`) perturbed by `kick`.
-pub fn kicked(trim: &Trim, kick: f64) -> Vec<f64> {
-    let mut x = trim.x.clone();
-    let heave = rideheight_vehicle::halfcar::states()
-        .iter()
-        .position(|s| s.name == "x3")
-        .expect("the half-car has a heave state x3");
-    x[heave] += kick;
+/// The initial state: the trim with heave (the state named `x3` on the half-car, `heave` on
+/// the full car) perturbed by `kick`.
+pub fn kicked<P: Platform>(trim: &P::Trim, kick: f64) -> Vec<f64> {
+    let mut x = P::state(trim).to_vec();
+    x[P::HEAVE] += kick;
     x
 }
 
-/// One constant-speed run from the trim perturbed by `o.kick` (module docs).
-pub fn run(
-    car: &GroundEffectCar,
-    trim: &Trim,
+/// One constant-speed run from the trim perturbed by `o.kick` (module docs), on either car.
+pub fn run<P: Platform>(
+    car: &P,
+    trim: &P::Trim,
     gains: Option<&FixedGains>,
     o: &RunOptions,
 ) -> Result<(RunResult, Trace), AeroStudyError> {
     let n = o.check()?;
-    let f = gains.map(|g| gain_matrix(car, trim, g));
-    let (_, _, hcp, fr) = simulate(car, trim, f.as_ref(), &kicked(trim, o.kick), trim.flow, o.step, n);
-    finite(&hcp, trim.speed)?;
+    let f = gains.map(|g| gain_matrix(car, trim, g)).transpose()?;
+    let (_, _, hcp, fr) = simulate_on(
+        car,
+        trim,
+        f.as_ref(),
+        &kicked::<P>(trim, o.kick),
+        P::flow(trim),
+        o.step,
+        n,
+    );
+    let v = P::speed(trim);
+    finite(&hcp, v)?;
     let keep = (n / 4000).max(1);
-    let d = Dynamics::new(car, trim.speed);
-    let _ = d;
     let trace = Trace {
         t: (0..n).step_by(keep).map(|i| (i + 1) as f64 * o.step).collect(),
         h_cp: hcp.iter().step_by(keep).copied().collect(),
         h: Vec::new(),
     };
-    Ok((classify(trim.speed, &hcp, o.step, fr), trace))
+    Ok((classify(v, &hcp, o.step, fr), trace))
 }
 
 fn finite(y: &[f64], v: f64) -> Result<(), AeroStudyError> {
@@ -297,9 +313,8 @@ fn finite(y: &[f64], v: f64) -> Result<(), AeroStudyError> {
 }
 
 /// The gains over the states of the car at this trim's speed.
-pub fn gain_matrix(car: &GroundEffectCar, trim: &Trim, g: &FixedGains) -> Mat {
-    let lin = rideheight_vehicle::aero::linearise::linearise(car, trim, true);
-    g.over(&lin.sys)
+pub fn gain_matrix<P: Platform>(car: &P, trim: &P::Trim, g: &FixedGains) -> Result<Mat, AeroStudyError> {
+    Ok(g.over(&car.linear(trim, true)?))
 }
 
 /// One step of the bifurcation diagram.
@@ -317,9 +332,9 @@ pub struct SweepStep {
 /// The bifurcation diagram: the speeds of `trims` up, then down, each dwell `o.duration`
 /// continuing from the last state (module docs). The first dwell starts from the first trim
 /// perturbed by `o.kick`.
-pub fn bifurcation(
-    car: &GroundEffectCar,
-    trims: &[Trim],
+pub fn bifurcation<P: Platform>(
+    car: &P,
+    trims: &[P::Trim],
     gains: Option<&FixedGains>,
     o: &RunOptions,
 ) -> Result<Vec<SweepStep>, AeroStudyError> {
@@ -332,20 +347,21 @@ pub fn bifurcation(
         });
     }
     let mut out = Vec::new();
-    let mut x = kicked(&trims[0], o.kick);
-    let mut flow = trims[0].flow;
+    let mut x = kicked::<P>(&trims[0], o.kick);
+    let mut flow = P::flow(&trims[0]);
     let order: Vec<(usize, &'static str)> = (0..trims.len())
         .map(|i| (i, "up"))
         .chain((0..trims.len()).rev().map(|i| (i, "down")))
         .collect();
     for (i, dir) in order {
         let t = &trims[i];
-        let f = gains.map(|g| gain_matrix(car, t, g));
-        let (xe, fe, hcp, fr) = simulate(car, t, f.as_ref(), &x, flow, o.step, n);
-        finite(&hcp, t.speed)?;
+        let f = gains.map(|g| gain_matrix(car, t, g)).transpose()?;
+        let (xe, fe, hcp, fr) = simulate_on(car, t, f.as_ref(), &x, flow, o.step, n);
+        let v = P::speed(t);
+        finite(&hcp, v)?;
         out.push(SweepStep {
             direction: dir,
-            result: classify(t.speed, &hcp, o.step, fr),
+            result: classify(v, &hcp, o.step, fr),
             flow: fe,
         });
         x = xe;
@@ -424,8 +440,16 @@ pub fn porpoising_map(
             let trim = super::trim::continue_to(&c, &rest, speeds[i], [0.0; 2]).ok();
             let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
                 let Some(t) = &trim else { return Ok(None) };
-                let f = g.map(|g| gain_matrix(&c, t, g));
-                let (_, _, hcp, fr) = simulate(&c, t, f.as_ref(), &kicked(t, o.kick), t.flow, o.step, n);
+                let f = g.map(|g| gain_matrix(&c, t, g)).transpose()?;
+                let (_, _, hcp, fr) = simulate(
+                    &c,
+                    t,
+                    f.as_ref(),
+                    &kicked::<GroundEffectCar>(t, o.kick),
+                    t.flow,
+                    o.step,
+                    n,
+                );
                 finite(&hcp, t.speed)?;
                 Ok(Some(classify(t.speed, &hcp, o.step, fr)))
             };
@@ -486,9 +510,9 @@ pub fn ramp(
         });
     }
     let (v0, v1) = (trims[0].speed, trims[trims.len() - 1].speed);
-    let f = gains.map(|g| gain_matrix(car, &trims[0], g));
+    let f = gains.map(|g| gain_matrix(car, &trims[0], g)).transpose()?;
     let dim = trims[0].x.len();
-    let mut x = kicked(&trims[0], kick);
+    let mut x = kicked::<GroundEffectCar>(&trims[0], kick);
     let mut flow = trims[0].flow;
     let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
     let mut tmp = vec![0.0; dim];

@@ -27,7 +27,8 @@
 //! gains, matched to the states by name (zero on `D_f`, `D_r`), act at every speed.
 
 use super::AeroStudyError;
-use super::trim::{TrimSweep, continue_to};
+use super::platform::{Platform, continue_on};
+use super::trim::TrimSweep;
 type Complex64 = rideheight_equations::nalgebra::Complex<f64>;
 use rideheight_control::{Mat, StateSpace, Weights, design_lqr_feedforward};
 use rideheight_equations::nalgebra::DMatrix;
@@ -54,11 +55,16 @@ pub struct ModeShape {
     /// Share of heave in the chassis motion, `|z|²/(|z|² + |θ·l/2|²)` (z = `x3`, θ = `x7`,
     /// `l` the wheelbase: pitch measured as the motion it gives at the axles).
     pub heave: f64,
-    /// Share of pitch, `1 − heave`.
+    /// Share of pitch, `1 − heave` (on the full car `|θ·l/2|²` over the sum with roll).
     pub pitch: f64,
+    /// Share of roll on the full car, `|φ·t/2|²/(|z|² + |θ·l/2|² + |φ·t/2|²)` (`t` the mean
+    /// track: roll measured as the motion it gives at the corners); absent on the half-car.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub roll: Option<f64>,
     /// Phase of pitch relative to heave (rad).
     pub pitch_phase: f64,
-    /// The mode's name: "heave" or "pitch" (share ≥ 0.75), else "coupled heave-pitch".
+    /// The mode's name: "heave", "pitch" or "roll" (share ≥ 0.75), else "coupled heave-pitch"
+    /// (or "coupled" on the full car when roll takes more than a quarter).
     pub name: String,
     /// Every state's eigenvector magnitude (normalized to the largest 1), by name.
     pub states: Vec<(String, f64)>,
@@ -178,11 +184,25 @@ pub fn design_at(
 /// The system matrix at trim `t`: passive (`gains = None`) or with `u = −F·x`.
 pub fn system_matrix(car: &GroundEffectCar, t: &Trim, gains: Option<&FixedGains>) -> (Mat, StateSpace) {
     let lin = linearise(car, t, true);
+    closed(lin.sys, gains)
+}
+
+/// `A` or `A − B·F` of a linear model.
+fn closed(sys: StateSpace, gains: Option<&FixedGains>) -> (Mat, StateSpace) {
     let a = match gains {
-        Some(g) => &lin.sys.a - &lin.sys.b * g.over(&lin.sys),
-        None => lin.sys.a.clone(),
+        Some(g) => &sys.a - &sys.b * g.over(&sys),
+        None => sys.a.clone(),
     };
-    (a, lin.sys)
+    (a, sys)
+}
+
+/// [`system_matrix`] on either car ([`Platform`]), with the aero lag as states.
+pub fn system_matrix_of<P: Platform>(
+    car: &P,
+    t: &P::Trim,
+    gains: Option<&FixedGains>,
+) -> Result<(Mat, StateSpace), AeroStudyError> {
+    Ok(closed(car.linear(t, true)?, gains))
 }
 
 fn eig(a: &Mat, speed: f64) -> Result<Vec<[f64; 2]>, AeroStudyError> {
@@ -207,8 +227,21 @@ fn abscissa(e: &[[f64; 2]], real: bool) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The eigenvector of `a` for `lam` by inverse iteration, and its mode shape.
+/// The eigenvector of `a` for `lam` by inverse iteration, and its mode shape (the half-car's
+/// heave `x3` and pitch `x7`).
 pub fn mode_shape(a: &Mat, sys: &StateSpace, lam: [f64; 2], wheelbase: f64) -> Result<ModeShape, AeroStudyError> {
+    mode_shape_of(a, sys, lam, ("x3", "x7", wheelbase), None)
+}
+
+/// [`mode_shape`] with the heave and pitch states named and the wheelbase given
+/// (`(heave, pitch, l)`), and on the full car the roll state and the track (`(roll, t)`).
+pub fn mode_shape_of(
+    a: &Mat,
+    sys: &StateSpace,
+    lam: [f64; 2],
+    (heave_state, pitch_state, wheelbase): (&str, &str, f64),
+    roll_state: Option<(&str, f64)>,
+) -> Result<ModeShape, AeroStudyError> {
     let n = a.nrows();
     let l = Complex64::new(lam[0], lam[1]);
     let shift = l + Complex64::new(1e-10, 1e-10) * l.norm().max(1.0);
@@ -232,21 +265,34 @@ pub fn mode_shape(a: &Mat, sys: &StateSpace, lam: [f64; 2], wheelbase: f64) -> R
             lam[0], lam[1]
         )));
     }
-    let z = v[sys.state_index("x3")?];
-    let th = v[sys.state_index("x7")?] * (wheelbase / 2.0);
+    let z = v[sys.state_index(heave_state)?];
+    let th = v[sys.state_index(pitch_state)?] * (wheelbase / 2.0);
     let (hz, hp) = (z.norm_sqr(), th.norm_sqr());
-    let heave = hz / (hz + hp).max(1e-300);
+    let roll = match roll_state {
+        Some((name, track)) => Some((v[sys.state_index(name)?] * (track / 2.0)).norm_sqr()),
+        None => None,
+    };
+    let heave = hz / (hz + hp + roll.unwrap_or(0.0)).max(1e-300);
+    let (pitch, roll) = match roll {
+        Some(hr) => {
+            let sum = (hz + hp + hr).max(1e-300);
+            (hp / sum, Some(hr / sum))
+        }
+        None => (1.0 - heave, None),
+    };
     let vmax = v.iter().map(|c| c.norm()).fold(0.0, f64::max);
-    let name = if heave >= 0.75 {
-        "heave"
-    } else if heave <= 0.25 {
-        "pitch"
-    } else {
-        "coupled heave-pitch"
+    let name = match roll {
+        Some(r) if r >= 0.75 => "roll",
+        Some(r) if r > 0.25 => "coupled",
+        Some(_) if pitch >= 0.75 => "pitch",
+        _ if heave >= 0.75 => "heave",
+        _ if heave <= 0.25 => "pitch",
+        _ => "coupled heave-pitch",
     };
     Ok(ModeShape {
         heave,
-        pitch: 1.0 - heave,
+        pitch,
+        roll,
         pitch_phase: (th / z).arg(),
         name: name.into(),
         states: sys
@@ -277,28 +323,41 @@ pub fn stability_curve_with(
     gains: &dyn Fn(f64) -> Option<FixedGains>,
     label: &str,
 ) -> Result<StabilityCurve, AeroStudyError> {
-    let mut speeds = Vec::with_capacity(sweep.points.len());
+    let trims: Vec<&Trim> = sweep.points.iter().map(|p| &p.trim).collect();
+    stability_over(car, &trims, gains, label)
+}
+
+/// The stability curve (module docs) over `trims` (in speed order) on either car
+/// ([`Platform`]).
+pub fn stability_over<P: Platform>(
+    car: &P,
+    trims: &[&P::Trim],
+    gains: &dyn Fn(f64) -> Option<FixedGains>,
+    label: &str,
+) -> Result<StabilityCurve, AeroStudyError> {
+    let mut speeds = Vec::with_capacity(trims.len());
     let mut divergence = None;
     let mut hopf = None;
-    let mut prev: Option<(&Trim, Vec<[f64; 2]>)> = None;
-    for p in &sweep.points {
-        let (a, _) = system_matrix(car, &p.trim, gains(p.speed).as_ref());
-        let e = eig(&a, p.speed)?;
+    let mut prev: Option<(&P::Trim, Vec<[f64; 2]>)> = None;
+    for &t in trims {
+        let v = P::speed(t);
+        let (a, _) = system_matrix_of(car, t, gains(v).as_ref())?;
+        let e = eig(&a, v)?;
         let alpha = e.iter().map(|x| x[0]).fold(f64::NEG_INFINITY, f64::max);
         if let Some((pt, pe)) = &prev {
             for real in [true, false] {
                 let slot = if real { &mut divergence } else { &mut hopf };
                 if slot.is_none() && abscissa(pe, real) < 0.0 && abscissa(&e, real) >= 0.0 {
-                    *slot = Some(locate(car, pt, p.speed, gains, real)?);
+                    *slot = Some(locate(car, pt, v, gains, real)?);
                 }
             }
         }
         speeds.push(SpeedEigenvalues {
-            speed: p.speed,
+            speed: v,
             eigenvalues: e.clone(),
             spectral_abscissa: alpha,
         });
-        prev = Some((&p.trim, e));
+        prev = Some((t, e));
     }
     let unstable_at_lowest_speed = speeds.first().is_some_and(|s| s.spectral_abscissa >= 0.0);
     Ok(StabilityCurve {
@@ -311,19 +370,19 @@ pub fn stability_curve_with(
 }
 
 /// Bisects the crossing of real (`real`) or complex eigenvalues between trim `a` and `hi`.
-fn locate(
-    car: &GroundEffectCar,
-    a: &Trim,
+fn locate<P: Platform>(
+    car: &P,
+    a: &P::Trim,
     hi: f64,
     gains: &dyn Fn(f64) -> Option<FixedGains>,
     real: bool,
 ) -> Result<Crossing, AeroStudyError> {
     let (mut lo, mut hi) = (a.clone(), hi);
-    let mut at_hi: Option<Trim> = None;
-    while hi - lo.speed > 1e-9 * hi {
-        let mid = 0.5 * (lo.speed + hi);
-        let t = continue_to(car, &lo, mid, [0.0; 2])?;
-        let (m, _) = system_matrix(car, &t, gains(mid).as_ref());
+    let mut at_hi: Option<P::Trim> = None;
+    while hi - P::speed(&lo) > 1e-9 * hi {
+        let mid = 0.5 * (P::speed(&lo) + hi);
+        let t = continue_on(car, &lo, mid)?;
+        let (m, _) = system_matrix_of(car, &t, gains(mid).as_ref())?;
         if abscissa(&eig(&m, mid)?, real) < 0.0 {
             lo = t;
         } else {
@@ -333,19 +392,20 @@ fn locate(
     }
     let t = match at_hi {
         Some(t) => t,
-        None => continue_to(car, &lo, hi, [0.0; 2])?,
+        None => continue_on(car, &lo, hi)?,
     };
-    let (m, sys) = system_matrix(car, &t, gains(t.speed).as_ref());
-    let e = eig(&m, t.speed)?;
+    let v = P::speed(&t);
+    let (m, sys) = system_matrix_of(car, &t, gains(v).as_ref())?;
+    let e = eig(&m, v)?;
     let lam = e
         .iter()
         .filter(|x| is_real(x) == real && (real || x[1] > 0.0))
         .max_by(|x, y| x[0].total_cmp(&y[0]))
         .copied()
         .ok_or_else(|| AeroStudyError::Unresolved("no crossing eigenvalue at the bisected speed".into()))?;
-    let mode = mode_shape(&m, &sys, lam, car.car.wheelbase())?;
+    let mode = car.mode(&m, &sys, lam)?;
     Ok(Crossing {
-        speed: 0.5 * (lo.speed + hi),
+        speed: 0.5 * (P::speed(&lo) + hi),
         frequency: if real {
             0.0
         } else {

@@ -11,6 +11,7 @@
 //!   fold the branch ends and the sweep says so.
 
 use super::AeroStudyError;
+use super::platform::{Platform, continuation, continue_on};
 use rideheight_vehicle::aero::linearise::static_stiffness;
 use rideheight_vehicle::aero::trim::{Trim, positions, trim};
 use rideheight_vehicle::aero::{FlowState, GroundEffectCar};
@@ -78,90 +79,101 @@ fn point(car: &GroundEffectCar, t: Trim) -> TrimPoint {
     }
 }
 
-/// The trim at `v` continued from `from` (a trim at another speed), with up to 2⁸ sub-steps.
+/// The trim at `v` continued from `from` (a trim at another speed), with up to 2⁸ sub-steps
+/// ([`super::platform::continuation`]).
 pub fn continue_to(car: &GroundEffectCar, from: &Trim, v: f64, u: [f64; 2]) -> Result<Trim, AeroStudyError> {
-    let mut cur = from.clone();
-    let mut pieces = 1usize;
-    loop {
-        let mut ok = true;
-        let mut c = cur.clone();
-        for k in 1..=pieces {
-            let vk = cur.speed + (v - cur.speed) * k as f64 / pieces as f64;
-            match trim(car, vk, u, positions(&c)) {
-                Ok(t) => c = t,
-                Err(e) => {
-                    if pieces >= 256 {
-                        return Err(e.into());
-                    }
-                    ok = false;
-                    break;
-                }
-            }
-        }
-        if ok {
-            return Ok(c);
-        }
-        pieces *= 2;
-        cur = from.clone();
-    }
+    continuation(from, v, |t| t.speed, |vk, c| trim(car, vk, u, positions(c)))
 }
 
 /// Bisection on `f(trim) ≤ 0` between two trims (f(a) > 0 ≥ f(b)) by continuation, to 1e-9
 /// relative speed.
-fn bisect(car: &GroundEffectCar, a: &Trim, b_speed: f64, f: impl Fn(&Trim) -> f64) -> Result<f64, AeroStudyError> {
+fn bisect<P: Platform>(car: &P, a: &P::Trim, b_speed: f64, f: impl Fn(&P::Trim) -> f64) -> Result<f64, AeroStudyError> {
     let (mut lo, mut hi) = (a.clone(), b_speed);
-    while hi - lo.speed > 1e-9 * hi {
-        let mid = 0.5 * (lo.speed + hi);
-        match continue_to(car, &lo, mid, [0.0; 2]) {
+    while hi - P::speed(&lo) > 1e-9 * hi {
+        let mid = 0.5 * (P::speed(&lo) + hi);
+        match continue_on(car, &lo, mid) {
             Ok(t) if f(&t) > 0.0 => lo = t,
             _ => hi = mid,
         }
     }
-    Ok(0.5 * (lo.speed + hi))
+    Ok(0.5 * (P::speed(&lo) + hi))
+}
+
+/// The passive trims of a sweep (module docs), for either car: the trims as far as the branch
+/// goes, the bottoming and divergence speeds, and why the sweep stopped, if it did.
+pub struct Branch<T> {
+    /// The trims, in speed order.
+    pub trims: Vec<T>,
+    /// Speed at which the lowest ride height reaches zero (m/s), if in range.
+    pub bottoming_speed: Option<f64>,
+    /// Speed at which the static stiffness's determinant crosses zero (m/s), if in range.
+    pub divergence_speed: Option<f64>,
+    /// Why the sweep stopped before the last speed, if it did.
+    pub stopped: Option<String>,
 }
 
 /// The trim of the passive car at each of `speeds` (increasing, > 0) by continuation from rest
-/// (module docs).
-pub fn trim_sweep(car: &GroundEffectCar, speeds: &[f64]) -> Result<TrimSweep, AeroStudyError> {
-    let rest = trim(car, 0.0, [0.0; 2], [0.0; 4])?;
+/// (module docs), on either car; `min_h` is the lowest ride height of a trim (the axles' on
+/// the half-car, the corners' on the full car).
+pub fn branch<P: Platform>(
+    car: &P,
+    speeds: &[f64],
+    min_h: impl Fn(&P::Trim) -> f64,
+) -> Result<Branch<P::Trim>, AeroStudyError> {
+    let rest = car.rest()?;
     let mut prev = rest;
-    let mut points = Vec::with_capacity(speeds.len());
+    let mut trims = Vec::with_capacity(speeds.len());
     let mut bottoming = None;
     let mut divergence = None;
     let mut stopped = None;
-    let min_h = |t: &Trim| t.ride_height[0].min(t.ride_height[1]);
-    let det = |t: &Trim| static_stiffness(car, t).determinant();
+    let det = |t: &P::Trim| car.static_det(t).unwrap_or(f64::NAN);
     let mut prev_det = det(&prev);
     for &v in speeds {
-        let t = match continue_to(car, &prev, v, [0.0; 2]) {
+        let t = match continue_on(car, &prev, v) {
             Ok(t) => t,
             Err(e) => {
                 if divergence.is_none() {
                     divergence = Some(bisect(car, &prev, v, det)?);
                 }
-                stopped = Some(format!("the trim branch ends near {:.3} m/s: {e}", prev.speed));
+                stopped = Some(format!("the trim branch ends near {:.3} m/s: {e}", P::speed(&prev)));
                 break;
             }
         };
         if bottoming.is_none() && min_h(&prev) > 0.0 && min_h(&t) <= 0.0 {
-            bottoming = Some(bisect(car, &prev, v, min_h)?);
+            bottoming = Some(bisect(car, &prev, v, &min_h)?);
         }
-        let d = det(&t);
+        let d = car.static_det(&t)?;
         if divergence.is_none() && prev_det > 0.0 && d <= 0.0 {
             divergence = Some(bisect(car, &prev, v, det)?);
         }
-        if !t.ride_height.iter().chain(&t.downforce).all(|x| x.is_finite()) {
+        if !P::ride_height(&t)
+            .iter()
+            .chain(&P::downforce(&t))
+            .all(|x| x.is_finite())
+        {
             return Err(AeroStudyError::Unresolved(format!("the trim at {v} m/s is not finite")));
         }
         prev_det = d;
         prev = t.clone();
-        points.push(point(car, t));
+        trims.push(t);
     }
-    Ok(TrimSweep {
-        points,
+    Ok(Branch {
+        trims,
         bottoming_speed: bottoming,
         divergence_speed: divergence,
         stopped,
+    })
+}
+
+/// The trim of the passive car at each of `speeds` (increasing, > 0) by continuation from rest
+/// (module docs).
+pub fn trim_sweep(car: &GroundEffectCar, speeds: &[f64]) -> Result<TrimSweep, AeroStudyError> {
+    let b = branch(car, speeds, |t: &Trim| t.ride_height[0].min(t.ride_height[1]))?;
+    Ok(TrimSweep {
+        points: b.trims.into_iter().map(|t| point(car, t)).collect(),
+        bottoming_speed: b.bottoming_speed,
+        divergence_speed: b.divergence_speed,
+        stopped: b.stopped,
     })
 }
 
