@@ -16,6 +16,9 @@ use rideheight_vehicle::units::Dimension;
 use serde_json::json;
 use std::path::PathBuf;
 
+#[path = "aero_full.rs"]
+mod full;
+
 /// The `aero` commands.
 #[derive(clap::Subcommand)]
 pub enum AeroCommand {
@@ -54,7 +57,8 @@ pub struct RoadArgs {
 pub struct Common {
     /// The car: a car file with an [aero] table (TOML), or builtin:ground-effect (the default,
     /// an illustrative car with an analytic floor), builtin:march-83c-linear (the paper's car,
-    /// its k_a as a linear map), builtin:march-83c-active-linear.
+    /// its k_a as a linear map), builtin:march-83c-active-linear; a full car:
+    /// builtin:ground-effect-full or a full-car file with an [aero] table.
     #[arg(long, default_value = "builtin:ground-effect")]
     car: String,
     /// Replace the car's map with a map file: CSV (`ride_height_front (mm),ride_height_rear
@@ -258,6 +262,9 @@ fn pretty(v: &serde_json::Value) -> String {
 
 /// Runs an `aero` command.
 pub fn run(c: AeroCommand) -> Result<(), Failure> {
+    if let Some(r) = full::run(&c) {
+        return r;
+    }
     match c {
         AeroCommand::Show(a) => show(a),
         AeroCommand::Trim(a) => trim(a),

@@ -30,7 +30,6 @@ use super::platform::{Platform, Rhs};
 use super::stability::FixedGains;
 use rayon::prelude::*;
 use rideheight_control::Mat;
-use rideheight_vehicle::aero::dynamics::Dynamics;
 use rideheight_vehicle::aero::trim::Trim;
 use rideheight_vehicle::aero::{FlowState, GroundEffectCar};
 use serde::Serialize;
@@ -488,13 +487,13 @@ pub struct RampRun {
 
 /// The car over a speed ramp: the speed moves linearly from the first to the last trim of
 /// `trims` (increasing or decreasing, by continuation; at least two) over `duration`, the
-/// equations of [`Dynamics`] rebuilt at every step's speed (the downforce's dynamic pressure
+/// equations of [`rideheight_vehicle::aero::dynamics::Dynamics`] (or the full car's) rebuilt at every step's speed (the downforce's dynamic pressure
 /// and lag follow it), from the first trim perturbed by `kick`. The active car holds the
 /// passive trim interpolated linearly between the neighbouring trims of the list, with the
 /// fixed gains. RK4 at `step`, the speed held over a step.
-pub fn ramp(
-    car: &GroundEffectCar,
-    trims: &[Trim],
+pub fn ramp<P: Platform>(
+    car: &P,
+    trims: &[P::Trim],
     gains: Option<&FixedGains>,
     duration: f64,
     step: f64,
@@ -509,11 +508,12 @@ pub fn ramp(
             allowed: "two or more trims".into(),
         });
     }
-    let (v0, v1) = (trims[0].speed, trims[trims.len() - 1].speed);
+    let (v0, v1) = (P::speed(&trims[0]), P::speed(&trims[trims.len() - 1]));
     let f = gains.map(|g| gain_matrix(car, &trims[0], g)).transpose()?;
-    let dim = trims[0].x.len();
-    let mut x = kicked::<GroundEffectCar>(&trims[0], kick);
-    let mut flow = trims[0].flow;
+    let dim = P::state(&trims[0]).len();
+    let m = P::INPUTS;
+    let mut x = kicked::<P>(&trims[0], kick);
+    let mut flow = P::flow(&trims[0]);
     let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
     let mut tmp = vec![0.0; dim];
     let keep = (n / 4000).max(1);
@@ -528,43 +528,48 @@ pub fn ramp(
     let setpoint = |v: f64| -> Vec<f64> {
         let i = trims
             .windows(2)
-            .position(|w| (w[0].speed - v) * (w[1].speed - v) <= 0.0)
+            .position(|w| (P::speed(&w[0]) - v) * (P::speed(&w[1]) - v) <= 0.0)
             .unwrap_or(trims.len() - 2);
         let (a, b) = (&trims[i], &trims[i + 1]);
-        let s = if b.speed == a.speed {
+        let (va, vb) = (P::speed(a), P::speed(b));
+        let s = if vb == va {
             0.0
         } else {
-            ((v - a.speed) / (b.speed - a.speed)).clamp(0.0, 1.0)
+            ((v - va) / (vb - va)).clamp(0.0, 1.0)
         };
-        a.x.iter().zip(&b.x).map(|(p, q)| p + s * (q - p)).collect()
+        P::state(a)
+            .iter()
+            .zip(P::state(b))
+            .map(|(p, q)| p + s * (q - p))
+            .collect()
     };
     for i in 0..n {
         let v = v0 + (v1 - v0) * (i as f64 + 0.5) / n as f64;
-        let d = Dynamics::new(car, v);
+        let d = car.dynamics(v);
         let u = match &f {
             Some(f) => {
                 let xs = setpoint(v);
-                let mut u = [0.0; 2];
-                for r in 0..2 {
+                let mut u = [0.0; 4];
+                for r in 0..m {
                     u[r] = -(0..dim).map(|j| f[(r, j)] * (x[j] - xs[j])).sum::<f64>();
                 }
                 u
             }
-            None => [0.0; 2],
+            None => [0.0; 4],
         };
-        d.rhs(&x, u, [0.0; 2], [0.0; 2], flow, &mut k[0]);
+        d.rhs(&x, &u[..m], flow, &mut k[0]);
         for (sc, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
             for j in 0..dim {
                 tmp[j] = x[j] + sc * step * k[c - 1][j];
             }
             let (_, hi_k) = k.split_at_mut(c);
-            d.rhs(&tmp, u, [0.0; 2], [0.0; 2], flow, &mut hi_k[0]);
+            d.rhs(&tmp, &u[..m], flow, &mut hi_k[0]);
         }
         for j in 0..dim {
             x[j] += step / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
         }
         let rh = d.ride_heights(&x);
-        flow = car.map.next_flow(flow, rh);
+        flow = car.map().next_flow(flow, rh);
         let h = car.h_cp(rh);
         if !h.is_finite() {
             return Err(AeroStudyError::Unresolved(format!(

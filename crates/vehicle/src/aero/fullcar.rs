@@ -150,6 +150,13 @@ impl FullGroundEffectCar {
         (self.car.p_r * h[0] + self.car.p_f * h[1]) / (self.car.p_f + self.car.p_r)
     }
 
+    /// Whether a car file is a full car's (it has one of the keys only a full car has,
+    /// [`crate::any_car::FULL_CAR_MARKERS`]), to tell the two kinds of aero car file apart.
+    pub fn is_full_car_file(text: &str) -> bool {
+        text.parse::<toml::Table>()
+            .is_ok_and(|t| crate::any_car::FULL_CAR_MARKERS.iter().any(|k| t.contains_key(*k)))
+    }
+
     /// Reads a full-car file with an `[aero]` table (module docs); `base` is the directory a
     /// map file is relative to.
     pub fn from_toml(text: &str, base: Option<&Path>) -> Result<Self, AeroError> {

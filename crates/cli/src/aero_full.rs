@@ -1,0 +1,387 @@
+//! `rideheight aero show|trim|stability|porpoise` on a full car
+//! ([`rideheight_vehicle::aero::FullGroundEffectCar`]: `--car builtin:ground-effect-full` or a
+//! full-car file with an `[aero]` table). The same options and JSON field names as the
+//! half-car's, with roll and the corners' ride heights added; the passive car only. What the
+//! full car does not have (the active car's design, the held trim, the porpoising map, the
+//! HTML pages, `aero road`) is refused by name with exit code 2.
+
+use super::{AeroCommand, Common, curve_json, parse_pair, pretty, print, speed_list};
+use crate::Failure;
+use crate::args::positive;
+use rideheight_study::aero::fullcar::{FullTrimSweep, stability_curve, trim_sweep};
+use rideheight_study::aero::platform::{Platform, continue_on};
+use rideheight_study::aero::porpoise::{self, RunOptions, SweepStep};
+use rideheight_vehicle::aero::grid::GridMap;
+use rideheight_vehicle::aero::{AeroMap, FullGroundEffectCar};
+use rideheight_vehicle::units::Dimension;
+use serde_json::json;
+
+/// Whether `--car` names a full car: a built-in full car, or a car file with a full car's keys.
+fn is_full(spec: &str) -> bool {
+    match spec.strip_prefix("builtin:") {
+        Some(name) => FullGroundEffectCar::BUILTIN.contains(&name),
+        None => std::fs::read_to_string(spec).is_ok_and(|t| FullGroundEffectCar::is_full_car_file(&t)),
+    }
+}
+
+/// The full car of `--car` (and `--map`).
+fn load(c: &Common) -> Result<FullGroundEffectCar, Failure> {
+    let mut car = match c.car.strip_prefix("builtin:") {
+        Some(name) => {
+            FullGroundEffectCar::builtin(name).map_err(|e| Failure::input(format!("--car {}: {e}", c.car)))?
+        }
+        None => {
+            let path = std::path::Path::new(&c.car);
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| Failure::input(format!("--car {}: cannot read the car file: {e}", c.car)))?;
+            FullGroundEffectCar::from_toml(&text, path.parent())
+                .map_err(|e| Failure::input(format!("--car {}: {e}", c.car)))?
+        }
+    };
+    if let Some(m) = &c.map {
+        let text = std::fs::read_to_string(m).map_err(|e| Failure::input(format!("--map {}: {e}", m.display())))?;
+        let g = if m.extension().is_some_and(|x| x == "toml") {
+            GridMap::from_toml(&text)
+        } else {
+            GridMap::from_csv(&text)
+        }
+        .map_err(|e| Failure::input(format!("--map {}: {e}", m.display())))?;
+        car.map = AeroMap::Grid(g);
+    }
+    if c.out.is_some() {
+        return Err(refused(
+            "--out",
+            "the HTML pages are written for the half-car; use --json for every result",
+        ));
+    }
+    Ok(car)
+}
+
+fn refused(flag: &str, why: &str) -> Failure {
+    Failure::input(format!("{flag}: not available on a full car ({why})"))
+}
+
+/// Refuses an option given a value other than its default (the active car's options).
+fn default_only(flag: &str, value: &str, default: &str, why: &str) -> Result<(), Failure> {
+    if value == default {
+        Ok(())
+    } else {
+        Err(refused(&format!("{flag} {value:?}"), why))
+    }
+}
+
+const PASSIVE: &str = "the full car is studied passive: the active car's fixed-gain design is the half-car's";
+
+/// Runs `c` if its `--car` is a full car (`None`: a half-car, for [`super::run`]).
+pub fn run(c: &AeroCommand) -> Option<Result<(), Failure>> {
+    let common = match c {
+        AeroCommand::Show(a) => &a.common,
+        AeroCommand::Trim(a) => &a.common,
+        AeroCommand::Stability(a) => &a.common,
+        AeroCommand::Porpoise(a) => &a.common,
+        AeroCommand::Road(a) => &a.common,
+    };
+    if !is_full(&common.car) {
+        return None;
+    }
+    Some(match c {
+        AeroCommand::Show(a) => show(&a.common),
+        AeroCommand::Trim(a) => trim(a),
+        AeroCommand::Stability(a) => stability(a),
+        AeroCommand::Porpoise(a) => porpoise_cmd(a),
+        AeroCommand::Road(_) => Err(refused(
+            "aero road",
+            "the local-track comparison designs the half-car's regulator; run it on a half-car",
+        )),
+    })
+}
+
+fn show(c: &Common) -> Result<(), Failure> {
+    let car = load(c)?;
+    let r = car.map.reference();
+    let s = car
+        .map
+        .sample(car.static_ride_height, r.speed, car.air_density, Default::default());
+    let json = json!({
+        "car": car.car.name,
+        "map": car.map.describe(),
+        "reference_speed": r.speed,
+        "reference_density": r.density,
+        "air_density": car.air_density,
+        "static_ride_height_front": car.static_ride_height[0],
+        "static_ride_height_rear": car.static_ride_height[1],
+        "at_static_ride_heights_and_reference_speed": {"downforce_front": s.force[0], "downforce_rear": s.force[1], "stiffness": s.stiffness},
+        "track_front": car.car.track[0],
+        "track_rear": car.car.track[1],
+        "i_roll": car.car.i_roll,
+        "downforce_split": "each axle's downforce half at its left and half at its right corner; the map at the axle ride heights (the mean of the axle's corners)",
+        "model": car.map,
+    });
+    if c.json {
+        return print(&pretty(&json));
+    }
+    let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
+    if let Some(src) = car.sources() {
+        t.push_str(src);
+        t.push('\n');
+    }
+    t.push_str(&format!(
+        "full car: track {:.1} mm front, {:.1} mm rear, roll inertia {:.1} kg*m^2; the map at the axle ride heights (mean of the axle's corners), each axle's downforce split equally left and right\nstatic ride heights at rest: front {:.2} mm, rear {:.2} mm (c.p. {:.2} mm)\nat rest heights and {:.2} m/s: downforce front {:.1} N, rear {:.1} N; stiffness dD_i/dh_j [[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]] N/m\n",
+        car.car.track[0] * 1e3,
+        car.car.track[1] * 1e3,
+        car.car.i_roll,
+        car.static_ride_height[0] * 1e3,
+        car.static_ride_height[1] * 1e3,
+        car.h_cp(car.static_ride_height) * 1e3,
+        r.speed,
+        s.force[0],
+        s.force[1],
+        s.stiffness[0][0],
+        s.stiffness[0][1],
+        s.stiffness[1][0],
+        s.stiffness[1][1]
+    ));
+    print(&t)
+}
+
+fn trim_json(sw: &FullTrimSweep) -> serde_json::Value {
+    json!({
+        "speeds": sw.points,
+        "bottoming_speed": sw.bottoming_speed,
+        "divergence_speed": sw.divergence_speed,
+        "stopped": sw.stopped,
+        "units": {"speed": "m/s", "ride_height_*": "m", "downforce_*": "N", "roll": "rad"},
+    })
+}
+
+fn trim(a: &super::SweepArgs) -> Result<(), Failure> {
+    let speeds = speed_list(&a.speeds)?;
+    if a.hold.is_some() {
+        return Err(refused(
+            "--hold",
+            "the held trim is the half-car's active car; the full car is studied passive",
+        ));
+    }
+    let car = load(&a.common)?;
+    let sw = trim_sweep(&car, &speeds)?;
+    if a.common.json {
+        return print(&pretty(&trim_json(&sw)));
+    }
+    let mut t = format!(
+        "{}\nmap: {}\n  speed (m/s)   h_f (mm)   h_r (mm)  h_cp (mm)     D_f (N)     D_r (N)  roll (mrad)  flow\n",
+        car.car.name,
+        car.map.describe()
+    );
+    for p in &sw.points {
+        t.push_str(&format!(
+            "  {:11.2} {:10.3} {:10.3} {:10.3} {:11.1} {:11.1} {:12.4}  {:?}{}{}\n",
+            p.speed,
+            p.ride_height_front * 1e3,
+            p.ride_height_rear * 1e3,
+            p.ride_height_cp * 1e3,
+            p.downforce_front,
+            p.downforce_rear,
+            p.roll * 1e3,
+            p.flow,
+            if p.flow_consistent { "" } else { " (no steady flow)" },
+            if p.floor_contact { ", floor on the track" } else { "" }
+        ));
+    }
+    let o = |v: Option<f64>| v.map_or("none in range".into(), |x| format!("{x:.3} m/s"));
+    t.push_str(&format!(
+        "bottoming speed (lowest corner): {}\ndivergence speed: {}\n",
+        o(sw.bottoming_speed),
+        o(sw.divergence_speed)
+    ));
+    if let Some(s) = &sw.stopped {
+        t.push_str(&format!("note: {s}\n"));
+    }
+    print(&t)
+}
+
+fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
+    let speeds = speed_list(&a.speeds)?;
+    default_only("--design-speed", &a.design_speed, "60 m/s", PASSIVE)?;
+    default_only("--bryson", &a.bryson, "2 mm,0.1 deg,3 kN", PASSIVE)?;
+    default_only("--design-model", &a.design_model, "quasi-steady", PASSIVE)?;
+    if a.schedule != 0 {
+        return Err(refused(&format!("--schedule {}", a.schedule), PASSIVE));
+    }
+    if a.export.is_some() {
+        return Err(refused("--export", PASSIVE));
+    }
+    let car = load(&a.common)?;
+    let prog = crate::progress::Progress::new(
+        "aero stability (full car): trims, eigenvalues, crossings",
+        None,
+        speeds.len() > 400,
+    );
+    let sw = trim_sweep(&car, &speeds)?;
+    let p = stability_curve(&car, &sw)?;
+    prog.finish();
+    let mut json = curve_json(&p);
+    json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
+    json["trim_stopped"] = json!(sw.stopped);
+    if a.common.json {
+        return print(&pretty(&json));
+    }
+    let mut t = format!(
+        "{}\nmap: {}\nspeeds {:.1} … {:.1} m/s ({} points)\n{}:\n",
+        car.car.name,
+        car.map.describe(),
+        speeds[0],
+        speeds[speeds.len() - 1],
+        speeds.len(),
+        p.label
+    );
+    if p.unstable_at_lowest_speed {
+        t.push_str("  unstable already at the lowest speed\n");
+    }
+    let share = |m: &rideheight_study::aero::stability::ModeShape| {
+        format!(
+            "{} (heave {:.0} %, pitch {:.0} %, roll {:.0} %, pitch phase {:.0}°)",
+            m.name,
+            m.heave * 100.0,
+            m.pitch * 100.0,
+            m.roll.unwrap_or(0.0) * 100.0,
+            m.pitch_phase.to_degrees()
+        )
+    };
+    match &p.divergence {
+        Some(d) => t.push_str(&format!(
+            "  divergence speed {:.3} m/s; mode: {}\n",
+            d.speed,
+            share(&d.mode)
+        )),
+        None => t.push_str("  divergence speed: none in range\n"),
+    }
+    let worst = p
+        .speeds
+        .iter()
+        .map(|x| x.spectral_abscissa)
+        .fold(f64::NEG_INFINITY, f64::max);
+    t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
+    match &p.hopf {
+        Some(h) => t.push_str(&format!(
+            "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {}\n",
+            h.speed,
+            h.frequency,
+            h.eigenvalue[0],
+            h.eigenvalue[1],
+            share(&h.mode)
+        )),
+        None => t.push_str("  Hopf speed: none in range\n"),
+    }
+    print(&t)
+}
+
+fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
+    let speeds = speed_list(&a.speeds)?;
+    let step = positive("step", &a.step, Dimension::Time)?;
+    let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
+    default_only("--design-speed", &a.design_speed, "60 m/s", PASSIVE)?;
+    default_only("--bryson", &a.bryson, "2 mm,0.1 deg,3 kN", PASSIVE)?;
+    let map_why = "the porpoising map varies the half-car's springs and ride heights; give --map-size 0,0";
+    if parse_pair(&a.map_size)? != (0, 0) && a.map_size != "12,9" {
+        return Err(refused(&format!("--map-size {}", a.map_size), map_why));
+    }
+    default_only("--map-axis", &a.map_axis, "ride-height", map_why)?;
+    default_only("--offset", &a.offset, "12 mm", map_why)?;
+    default_only("--spring-range", &a.spring_range, "0.25,2", map_why)?;
+    let opts = RunOptions {
+        step,
+        duration: dwell,
+        kick: 1e-3,
+    };
+    opts.check()?;
+    let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
+    if ramp_t > 0.0 {
+        RunOptions {
+            duration: ramp_t,
+            ..opts
+        }
+        .check()?;
+    }
+    let v_run = a
+        .speed
+        .as_deref()
+        .map(|s| positive("speed", s, Dimension::Speed))
+        .transpose()?;
+    let car = load(&a.common)?;
+    let sw = trim_sweep(&car, &speeds)?;
+    let p = stability_curve(&car, &sw)?;
+    let v_run = v_run.unwrap_or_else(|| {
+        p.hopf_speed()
+            .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))
+    });
+    let t_run = continue_on(&car, &car.rest()?, v_run)?;
+    let (rp, _) = porpoise::run(&car, &t_run, None, &opts)?;
+    let trims: Vec<_> = sw.points.iter().map(|q| q.trim.clone()).collect();
+    let prog = crate::progress::Progress::new("aero porpoise (full car): bifurcation sweep", None, true);
+    let bp: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, None, &opts)?;
+    prog.finish();
+    let mut ramps = Vec::new();
+    if ramp_t > 0.0 {
+        let down: Vec<_> = trims.iter().rev().cloned().collect();
+        for (dir, tr) in [("up", &trims), ("down", &down)] {
+            ramps.push((
+                format!("passive, speed {dir}"),
+                porpoise::ramp(&car, tr, None, ramp_t, step, 1e-3)?,
+            ));
+        }
+    }
+    let per_speed = |dir: &str| -> Vec<serde_json::Value> {
+        bp.iter()
+            .filter(|s| s.direction == dir)
+            .map(|s| json!({"speed": s.result.speed, "amplitude": s.result.amplitude, "frequency": s.result.frequency, "outcome": s.result.outcome, "late_peak_to_peak": s.result.late_peak_to_peak, "contact_fraction": s.result.contact_fraction, "stalled_fraction": s.result.stalled_fraction, "saturated_fraction": s.result.saturated_fraction, "flow": s.flow}))
+            .collect()
+    };
+    let onset = |dir: &str| -> Option<f64> {
+        bp.iter()
+            .filter(|s| s.direction == dir && s.result.amplitude > 0.0)
+            .map(|s| s.result.speed)
+            .reduce(f64::min)
+    };
+    let json = json!({
+        "units": {"speed": "m/s", "amplitude": "m (peak-to-peak c.p. ride height in the limit cycle, 0 if none)", "frequency": "Hz"},
+        "options": opts,
+        "passive_hopf_speed": p.hopf_speed(),
+        "speeds": per_speed("up"),
+        "speeds_down": per_speed("down"),
+        "onset_speed_up": onset("up"),
+        "lowest_porpoising_speed_down": onset("down"),
+        "run": {"speed": v_run, "passive": rp},
+        "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
+    });
+    if a.common.json {
+        return print(&pretty(&json));
+    }
+    let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
+    t.push_str(&format!(
+        "run at {v_run:.2} m/s, {dwell} s: passive {:?}, amplitude {:.3} mm at {:.3} Hz (floor contact {:.0} %, stalled {:.0} %)\n",
+        rp.outcome,
+        rp.amplitude * 1e3,
+        rp.frequency,
+        rp.contact_fraction * 100.0,
+        rp.stalled_fraction * 100.0
+    ));
+    t.push_str("bifurcation (peak-to-peak c.p. ride height, mm):\n  speed (m/s)  passive up  passive down\n");
+    let n = trims.len();
+    for i in 0..n {
+        t.push_str(&format!(
+            "  {:11.2} {:11.3} {:13.3}\n",
+            FullGroundEffectCar::speed(&trims[i]),
+            bp[i].result.amplitude * 1e3,
+            bp[2 * n - 1 - i].result.amplitude * 1e3
+        ));
+    }
+    for (label, r) in &ramps {
+        let lowest = r.envelope.iter().filter(|e| e.1 > 1e-3).map(|e| e.0).reduce(f64::min);
+        t.push_str(&format!(
+            "ramp over {ramp_t} s, {label}: lowest speed with more than 1 mm peak-to-peak: {}\n",
+            lowest.map_or("nowhere".into(), |v| format!("{v:.1} m/s"))
+        ));
+    }
+    t.push_str("porpoising map: not computed on the full car (the half-car's)\n");
+    print(&t)
+}
