@@ -376,9 +376,21 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
         ));
     }
     for (label, r) in &ramps {
-        let lowest = r.envelope.iter().filter(|e| e.1 > 1e-3).map(|e| e.0).reduce(f64::min);
+        // The stretch of windows above 1 mm peak-to-peak that reaches the ramp's highest speed
+        // (its end going up, its start going down): its lowest speed.
+        let up = r
+            .envelope
+            .first()
+            .zip(r.envelope.last())
+            .is_some_and(|(a, b)| b.0 > a.0);
+        let from_top: Vec<&(f64, f64)> = if up {
+            r.envelope.iter().rev().collect()
+        } else {
+            r.envelope.iter().collect()
+        };
+        let lowest = from_top.iter().take_while(|e| e.1 > 1e-3).last().map(|e| e.0);
         t.push_str(&format!(
-            "ramp over {ramp_t} s, {label}: lowest speed with more than 1 mm peak-to-peak: {}\n",
+            "ramp over {ramp_t} s, {label}: porpoising (more than 1 mm peak-to-peak) from the top speed down to {}\n",
             lowest.map_or("nowhere".into(), |v| format!("{v:.1} m/s"))
         ));
     }

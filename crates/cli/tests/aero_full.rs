@@ -1,0 +1,137 @@
+//! `rideheight aero …` on a full car: the half-car's JSON fields (and roll), the symmetric
+//! full car agreeing with the half-car, a full-car file, and the options without meaning on
+//! the full car refused by name with one line and exit code 2.
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_rideheight"))
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let o = bin().args(args).arg("--json").arg("--quiet").output().unwrap();
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+const FULL: &str = "builtin:ground-effect-full";
+
+#[test]
+fn full_car_trim_and_stability_print_the_half_cars_fields_and_values() {
+    let f = json(&["aero", "trim", "--car", FULL, "--points", "10"]);
+    let h = json(&["aero", "trim", "--points", "10"]);
+    let (fp, hp) = (f["speeds"].as_array().unwrap(), h["speeds"].as_array().unwrap());
+    assert_eq!(fp.len(), 10);
+    for (a, b) in fp.iter().zip(hp) {
+        for k in [
+            "speed",
+            "ride_height_front",
+            "ride_height_rear",
+            "downforce_front",
+            "downforce_rear",
+        ] {
+            let (x, y) = (a[k].as_f64().unwrap(), b[k].as_f64().unwrap());
+            let tol = if k.starts_with("ride") {
+                1e-9
+            } else {
+                1e-9 * y.abs().max(1.0)
+            };
+            assert!((x - y).abs() <= tol, "{k}: {x} against {y}");
+        }
+        for k in [
+            "roll",
+            "ride_height_fl",
+            "ride_height_fr",
+            "ride_height_rl",
+            "ride_height_rr",
+        ] {
+            assert!(a[k].is_number(), "{k}: {a}");
+        }
+    }
+    let fs = json(&["aero", "stability", "--car", FULL, "--points", "19"]);
+    let hs = json(&["aero", "stability", "--points", "19"]);
+    for k in ["hopf_speed", "hopf_frequency"] {
+        let (x, y) = (fs[k].as_f64().unwrap(), hs[k].as_f64().unwrap());
+        assert!((x - y).abs() <= 1e-6 * y, "{k}: {x} against {y}");
+    }
+    assert!(fs["divergence_speed"].is_null());
+    assert!(fs["hopf"]["mode"]["roll"].as_f64().is_some_and(|r| r < 1e-9));
+    assert!(
+        hs["hopf"]["mode"].get("roll").is_none(),
+        "the half-car's JSON has no roll"
+    );
+    assert_eq!(fs["speeds"].as_array().unwrap().len(), 19);
+    assert!(fs["speeds"][0]["eigenvalues"].as_array().unwrap().len() == 20);
+}
+
+#[test]
+fn full_car_porpoise_prints_speed_amplitude_frequency() {
+    let p = json(&[
+        "aero",
+        "porpoise",
+        "--car",
+        FULL,
+        "--speed-min",
+        "60 m/s",
+        "--speed-max",
+        "90 m/s",
+        "--points",
+        "2",
+        "--dwell",
+        "8 s",
+        "--map-size",
+        "0,0",
+        "--ramp",
+        "0",
+    ]);
+    let up = p["speeds"].as_array().unwrap();
+    assert_eq!(up.len(), 2);
+    for s in up {
+        for k in ["speed", "amplitude", "frequency"] {
+            assert!(s[k].is_number(), "{k}: {s}");
+        }
+    }
+    assert_eq!(up[0]["amplitude"].as_f64(), Some(0.0), "60 m/s: {}", up[0]);
+    assert!(up[1]["amplitude"].as_f64().unwrap() > 1e-3, "90 m/s: {}", up[1]);
+    assert!(p["run"]["passive"]["amplitude"].is_number());
+}
+
+#[test]
+fn a_full_car_file_with_an_aero_table_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let dir = dir.path();
+    let mut text = rideheight_vehicle::fullcar::FullCarParams::builtin("march-83c-active-full")
+        .unwrap()
+        .to_toml_commented();
+    text.push_str("\n[aero]\nstatic_ride_height_front = \"32 mm\"\nstatic_ride_height_rear = \"44 mm\"\nmap = \"floor\"\n[aero.floor]\nreference_speed = \"200 mph\"\npeak_downforce = \"15 kN\"\ncritical_height = \"25 mm\"\nfloor_length = \"3 m\"\ncp_shift = 0.5\n");
+    let path = dir.join("full.toml");
+    std::fs::write(&path, &text).unwrap();
+    let t = json(&["aero", "trim", "--car", path.to_str().unwrap(), "--points", "4"]);
+    assert_eq!(t["speeds"].as_array().unwrap().len(), 4);
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, text.replace("map = \"floor\"", "map = \"flor\"")).unwrap();
+    let o = bin()
+        .args(["aero", "trim", "--car", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn options_without_meaning_on_the_full_car_are_refused_by_name() {
+    for (args, flag) in [
+        (vec!["aero", "trim", "--hold", "rest"], "--hold"),
+        (vec!["aero", "trim", "--out", "/nonexistent/x"], "--out"),
+        (vec!["aero", "stability", "--schedule", "3"], "--schedule"),
+        (vec!["aero", "stability", "--design-speed", "40 m/s"], "--design-speed"),
+        (vec!["aero", "porpoise", "--map-size", "4,4"], "--map-size"),
+        (vec!["aero", "road"], "aero road"),
+    ] {
+        let o = bin().args(&args).args(["--car", FULL]).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
+        assert!(e.contains(flag) && e.contains("full car"), "{args:?}: {e}");
+        assert!(o.stdout.is_empty());
+    }
+}
