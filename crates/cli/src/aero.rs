@@ -327,21 +327,15 @@ fn road(a: RoadArgs) -> Result<(), Failure> {
 fn show(a: ShowArgs) -> Result<(), Failure> {
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
-    let r = car.map.reference();
-    let s = car
-        .map
-        .sample(car.static_ride_height, r.speed, car.air_density, Default::default());
-    let json = json!({
-        "car": car.car.name,
-        "map": car.map.describe(),
-        "reference_speed": r.speed,
-        "reference_density": r.density,
-        "air_density": car.air_density,
-        "static_ride_height_front": car.static_ride_height[0],
-        "static_ride_height_rear": car.static_ride_height[1],
-        "at_static_ride_heights_and_reference_speed": {"downforce_front": s.force[0], "downforce_rear": s.force[1], "stiffness": s.stiffness},
-        "model": car.map,
-    });
+    let (json, t) = show_text(
+        &car.car.name,
+        &car.map,
+        car.static_ride_height,
+        car.air_density,
+        car.h_cp(car.static_ride_height),
+        car.sources(),
+        "",
+    );
     if let Some(d) = &dest {
         let dir = write_dir(d, |p| report::write_show(&car, &json, p))?;
         eprintln!("wrote {}", dir.join("aero-show.html").display());
@@ -349,16 +343,44 @@ fn show(a: ShowArgs) -> Result<(), Failure> {
     if a.common.json {
         return print(&pretty(&json));
     }
-    let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
-    if let Some(src) = car.sources() {
+    print(&t)
+}
+
+/// `aero show`'s JSON and text for a car (either kind) of name `name` on `map`, at rest at
+/// `static_h` (c.p. `h_cp`), with its sources and `extra` (lines) before the ride heights.
+fn show_text(
+    name: &str,
+    map: &AeroMap,
+    static_h: [f64; 2],
+    density: f64,
+    h_cp: f64,
+    sources: Option<&str>,
+    extra: &str,
+) -> (serde_json::Value, String) {
+    let r = map.reference();
+    let s = map.sample(static_h, r.speed, density, Default::default());
+    let json = json!({
+        "car": name,
+        "map": map.describe(),
+        "reference_speed": r.speed,
+        "reference_density": r.density,
+        "air_density": density,
+        "static_ride_height_front": static_h[0],
+        "static_ride_height_rear": static_h[1],
+        "at_static_ride_heights_and_reference_speed": {"downforce_front": s.force[0], "downforce_rear": s.force[1], "stiffness": s.stiffness},
+        "model": map,
+    });
+    let mut t = format!("{}\nmap: {}\n", name, map.describe());
+    if let Some(src) = sources {
         t.push_str(src);
         t.push('\n');
     }
+    t.push_str(extra);
     t.push_str(&format!(
         "static ride heights at rest: front {:.2} mm, rear {:.2} mm (c.p. {:.2} mm)\nat rest heights and {:.2} m/s: downforce front {:.1} N, rear {:.1} N; stiffness dD_i/dh_j [[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]] N/m\n",
-        car.static_ride_height[0] * 1e3,
-        car.static_ride_height[1] * 1e3,
-        car.h_cp(car.static_ride_height) * 1e3,
+        static_h[0] * 1e3,
+        static_h[1] * 1e3,
+        h_cp * 1e3,
         r.speed,
         s.force[0],
         s.force[1],
@@ -367,7 +389,7 @@ fn show(a: ShowArgs) -> Result<(), Failure> {
         s.stiffness[1][0],
         s.stiffness[1][1]
     ));
-    print(&t)
+    (json, t)
 }
 
 fn trim_json(sw: &TrimSweep) -> serde_json::Value {

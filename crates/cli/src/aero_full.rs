@@ -5,7 +5,7 @@
 //! full car does not have (the active car's design, the held trim, the porpoising map, the
 //! HTML pages, `aero road`) is refused by name with exit code 2.
 
-use super::{AeroCommand, Common, curve_json, parse_pair, pretty, print, speed_list};
+use super::{AeroCommand, Common, curve_json, parse_pair, pretty, print, show_text, speed_list};
 use crate::Failure;
 use crate::args::positive;
 use rideheight_study::aero::fullcar::{FullTrimSweep, stability_curve, trim_sweep};
@@ -98,49 +98,30 @@ pub fn run(c: &AeroCommand) -> Option<Result<(), Failure>> {
 
 fn show(c: &Common) -> Result<(), Failure> {
     let car = load(c)?;
-    let r = car.map.reference();
-    let s = car
-        .map
-        .sample(car.static_ride_height, r.speed, car.air_density, Default::default());
-    let json = json!({
-        "car": car.car.name,
-        "map": car.map.describe(),
-        "reference_speed": r.speed,
-        "reference_density": r.density,
-        "air_density": car.air_density,
-        "static_ride_height_front": car.static_ride_height[0],
-        "static_ride_height_rear": car.static_ride_height[1],
-        "at_static_ride_heights_and_reference_speed": {"downforce_front": s.force[0], "downforce_rear": s.force[1], "stiffness": s.stiffness},
-        "track_front": car.car.track[0],
-        "track_rear": car.car.track[1],
-        "i_roll": car.car.i_roll,
-        "downforce_split": "each axle's downforce half at its left and half at its right corner; the map at the axle ride heights (the mean of the axle's corners)",
-        "model": car.map,
-    });
+    let extra = format!(
+        "full car: track {:.1} mm front, {:.1} mm rear, roll inertia {:.1} kg*m^2; the map at the axle ride heights (mean of the axle's corners), each axle's downforce split equally left and right\n",
+        car.car.track[0] * 1e3,
+        car.car.track[1] * 1e3,
+        car.car.i_roll
+    );
+    let (mut json, t) = show_text(
+        &car.car.name,
+        &car.map,
+        car.static_ride_height,
+        car.air_density,
+        car.h_cp(car.static_ride_height),
+        car.sources(),
+        &extra,
+    );
+    json["track_front"] = json!(car.car.track[0]);
+    json["track_rear"] = json!(car.car.track[1]);
+    json["i_roll"] = json!(car.car.i_roll);
+    json["downforce_split"] = json!(
+        "each axle's downforce half at its left and half at its right corner; the map at the axle ride heights (the mean of the axle's corners)"
+    );
     if c.json {
         return print(&pretty(&json));
     }
-    let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
-    if let Some(src) = car.sources() {
-        t.push_str(src);
-        t.push('\n');
-    }
-    t.push_str(&format!(
-        "full car: track {:.1} mm front, {:.1} mm rear, roll inertia {:.1} kg*m^2; the map at the axle ride heights (mean of the axle's corners), each axle's downforce split equally left and right\nstatic ride heights at rest: front {:.2} mm, rear {:.2} mm (c.p. {:.2} mm)\nat rest heights and {:.2} m/s: downforce front {:.1} N, rear {:.1} N; stiffness dD_i/dh_j [[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]] N/m\n",
-        car.car.track[0] * 1e3,
-        car.car.track[1] * 1e3,
-        car.car.i_roll,
-        car.static_ride_height[0] * 1e3,
-        car.static_ride_height[1] * 1e3,
-        car.h_cp(car.static_ride_height) * 1e3,
-        r.speed,
-        s.force[0],
-        s.force[1],
-        s.stiffness[0][0],
-        s.stiffness[0][1],
-        s.stiffness[1][0],
-        s.stiffness[1][1]
-    ));
     print(&t)
 }
 
@@ -330,12 +311,8 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             ));
         }
     }
-    let per_speed = |dir: &str| -> Vec<serde_json::Value> {
-        bp.iter()
-            .filter(|s| s.direction == dir)
-            .map(|s| json!({"speed": s.result.speed, "amplitude": s.result.amplitude, "frequency": s.result.frequency, "outcome": s.result.outcome, "late_peak_to_peak": s.result.late_peak_to_peak, "contact_fraction": s.result.contact_fraction, "stalled_fraction": s.result.stalled_fraction, "saturated_fraction": s.result.saturated_fraction, "flow": s.flow}))
-            .collect()
-    };
+    // Each step's fields (the half-car's names: speed, amplitude, frequency, outcome, …).
+    let per_speed = |dir: &str| -> Vec<&SweepStep> { bp.iter().filter(|s| s.direction == dir).collect() };
     let onset = |dir: &str| -> Option<f64> {
         bp.iter()
             .filter(|s| s.direction == dir && s.result.amplitude > 0.0)

@@ -29,6 +29,7 @@
 //! constant speed). The flow state changes between steps by the map's hysteresis rule
 //! ([`AeroMap::next_flow`]) on the axle ride heights.
 
+use super::dynamics::Layout;
 use super::fullcar::FullGroundEffectCar;
 use super::map::{AeroMap, FlowState};
 use crate::fullcar::STATES;
@@ -40,18 +41,6 @@ pub const PITCH: usize = 10;
 /// Roll (rad).
 pub const ROLL: usize = 12;
 
-/// The state layout: how many states, where the lagged downforce and the actuator states
-/// start.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FullLayout {
-    /// Number of states.
-    pub n: usize,
-    /// First lagged-downforce state (`D_f`), when the map lags at this speed.
-    pub aero: Option<usize>,
-    /// First actuator-force state (`F_fl_actual`), when the actuators have a bandwidth.
-    pub actuator: Option<usize>,
-}
-
 /// The non-linear full car at one speed.
 #[derive(Clone, Debug)]
 pub struct FullDynamics<'a> {
@@ -61,8 +50,8 @@ pub struct FullDynamics<'a> {
     pub speed: f64,
     /// The aero lag at this speed (s).
     pub tau: Option<f64>,
-    /// The state layout.
-    pub layout: FullLayout,
+    /// The state layout (the half-car's type: `actuator` is the first of four here).
+    pub layout: Layout,
     corners: [(f64, f64); 4],
 }
 
@@ -83,7 +72,7 @@ impl<'a> FullDynamics<'a> {
             car,
             speed: v,
             tau,
-            layout: FullLayout { n, aero, actuator },
+            layout: Layout { n, aero, actuator },
             corners: car.car.corners(),
         }
     }

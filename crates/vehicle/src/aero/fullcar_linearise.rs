@@ -22,11 +22,11 @@
 use super::fullcar::FullGroundEffectCar;
 use super::fullcar_dynamics::{HEAVE, PITCH, ROLL};
 use super::fullcar_trim::FullTrim;
-use super::linearise::LAG_STATES;
+use super::linearise::with_lag_states;
 use crate::VehicleError;
 use crate::fullcar::{CORNERS, STATES, model, stroke_rows};
 use crate::halfcar::with_actuator_lag;
-use rideheight_control::{Mat, Signal, StateSpace};
+use rideheight_control::{Mat, StateSpace};
 
 /// The linear model of the full car at a trim.
 #[derive(Clone, Debug)]
@@ -97,49 +97,17 @@ pub fn linearise(car: &FullGroundEffectCar, trim: &FullTrim, lag: bool) -> Resul
     }
     let mut sys = StateSpace { a, ..base };
     if let Some(tau) = tau {
-        let n0 = sys.n();
-        let n = n0 + 2;
-        let mut a = Mat::zeros(n, n);
-        a.view_mut((0, 0), (n0, n0)).copy_from(&sys.a);
-        for i in 0..2 {
-            // τ·Ḋ_a = Σ_b K_ab·(J·q)_b − D_a
-            for c in 0..2 {
-                let kj: f64 = (0..2).map(|j| k[i][j] * jac[j][c]).sum();
-                a[(n0 + i, dofs[c])] += kj / tau;
-            }
-            a[(n0 + i, n0 + i)] = -1.0 / tau;
-            // Generalized force −Jᵀ·D on heave and pitch.
-            for r in 0..2 {
-                a[(dofs[r] + 1, n0 + i)] -= jac[i][r] / inertia[r];
-            }
-        }
-        let pad = |m: &Mat, rows: usize| {
-            let mut o = Mat::zeros(rows, m.ncols());
-            o.view_mut((0, 0), (m.nrows(), m.ncols())).copy_from(m);
-            o
-        };
-        let mut c = Mat::zeros(sys.c.nrows(), n);
-        c.view_mut((0, 0), (sys.c.nrows(), n0)).copy_from(&sys.c);
-        let mut states = sys.states.clone();
-        for (nm, axle) in LAG_STATES.iter().zip(["front", "rear"]) {
-            states.push(Signal::new(
-                nm,
-                "N",
-                &format!("{axle} axle downforce change (first-order aero lag)"),
-            ));
-        }
-        sys = StateSpace {
-            a,
-            b: pad(&sys.b, n),
-            e: pad(&sys.e, n),
-            e_rate: pad(&sys.e_rate, n),
-            c,
-            states,
-            inputs: sys.inputs,
-            disturbances: sys.disturbances,
-            outputs: sys.outputs,
-        };
-        sys.assert_consistent();
+        let jq = [[1.0, p.l_f], [1.0, -p.l_r]];
+        sys = with_lag_states(
+            &sys,
+            k,
+            tau,
+            jq,
+            [HEAVE, PITCH],
+            [HEAVE + 1, PITCH + 1],
+            [p.m_s, p.i_pitch],
+            |_, _| {},
+        );
     }
     if let Some(bw) = bw {
         let n0 = sys.n();

@@ -132,57 +132,16 @@ pub fn linearise_with(car: &GroundEffectCar, trim: &Trim, lag: bool, reference: 
     }
     let mut sys = StateSpace { a, e, ..base };
     if let Some(tau) = tau {
-        let n0 = sys.n();
-        let n = n0 + 2;
-        let mut a = Mat::zeros(n, n);
-        a.view_mut((0, 0), (n0, n0)).copy_from(&sys.a);
-        for i in 0..2 {
-            // τ·Ḋ_i = Σ_j K_ij·(J·q)_j − D_i
-            for c in 0..2 {
-                let kj: f64 = (0..2).map(|j| k[i][j] * jac[j][c]).sum();
-                a[(n0 + i, [z, th][c])] += kj / tau;
-            }
-            a[(n0 + i, n0 + i)] = -1.0 / tau;
-            // Generalized force −Jᵀ·D.
-            a[(3, n0 + i)] -= jac[i][0] / p.m_2;
-            a[(7, n0 + i)] -= jac[i][1] / p.inertia;
-        }
-        let pad = |m: &Mat, rows: usize| {
-            let mut o = Mat::zeros(rows, m.ncols());
-            o.view_mut((0, 0), (m.nrows(), m.ncols())).copy_from(m);
-            o
-        };
-        let mut e = pad(&sys.e, n);
-        if local {
-            // τ·Ḋ = K·(J·q − w) − D.
-            for i in 0..2 {
-                for j in 0..2 {
-                    e[(n0 + i, j)] -= k[i][j] / tau;
+        sys = with_lag_states(&sys, k, tau, jac, [z, th], rows, mass, |e, n0| {
+            if local {
+                // τ·Ḋ = K·(J·q − w) − D.
+                for i in 0..2 {
+                    for j in 0..2 {
+                        e[(n0 + i, j)] -= k[i][j] / tau;
+                    }
                 }
             }
-        }
-        let mut c = Mat::zeros(sys.c.nrows(), n);
-        c.view_mut((0, 0), (sys.c.nrows(), n0)).copy_from(&sys.c);
-        let mut states = sys.states.clone();
-        for (nm, axle) in LAG_STATES.iter().zip(["front", "rear"]) {
-            states.push(Signal::new(
-                nm,
-                "N",
-                &format!("{axle} downforce change (first-order aero lag)"),
-            ));
-        }
-        sys = StateSpace {
-            a,
-            b: pad(&sys.b, n),
-            e,
-            e_rate: pad(&sys.e_rate, n),
-            c,
-            states,
-            inputs: sys.inputs,
-            disturbances: sys.disturbances,
-            outputs: sys.outputs,
-        };
-        sys.assert_consistent();
+        });
     }
     if let Some(bw) = bw {
         let n0 = sys.n();
@@ -194,6 +153,70 @@ pub fn linearise_with(car: &GroundEffectCar, trim: &Trim, lag: bool, reference: 
         }
     }
     AeroLinear { sys, stiffness: k, tau }
+}
+
+/// Appends the lagged downforce `D_f`, `D_r` to `sys` as two states (module docs):
+/// `τ·Ḋ_i = Σ_j K_ij·(J·q)_j − D_i` with `q` the positions in columns `pos` and `J`
+/// (`jac[axle][dof]`) the axle ride heights, and the generalized force `−Jᵀ·D` on the
+/// acceleration rows `rows` of masses `mass`; `e_rows(E, n0)` may add the road's terms to
+/// the lag rows `n0`, `n0 + 1` of the padded `E`. Shared by the half-car and the full car
+/// ([`super::fullcar_linearise`]).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn with_lag_states(
+    sys: &StateSpace,
+    k: [[f64; 2]; 2],
+    tau: f64,
+    jac: [[f64; 2]; 2],
+    pos: [usize; 2],
+    rows: [usize; 2],
+    mass: [f64; 2],
+    e_rows: impl FnOnce(&mut Mat, usize),
+) -> StateSpace {
+    let n0 = sys.n();
+    let n = n0 + 2;
+    let mut a = Mat::zeros(n, n);
+    a.view_mut((0, 0), (n0, n0)).copy_from(&sys.a);
+    for i in 0..2 {
+        // τ·Ḋ_i = Σ_j K_ij·(J·q)_j − D_i
+        for c in 0..2 {
+            let kj: f64 = (0..2).map(|j| k[i][j] * jac[j][c]).sum();
+            a[(n0 + i, pos[c])] += kj / tau;
+        }
+        a[(n0 + i, n0 + i)] = -1.0 / tau;
+        // Generalized force −Jᵀ·D.
+        a[(rows[0], n0 + i)] -= jac[i][0] / mass[0];
+        a[(rows[1], n0 + i)] -= jac[i][1] / mass[1];
+    }
+    let pad = |m: &Mat, rows: usize| {
+        let mut o = Mat::zeros(rows, m.ncols());
+        o.view_mut((0, 0), (m.nrows(), m.ncols())).copy_from(m);
+        o
+    };
+    let mut e = pad(&sys.e, n);
+    e_rows(&mut e, n0);
+    let mut c = Mat::zeros(sys.c.nrows(), n);
+    c.view_mut((0, 0), (sys.c.nrows(), n0)).copy_from(&sys.c);
+    let mut states = sys.states.clone();
+    for (nm, axle) in LAG_STATES.iter().zip(["front", "rear"]) {
+        states.push(Signal::new(
+            nm,
+            "N",
+            &format!("{axle} downforce change (first-order aero lag)"),
+        ));
+    }
+    let out = StateSpace {
+        a,
+        b: pad(&sys.b, n),
+        e,
+        e_rate: pad(&sys.e_rate, n),
+        c,
+        states,
+        inputs: sys.inputs.clone(),
+        disturbances: sys.disturbances.clone(),
+        outputs: sys.outputs.clone(),
+    };
+    out.assert_consistent();
+    out
 }
 
 /// The static stiffness at a trim: `K_s = −M·∂(ẍ1, z̈, ẍ5, θ̈)/∂(x1, z, x5, θ)` of the
