@@ -3,14 +3,17 @@
 //! full-car file with an `[aero]` table). The same options and JSON field names as the
 //! half-car's, with roll and the corners' ride heights added; the passive car only. What the
 //! full car does not have (the active car's design, the held trim, the porpoising map, the
-//! HTML pages, `aero road`) is refused by name with exit code 2.
+//! trim page, `aero road`) is refused by name with exit code 2. The pages of `--out` are the
+//! half-car's, drawn from the full car's results; their map figures from the car's axles
+//! ([`FullGroundEffectCar::axle_view`]).
 
 use super::{AeroCommand, Common, curve_json, parse_pair, pretty, print, show_text, speed_list};
 use crate::Failure;
-use crate::args::positive;
+use crate::args::{out_dir, positive, write_dir};
 use rideheight_study::aero::fullcar::{FullTrimSweep, stability_curve, trim_sweep};
 use rideheight_study::aero::platform::{Platform, continue_on};
 use rideheight_study::aero::porpoise::{self, RunOptions, SweepStep};
+use rideheight_study::aero::report;
 use rideheight_vehicle::aero::grid::GridMap;
 use rideheight_vehicle::aero::{AeroMap, FullGroundEffectCar};
 use rideheight_vehicle::units::Dimension;
@@ -47,12 +50,6 @@ fn load(c: &Common) -> Result<FullGroundEffectCar, Failure> {
         }
         .map_err(|e| Failure::input(format!("--map {}: {e}", m.display())))?;
         car.map = AeroMap::Grid(g);
-    }
-    if c.out.is_some() {
-        return Err(refused(
-            "--out",
-            "the HTML pages are written for the half-car; use --json for every result",
-        ));
     }
     Ok(car)
 }
@@ -96,7 +93,13 @@ pub fn run(c: &AeroCommand) -> Option<Result<(), Failure>> {
     })
 }
 
+/// The destination of `--out`, checked before any work.
+fn dest(c: &Common) -> Result<Option<std::path::PathBuf>, Failure> {
+    c.out.as_ref().map(|d| out_dir(d, c.force)).transpose()
+}
+
 fn show(c: &Common) -> Result<(), Failure> {
+    let dest = dest(c)?;
     let car = load(c)?;
     let extra = format!(
         "full car: track {:.1} mm front, {:.1} mm rear, roll inertia {:.1} kg*m^2; the map at the axle ride heights (mean of the axle's corners), each axle's downforce split equally left and right\n",
@@ -119,6 +122,10 @@ fn show(c: &Common) -> Result<(), Failure> {
     json["downforce_split"] = json!(
         "each axle's downforce half at its left and half at its right corner; the map at the axle ride heights (the mean of the axle's corners)"
     );
+    if let Some(d) = &dest {
+        let dir = write_dir(d, |p| report::write_show(&car.axle_view(), &json, p))?;
+        eprintln!("wrote {}", dir.join("aero-show.html").display());
+    }
     if c.json {
         return print(&pretty(&json));
     }
@@ -141,6 +148,12 @@ fn trim(a: &super::SweepArgs) -> Result<(), Failure> {
         return Err(refused(
             "--hold",
             "the held trim is the half-car's active car; the full car is studied passive",
+        ));
+    }
+    if a.common.out.is_some() {
+        return Err(refused(
+            "--out",
+            "the trim page is the half-car's; aero trim --json gives every value, aero show|stability|porpoise --out the pages",
         ));
     }
     let car = load(&a.common)?;
@@ -191,6 +204,7 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     if a.export.is_some() {
         return Err(refused("--export", PASSIVE));
     }
+    let dest = dest(&a.common)?;
     let car = load(&a.common)?;
     let prog = crate::progress::Progress::new(
         "aero stability (full car): trims, eigenvalues, crossings",
@@ -203,6 +217,10 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     let mut json = curve_json(&p);
     json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
     json["trim_stopped"] = json!(sw.stopped);
+    if let Some(d) = &dest {
+        let dir = write_dir(d, |pth| report::write_stability(&car.axle_view(), &[&p], &json, pth))?;
+        eprintln!("wrote {}", dir.join("aero-stability.html").display());
+    }
     if a.common.json {
         return print(&pretty(&json));
     }
@@ -288,6 +306,7 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
         .as_deref()
         .map(|s| positive("speed", s, Dimension::Speed))
         .transpose()?;
+    let dest = dest(&a.common)?;
     let car = load(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
     let p = stability_curve(&car, &sw)?;
@@ -296,7 +315,7 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))
     });
     let t_run = continue_on(&car, &car.rest()?, v_run)?;
-    let (rp, _) = porpoise::run(&car, &t_run, None, &opts)?;
+    let (rp, tp) = porpoise::run(&car, &t_run, None, &opts)?;
     let trims: Vec<_> = sw.points.iter().map(|q| q.trim.clone()).collect();
     let prog = crate::progress::Progress::new("aero porpoise (full car): bifurcation sweep", None, true);
     let bp: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, None, &opts)?;
@@ -330,6 +349,45 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
         "run": {"speed": v_run, "passive": rp},
         "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
     });
+    if let Some(d) = &dest {
+        let o = |v: Option<f64>, digits: usize| v.map_or("none".into(), |v| format!("{v:.digits$}"));
+        let summary = vec![
+            (
+                "passive: hopf_speed".into(),
+                o(p.hopf_speed(), 3),
+                "m/s".into(),
+                "linear stability (aero stability)".into(),
+            ),
+            (
+                "passive: onset, speed up".into(),
+                o(onset("up"), 2),
+                "m/s".into(),
+                "lowest speed of a limit cycle on the way up".into(),
+            ),
+            (
+                "passive: lowest limit cycle, speed down".into(),
+                o(onset("down"), 2),
+                "m/s".into(),
+                "lowest speed of a limit cycle on the way down".into(),
+            ),
+            (
+                format!("run at {v_run:.2} m/s: passive amplitude"),
+                format!("{:.3}", rp.amplitude * 1e3),
+                "mm".into(),
+                format!("{:?}, {:.3} Hz", rp.outcome, rp.frequency),
+            ),
+        ];
+        let res = report::PorpoiseResults {
+            speed: v_run,
+            traces: vec![("passive".into(), &tp)],
+            sweeps: vec![("passive".into(), &bp[..])],
+            map: None,
+            ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
+            summary,
+        };
+        let dir = write_dir(d, |pth| report::write_porpoise(&car.axle_view(), &res, &json, pth))?;
+        eprintln!("wrote {}", dir.join("aero-porpoise.html").display());
+    }
     if a.common.json {
         return print(&pretty(&json));
     }

@@ -229,3 +229,33 @@ fn the_full_car_file_reads_the_aero_table() {
     let e = FullGroundEffectCar::builtin("nope").unwrap_err().to_string();
     assert!(e.contains("ground-effect-full"), "{e}");
 }
+
+/// The axles' half-car of the symmetric full car sits where the half-car sits (to 1e-12 m),
+/// with the half-car's masses, springs and limits per axle.
+#[test]
+fn the_axle_view_of_the_symmetric_full_car_is_the_half_car() {
+    let half = GroundEffectCar::ground_effect();
+    let view = FullGroundEffectCar::ground_effect().axle_view();
+    for (a, b) in [
+        (view.car.m_f, half.car.m_f),
+        (view.car.k_f, half.car.k_f),
+        (view.car.k_sr, half.car.k_sr),
+        (view.car.c_tr, half.car.c_tr),
+        (view.car.inertia, half.car.inertia),
+    ] {
+        assert!((a - b).abs() <= 1e-12 * b.abs(), "{a} against {b}");
+    }
+    assert_eq!(view.car.force_limit, half.car.force_limit);
+    assert_eq!(view.map, half.map);
+    let (mut sv, mut sh) = ([0.0; 4], [0.0; 4]);
+    for v in [0.0, 40.0, 80.0] {
+        let (tv, th) = (
+            trim::trim(&view, v, [0.0; 2], sv).unwrap(),
+            trim::trim(&half, v, [0.0; 2], sh).unwrap(),
+        );
+        (sv, sh) = (positions(&tv), positions(&th));
+        for k in 0..2 {
+            assert!((tv.ride_height[k] - th.ride_height[k]).abs() < 1e-12, "{v} m/s");
+        }
+    }
+}

@@ -270,8 +270,8 @@ pub(crate) fn parse_aero_table(
         }
     };
     let h = [
-        num(&aero, "aero", "static_ride_height_front", Dimension::Length, None)?,
-        num(&aero, "aero", "static_ride_height_rear", Dimension::Length, None)?,
+        num(aero, "aero", "static_ride_height_front", Dimension::Length, None)?,
+        num(aero, "aero", "static_ride_height_rear", Dimension::Length, None)?,
     ];
     for (k, v) in ["static_ride_height_front", "static_ride_height_rear"].iter().zip(h) {
         if !(v > 0.0) {
@@ -378,7 +378,7 @@ pub(crate) fn parse_aero_table(
     };
     let density = match aero.get("air_density") {
         Some(toml::Value::String(s)) => parse_density("aero.air_density", s)?,
-        Some(v) => plain(&aero, "aero", "air_density", v.as_float().unwrap_or(f64::NAN))?,
+        Some(v) => plain(aero, "aero", "air_density", v.as_float().unwrap_or(f64::NAN))?,
         None => map.reference().density,
     };
     if !(density > 0.0) {
@@ -389,13 +389,13 @@ pub(crate) fn parse_aero_table(
         ));
     }
     let kc = num(
-        &aero,
+        aero,
         "aero",
         "floor_contact_stiffness",
         Dimension::Stiffness,
         Some(default_contact_stiffness),
     )?;
-    let cc = num(&aero, "aero", "floor_contact_damping", Dimension::Damping, Some(5000.0))?;
+    let cc = num(aero, "aero", "floor_contact_damping", Dimension::Damping, Some(5000.0))?;
     if !(kc > 0.0) || !(cc >= 0.0) {
         return Err(map_err(
             "aero.floor_contact_stiffness",
@@ -406,7 +406,7 @@ pub(crate) fn parse_aero_table(
     let lag_length = match aero.get("lag_length") {
         None => None,
         Some(_) => {
-            let l = num(&aero, "aero", "lag_length", Dimension::Length, None)?;
+            let l = num(aero, "aero", "lag_length", Dimension::Length, None)?;
             if !(l > 0.0) {
                 return Err(map_err(
                     "aero.lag_length",

@@ -150,6 +150,55 @@ impl FullGroundEffectCar {
         (self.car.p_r * h[0] + self.car.p_f * h[1]) / (self.car.p_f + self.car.p_r)
     }
 
+    /// The half-car of the full car's axles, for what depends only on the map, the axles and
+    /// the static ride heights (a page's map figures): per axle the sums of its two corners'
+    /// unsprung masses, tyres, springs, dampers and force limits, twice a corner's bump-stop
+    /// stiffness, the chassis in heave and pitch, the same map, ride heights, density, floor
+    /// contact and lag. For a car whose sides are alike it is the half-car
+    /// [`Self::from_half_car`] was given (the sensor noise aside: the default); roll is not
+    /// in it, so it is never used for the full car's dynamics.
+    pub fn axle_view(&self) -> GroundEffectCar {
+        let p = &self.car;
+        let sum = |a: [f64; 4], axle: usize| a[2 * axle] + a[2 * axle + 1];
+        GroundEffectCar {
+            car: crate::HalfCarParams {
+                name: p.name.clone(),
+                speed: p.speed,
+                k_f: sum(p.k_t, 0),
+                k_r: sum(p.k_t, 1),
+                k_a: p.k_a,
+                m_f: sum(p.m_u, 0),
+                m_r: sum(p.m_u, 1),
+                m_2: p.m_s,
+                inertia: p.i_pitch,
+                p_f: p.p_f,
+                p_r: p.p_r,
+                l_f: p.l_f,
+                l_r: p.l_r,
+                road_pole: p.road_pole,
+                k_sf: sum(p.k_s, 0),
+                k_sr: sum(p.k_s, 1),
+                c_sf: sum(p.c_s, 0),
+                c_sr: sum(p.c_s, 1),
+                c_tf: sum(p.c_t, 0),
+                c_tr: sum(p.c_t, 1),
+                ride_height: p.ride_height,
+                actuator_bandwidth: p.actuator_bandwidth,
+                force_limit: p.force_limit.map(|f| f.map(|f| 2.0 * f)),
+                stroke_limit: self.stroke_limit,
+                bump_stop_stiffness: Some(2.0 * self.bump_stop_stiffness),
+                tyre_contact_length: None,
+                sensor_noise: Default::default(),
+            },
+            map: self.map.clone(),
+            static_ride_height: self.static_ride_height,
+            air_density: self.air_density,
+            floor_contact_stiffness: self.floor_contact_stiffness,
+            floor_contact_damping: self.floor_contact_damping,
+            lag_length: self.lag_length,
+        }
+    }
+
     /// Whether a car file is a full car's (it has one of the keys only a full car has,
     /// [`crate::any_car::FULL_CAR_MARKERS`]), to tell the two kinds of aero car file apart.
     pub fn is_full_car_file(text: &str) -> bool {
