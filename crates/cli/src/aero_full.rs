@@ -93,8 +93,17 @@ pub fn run(c: &AeroCommand) -> Option<Result<(), Failure>> {
     })
 }
 
+/// What a full car's page says first: which car, and that it is studied passive.
+fn notes(car: &FullGroundEffectCar) -> Vec<String> {
+    vec![format!(
+        "A full car (heave, pitch and roll on four corners; track {:.0} mm front, {:.0} mm rear): the map at the axle ride heights, the mean of each axle's corners, each axle's downforce split equally left and right. The passive car only: what the page says of an active car does not apply here. The map figures are drawn for the car's axles.",
+        car.car.track[0] * 1e3,
+        car.car.track[1] * 1e3
+    )]
+}
+
 /// The destination of `--out`, checked before any work.
-fn dest(c: &Common) -> Result<Option<std::path::PathBuf>, Failure> {
+fn dest(c: &Common) -> Result<Option<rideheight_study::output::Destination>, Failure> {
     c.out.as_ref().map(|d| out_dir(d, c.force)).transpose()
 }
 
@@ -123,7 +132,9 @@ fn show(c: &Common) -> Result<(), Failure> {
         "each axle's downforce half at its left and half at its right corner; the map at the axle ride heights (the mean of the axle's corners)"
     );
     if let Some(d) = &dest {
-        let dir = write_dir(d, |p| report::write_show(&car.axle_view(), &json, p))?;
+        let dir = write_dir(d, |p| {
+            report::write_show_noted(&car.axle_view(), &json, p, &notes(&car))
+        })?;
         eprintln!("wrote {}", dir.join("aero-show.html").display());
     }
     if c.json {
@@ -218,7 +229,9 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
     json["trim_stopped"] = json!(sw.stopped);
     if let Some(d) = &dest {
-        let dir = write_dir(d, |pth| report::write_stability(&car.axle_view(), &[&p], &json, pth))?;
+        let dir = write_dir(d, |pth| {
+            report::write_stability_noted(&car.axle_view(), &[&p], &json, pth, &notes(&car))
+        })?;
         eprintln!("wrote {}", dir.join("aero-stability.html").display());
     }
     if a.common.json {
@@ -385,7 +398,9 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
             summary,
         };
-        let dir = write_dir(d, |pth| report::write_porpoise(&car.axle_view(), &res, &json, pth))?;
+        let dir = write_dir(d, |pth| {
+            report::write_porpoise_noted(&car.axle_view(), &res, &json, pth, &notes(&car))
+        })?;
         eprintln!("wrote {}", dir.join("aero-porpoise.html").display());
     }
     if a.common.json {

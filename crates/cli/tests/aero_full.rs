@@ -135,3 +135,21 @@ fn options_without_meaning_on_the_full_car_are_refused_by_name() {
         assert!(o.stdout.is_empty());
     }
 }
+
+#[test]
+fn full_car_pages_are_written_with_their_note() {
+    let dir = tempfile::tempdir().unwrap();
+    for (cmd, page) in [("show", "aero-show.html"), ("stability", "aero-stability.html")] {
+        let out = dir.path().join(cmd);
+        let o = bin()
+            .args(["aero", cmd, "--car", FULL, "--quiet", "--out"])
+            .arg(&out)
+            .args(if cmd == "show" { vec![] } else { vec!["--points", "6"] })
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{cmd}: {}", String::from_utf8_lossy(&o.stderr));
+        let html = std::fs::read_to_string(out.join(page)).unwrap();
+        assert!(html.contains("A full car (heave, pitch and roll"), "{cmd}");
+        assert!(html.contains("ground-effect full car"), "{cmd}");
+    }
+}

@@ -124,6 +124,16 @@ fn finish(
 /// `aero show --out DIR`: the map as contours at the car's reference speed and the floor's
 /// curve over the c.p. ride height.
 pub fn write_show(car: &GroundEffectCar, json: &serde_json::Value, dest: &Path) -> Result<PathBuf, StudyError> {
+    write_show_noted(car, json, dest, &[])
+}
+
+/// [`write_show`] with `notes` shown at the top of the page (what the page's car is).
+pub fn write_show_noted(
+    car: &GroundEffectCar,
+    json: &serde_json::Value,
+    dest: &Path,
+    notes: &[String],
+) -> Result<PathBuf, StudyError> {
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
     let v = car.map.reference().speed;
     let (x, y, f, r) = map_grid(car, v, 61);
@@ -248,7 +258,7 @@ pub fn write_show(car: &GroundEffectCar, json: &serde_json::Value, dest: &Path) 
             car.map.reference().density,
             car.sources().unwrap_or("")
         )],
-        warnings: Vec::new(),
+        warnings: notes.to_vec(),
         summary: vec![
             (
                 "static_ride_height_front".into(),
@@ -559,6 +569,17 @@ pub fn write_stability(
     json: &serde_json::Value,
     dest: &Path,
 ) -> Result<PathBuf, StudyError> {
+    write_stability_noted(car, curves, json, dest, &[])
+}
+
+/// [`write_stability`] with `notes` shown at the top of the page.
+pub fn write_stability_noted(
+    car: &GroundEffectCar,
+    curves: &[&StabilityCurve],
+    json: &serde_json::Value,
+    dest: &Path,
+    notes: &[String],
+) -> Result<PathBuf, StudyError> {
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
     let (lo, hi) = curves
         .iter()
@@ -715,7 +736,7 @@ pub fn write_stability(
         car: &car.car.name,
         map: car.map.describe(),
         intro: vec!["The car linearised at its trim at each speed (the map's stiffness matrix, which the moving centre of pressure makes non-symmetric, and the aero lag as two states); the active car with an LQR designed at one speed and its gains kept fixed. Divergence: a real eigenvalue crosses zero; Hopf: a complex pair crosses the imaginary axis, located by bisection to 1e-9 in speed, with its mode shape from the eigenvector (inverse iteration).".into()],
-        warnings: Vec::new(),
+        warnings: notes.to_vec(),
         summary: curves.iter().flat_map(|c| crossing_rows(c)).collect(),
         figures,
         tables: vec![Table { caption: "At each speed".into(), header, rows }],
@@ -746,6 +767,17 @@ pub fn write_porpoise(
     r: &PorpoiseResults<'_>,
     json: &serde_json::Value,
     dest: &Path,
+) -> Result<PathBuf, StudyError> {
+    write_porpoise_noted(car, r, json, dest, &[])
+}
+
+/// [`write_porpoise`] with `notes` shown at the top of the page.
+pub fn write_porpoise_noted(
+    car: &GroundEffectCar,
+    r: &PorpoiseResults<'_>,
+    json: &serde_json::Value,
+    dest: &Path,
+    notes: &[String],
 ) -> Result<PathBuf, StudyError> {
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
     let tr = LineChart {
@@ -975,7 +1007,7 @@ pub fn write_porpoise(
         car: &car.car.name,
         map: car.map.describe(),
         intro: vec!["The non-linear car on its map (stall with hysteresis, aero lag, bump stops, the floor's contact with the track, actuator force limits), integrated by fourth-order Runge–Kutta. A limit cycle: the peak-to-peak c.p. ride height over the last sixth of the run above 10 µm and within 3 % of the sixth before it.".into()],
-        warnings: Vec::new(),
+        warnings: notes.to_vec(),
         summary: r.summary.clone(),
         figures,
         tables,
