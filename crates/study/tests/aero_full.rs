@@ -169,3 +169,44 @@ fn the_full_car_porpoises_above_its_hopf_speed_and_not_below() {
         "{r:?} against {rh:?}"
     );
 }
+
+/// The active symmetric full car (LQR at 60 m/s by the half-car's Bryson rule, the force
+/// weight shared by each axle's corners) has the half-car's active eigenvalues among its own at
+/// every speed, to 1e-5 of their size (the two Riccati solutions, of order 10 and 18, give
+/// symmetric gains that agree to 3e-6 of each row's largest: measured, 2026-12-23), is stable
+/// over 10–100 m/s as the half-car is, and does not porpoise at 15 % above the passive Hopf
+/// speed.
+#[test]
+fn the_active_symmetric_full_car_has_the_half_cars_active_eigenvalues() {
+    use rideheight_study::aero::fullcar::{design_fixed as design_full, stability_curve_with};
+    use rideheight_study::aero::stability::{DEFAULT_BRYSON, design_fixed};
+    let half = GroundEffectCar::ground_effect();
+    let full = FullGroundEffectCar::ground_effect();
+    let th = continue_on(&half, &half.rest().unwrap(), 60.0).unwrap();
+    let tf = continue_on(&full, &full.rest().unwrap(), 60.0).unwrap();
+    let gh = design_fixed(&half, &th, DEFAULT_BRYSON).unwrap();
+    let gf = design_full(&full, &tf, DEFAULT_BRYSON).unwrap();
+    let (mut th, mut tf) = (half.rest().unwrap(), full.rest().unwrap());
+    for v in [20.0, 60.0, 95.0] {
+        th = continue_on(&half, &th, v).unwrap();
+        tf = continue_on(&full, &tf, v).unwrap();
+        let (ah, _) = system_matrix_of(&half, &th, Some(&gh)).unwrap();
+        let (af, _) = system_matrix_of(&full, &tf, Some(&gf)).unwrap();
+        let (eh, ef) = (eigenvalues(&ah), eigenvalues(&af));
+        for &e in &eh {
+            assert!(
+                ef.iter().any(|&f| dist(e, f) <= 1e-5 * e[0].hypot(e[1]).max(1.0)),
+                "{v} m/s: the half-car's active {e:?} is not the full car's"
+            );
+        }
+        assert!(ef.iter().all(|e| e[0] < 0.0), "{v} m/s: {ef:?}");
+    }
+    let speeds = speed_grid(10.0, 100.0, 10).unwrap();
+    let fs = full_sweep(&full, &speeds).unwrap();
+    let c = stability_curve_with(&full, &fs, Some(&gf), "active").unwrap();
+    assert!(c.hopf.is_none() && c.divergence.is_none() && !c.unstable_at_lowest_speed);
+    let hopf = full_curve(&full, &fs).unwrap().hopf.unwrap();
+    let above = continue_on(&full, &full.rest().unwrap(), 1.15 * hopf.speed).unwrap();
+    let (r, _) = run(&full, &above, Some(&gf), &RunOptions::default()).unwrap();
+    assert_eq!(r.outcome, Outcome::Decays, "{r:?}");
+}

@@ -4,13 +4,14 @@
 //! and [`super::porpoise::bifurcation`], generic over [`super::platform::Platform`]), with the
 //! full car's own result rows: roll and the four corners' ride heights beside the axles'.
 //!
-//! The passive car only: the active car's fixed-gain design of [`super::stability`] is the
-//! half-car's.
+//! The active car: the half-car's fixed-gain LQR ([`super::stability`]) on the four corners
+//! ([`design_fixed`]), its stability and porpoising by the same generic code.
 
 use super::AeroStudyError;
 use super::platform::Platform;
-use super::stability::{StabilityCurve, stability_over};
+use super::stability::{FixedGains, StabilityCurve, stability_over};
 use super::trim::branch;
+use rideheight_control::{Weights, design_lqr_feedforward};
 use rideheight_vehicle::aero::fullcar_trim::FullTrim;
 use rideheight_vehicle::aero::{FlowState, FullGroundEffectCar};
 use serde::Serialize;
@@ -113,6 +114,67 @@ pub fn trim_sweep(car: &FullGroundEffectCar, speeds: &[f64]) -> Result<FullTrimS
 /// divergence and Hopf crossings with their mode shapes (heave, pitch and roll shares), as the
 /// half-car's [`super::stability::stability_curve`].
 pub fn stability_curve(car: &FullGroundEffectCar, sweep: &FullTrimSweep) -> Result<StabilityCurve, AeroStudyError> {
+    stability_curve_with(car, sweep, None, "passive")
+}
+
+/// [`stability_curve`] of the passive car (`gains = None`) or of the active car with fixed
+/// gains ([`design_fixed`]), labelled `label`.
+pub fn stability_curve_with(
+    car: &FullGroundEffectCar,
+    sweep: &FullTrimSweep,
+    gains: Option<&FixedGains>,
+    label: &str,
+) -> Result<StabilityCurve, AeroStudyError> {
     let trims: Vec<&FullTrim> = sweep.points.iter().map(|p| &p.trim).collect();
-    stability_over(car, &trims, &|_| None, "passive")
+    stability_over(car, &trims, &|_| gains.cloned(), label)
+}
+
+/// The active full car's fixed gains: full-state LQR `u = −F1·x` (27)–(28) designed at the trim
+/// `t` on the quasi-steady model (the downforce follows the ride heights at once: no gains on
+/// `D_f`, `D_r`), with the road and acceleration disturbances of
+/// [`rideheight_vehicle::fullcar::disturbance_filter`], by the half-car's Bryson rule
+/// `bryson = [c.p. ride height, angle, force]` ([`super::stability::design_fixed`]):
+///
+/// ```text
+/// q_CPDP = 1/b_h²,  q_pitch = q_roll = 1/b_θ²,  every other output 0,
+/// r_i = 2/b_F²  per corner (the half-car's b_F is an axle's force, which two corners share)
+/// ```
+///
+/// so that on a car whose sides are alike the cost of a symmetric motion is the half-car's:
+/// `F_fl = F_fr = F_f/2` costs `2·(F_f/2)²·2/b_F² = F_f²/b_F²`. Its gains on the symmetric
+/// motions are then the half-car's (half per corner), and roll is held by the same rule.
+pub fn design_fixed(car: &FullGroundEffectCar, t: &FullTrim, bryson: [f64; 3]) -> Result<FixedGains, AeroStudyError> {
+    let [bh, bt, bf] = bryson;
+    for (what, v) in [("c.p. ride height", bh), ("angle", bt), ("force", bf)] {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err(AeroStudyError::Invalid {
+                what: format!("Bryson's acceptable {what}"),
+                value: v.to_string(),
+                allowed: "a finite value greater than zero".into(),
+            });
+        }
+    }
+    let sys = car.linear(t, false)?;
+    let q = sys
+        .outputs
+        .iter()
+        .map(|o| match o.name.as_str() {
+            "CPDP" => 1.0 / (bh * bh),
+            "pitch" | "roll" => 1.0 / (bt * bt),
+            _ => 0.0,
+        })
+        .collect();
+    let w = Weights {
+        q,
+        r: vec![2.0 / (bf * bf); sys.m()],
+    };
+    let reg = design_lqr_feedforward(&sys, &rideheight_vehicle::fullcar::disturbance_filter(&car.car), &w)?;
+    Ok(FixedGains {
+        design_speed: t.speed,
+        states: sys.states.iter().map(|s| s.name.clone()).collect(),
+        gains: (0..reg.f1.nrows())
+            .map(|i| reg.f1.row(i).iter().copied().collect())
+            .collect(),
+        bryson,
+    })
 }
