@@ -1,19 +1,21 @@
 //! `rideheight aero show|trim|stability|porpoise` on a full car
 //! ([`rideheight_vehicle::aero::FullGroundEffectCar`]: `--car builtin:ground-effect-full` or a
 //! full-car file with an `[aero]` table). The same options and JSON field names as the
-//! half-car's, with roll and the corners' ride heights added; the passive car only. What the
-//! full car does not have (the active car's design, the held trim, the porpoising map, the
-//! trim page, `aero road`) is refused by name with exit code 2. The pages of `--out` are the
+//! half-car's, with roll and the corners' ride heights added; the passive car and the active
+//! car with fixed gains ([`design_fixed`]). What the full car does not have (the lagged design
+//! and the schedule, the held trim, the porpoising map, the trim page, `aero road`) is refused
+//! by name with exit code 2. The pages of `--out` are the
 //! half-car's, drawn from the full car's results; their map figures from the car's axles
 //! ([`FullGroundEffectCar::axle_view`]).
 
-use super::{AeroCommand, Common, curve_json, parse_pair, pretty, print, show_text, speed_list};
+use super::{AeroCommand, Common, bryson, curve_json, parse_pair, pretty, print, show_text, speed_list};
 use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
-use rideheight_study::aero::fullcar::{FullTrimSweep, stability_curve, trim_sweep};
+use rideheight_study::aero::fullcar::{FullTrimSweep, design_fixed, stability_curve, stability_curve_with, trim_sweep};
 use rideheight_study::aero::platform::{Platform, continue_on};
 use rideheight_study::aero::porpoise::{self, RunOptions, SweepStep};
 use rideheight_study::aero::report;
+use rideheight_study::aero::stability::FixedGains;
 use rideheight_vehicle::aero::grid::GridMap;
 use rideheight_vehicle::aero::{AeroMap, FullGroundEffectCar};
 use rideheight_vehicle::units::Dimension;
@@ -67,7 +69,13 @@ fn default_only(flag: &str, value: &str, default: &str, why: &str) -> Result<(),
     }
 }
 
-const PASSIVE: &str = "the full car is studied passive: the active car's fixed-gain design is the half-car's";
+const FIXED: &str = "the full car's active car is the quasi-steady LQR at one design speed with its gains fixed";
+
+/// The active full car's gains: the LQR at `design_speed` ([`design_fixed`]).
+fn design(car: &FullGroundEffectCar, design_speed: f64, b: [f64; 3]) -> Result<FixedGains, Failure> {
+    let t = continue_on(car, &car.rest()?, design_speed)?;
+    Ok(design_fixed(car, &t, b)?)
+}
 
 /// Runs `c` if its `--car` is a full car (`None`: a half-car, for [`super::run`]).
 pub fn run(c: &AeroCommand) -> Option<Result<(), Failure>> {
@@ -93,10 +101,10 @@ pub fn run(c: &AeroCommand) -> Option<Result<(), Failure>> {
     })
 }
 
-/// What a full car's page says first: which car, and that it is studied passive.
+/// What a full car's page says first: which car, and what its active car is.
 fn notes(car: &FullGroundEffectCar) -> Vec<String> {
     vec![format!(
-        "A full car (heave, pitch and roll on four corners; track {:.0} mm front, {:.0} mm rear): the map at the axle ride heights, the mean of each axle's corners, each axle's downforce split equally left and right. The passive car only: what the page says of an active car does not apply here. The map figures are drawn for the car's axles.",
+        "A full car (heave, pitch and roll on four corners; track {:.0} mm front, {:.0} mm rear): the map at the axle ride heights, the mean of each axle's corners, each axle's downforce split equally left and right. The active car: the quasi-steady LQR over the four corners (Bryson's force per axle, shared by its corners). The map figures are drawn for the car's axles.",
         car.car.track[0] * 1e3,
         car.car.track[1] * 1e3
     )]
@@ -158,7 +166,7 @@ fn trim(a: &super::SweepArgs) -> Result<(), Failure> {
     if a.hold.is_some() {
         return Err(refused(
             "--hold",
-            "the held trim is the half-car's active car; the full car is studied passive",
+            "the held trim (the static feedforward at a set point) is the half-car's",
         ));
     }
     if a.common.out.is_some() {
@@ -206,14 +214,14 @@ fn trim(a: &super::SweepArgs) -> Result<(), Failure> {
 
 fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     let speeds = speed_list(&a.speeds)?;
-    default_only("--design-speed", &a.design_speed, "60 m/s", PASSIVE)?;
-    default_only("--bryson", &a.bryson, "2 mm,0.1 deg,3 kN", PASSIVE)?;
-    default_only("--design-model", &a.design_model, "quasi-steady", PASSIVE)?;
+    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
+    let b = bryson(&a.bryson)?;
+    default_only("--design-model", &a.design_model, "quasi-steady", FIXED)?;
     if a.schedule != 0 {
-        return Err(refused(&format!("--schedule {}", a.schedule), PASSIVE));
+        return Err(refused(&format!("--schedule {}", a.schedule), FIXED));
     }
     if a.export.is_some() {
-        return Err(refused("--export", PASSIVE));
+        return Err(refused("--export", FIXED));
     }
     let dest = dest(&a.common)?;
     let car = load(&a.common)?;
@@ -224,13 +232,23 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     );
     let sw = trim_sweep(&car, &speeds)?;
     let p = stability_curve(&car, &sw)?;
+    let g = design(&car, vd, b)?;
+    let act = stability_curve_with(
+        &car,
+        &sw,
+        Some(&g),
+        &format!("active (LQR at {vd:.1} m/s, fixed gains)"),
+    )?;
     prog.finish();
     let mut json = curve_json(&p);
     json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
+    json["active"] = curve_json(&act);
+    json["active"]["gains"] = serde_json::to_value(&g).expect("serializable");
+    json["active"]["design_model"] = json!("quasi-steady");
     json["trim_stopped"] = json!(sw.stopped);
     if let Some(d) = &dest {
         let dir = write_dir(d, |pth| {
-            report::write_stability_noted(&car.axle_view(), &[&p], &json, pth, &notes(&car))
+            report::write_stability_noted(&car.axle_view(), &[&p, &act], &json, pth, &notes(&car))
         })?;
         eprintln!("wrote {}", dir.join("aero-stability.html").display());
     }
@@ -238,17 +256,13 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
         return print(&pretty(&json));
     }
     let mut t = format!(
-        "{}\nmap: {}\nspeeds {:.1} … {:.1} m/s ({} points)\n{}:\n",
+        "{}\nmap: {}\nspeeds {:.1} … {:.1} m/s ({} points)\n",
         car.car.name,
         car.map.describe(),
         speeds[0],
         speeds[speeds.len() - 1],
         speeds.len(),
-        p.label
     );
-    if p.unstable_at_lowest_speed {
-        t.push_str("  unstable already at the lowest speed\n");
-    }
     let share = |m: &rideheight_study::aero::stability::ModeShape| {
         format!(
             "{} (heave {:.0} %, pitch {:.0} %, roll {:.0} %, pitch phase {:.0}°)",
@@ -259,30 +273,36 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
             m.pitch_phase.to_degrees()
         )
     };
-    match &p.divergence {
-        Some(d) => t.push_str(&format!(
-            "  divergence speed {:.3} m/s; mode: {}\n",
-            d.speed,
-            share(&d.mode)
-        )),
-        None => t.push_str("  divergence speed: none in range\n"),
-    }
-    let worst = p
-        .speeds
-        .iter()
-        .map(|x| x.spectral_abscissa)
-        .fold(f64::NEG_INFINITY, f64::max);
-    t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
-    match &p.hopf {
-        Some(h) => t.push_str(&format!(
-            "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {}\n",
-            h.speed,
-            h.frequency,
-            h.eigenvalue[0],
-            h.eigenvalue[1],
-            share(&h.mode)
-        )),
-        None => t.push_str("  Hopf speed: none in range\n"),
+    for c in [&p, &act] {
+        t.push_str(&format!("{}:\n", c.label));
+        if c.unstable_at_lowest_speed {
+            t.push_str("  unstable already at the lowest speed\n");
+        }
+        match &c.divergence {
+            Some(d) => t.push_str(&format!(
+                "  divergence speed {:.3} m/s; mode: {}\n",
+                d.speed,
+                share(&d.mode)
+            )),
+            None => t.push_str("  divergence speed: none in range\n"),
+        }
+        let worst = c
+            .speeds
+            .iter()
+            .map(|x| x.spectral_abscissa)
+            .fold(f64::NEG_INFINITY, f64::max);
+        t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
+        match &c.hopf {
+            Some(h) => t.push_str(&format!(
+                "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {}\n",
+                h.speed,
+                h.frequency,
+                h.eigenvalue[0],
+                h.eigenvalue[1],
+                share(&h.mode)
+            )),
+            None => t.push_str("  Hopf speed: none in range\n"),
+        }
     }
     print(&t)
 }
@@ -291,8 +311,8 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
     let speeds = speed_list(&a.speeds)?;
     let step = positive("step", &a.step, Dimension::Time)?;
     let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
-    default_only("--design-speed", &a.design_speed, "60 m/s", PASSIVE)?;
-    default_only("--bryson", &a.bryson, "2 mm,0.1 deg,3 kN", PASSIVE)?;
+    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
+    let b = bryson(&a.bryson)?;
     let map_why = "the porpoising map varies the half-car's springs and ride heights; give --map-size 0,0";
     if parse_pair(&a.map_size)? != (0, 0) && a.map_size != "12,9" {
         return Err(refused(&format!("--map-size {}", a.map_size), map_why));
@@ -323,30 +343,38 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
     let car = load(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
     let p = stability_curve(&car, &sw)?;
+    let g = design(&car, vd, b)?;
     let v_run = v_run.unwrap_or_else(|| {
         p.hopf_speed()
             .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))
     });
     let t_run = continue_on(&car, &car.rest()?, v_run)?;
     let (rp, tp) = porpoise::run(&car, &t_run, None, &opts)?;
+    let (ra, ta) = porpoise::run(&car, &t_run, Some(&g), &opts)?;
     let trims: Vec<_> = sw.points.iter().map(|q| q.trim.clone()).collect();
     let prog = crate::progress::Progress::new("aero porpoise (full car): bifurcation sweep", None, true);
     let bp: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, None, &opts)?;
+    let ba: Vec<SweepStep> = porpoise::bifurcation(&car, &trims, Some(&g), &opts)?;
     prog.finish();
     let mut ramps = Vec::new();
     if ramp_t > 0.0 {
         let down: Vec<_> = trims.iter().rev().cloned().collect();
-        for (dir, tr) in [("up", &trims), ("down", &down)] {
-            ramps.push((
-                format!("passive, speed {dir}"),
-                porpoise::ramp(&car, tr, None, ramp_t, step, 1e-3)?,
-            ));
+        for (label, g) in [("passive", None), ("active", Some(&g))] {
+            for (dir, tr) in [("up", &trims), ("down", &down)] {
+                ramps.push((
+                    format!("{label}, speed {dir}"),
+                    porpoise::ramp(&car, tr, g, ramp_t, step, 1e-3)?,
+                ));
+            }
         }
     }
     // Each step's fields (the half-car's names: speed, amplitude, frequency, outcome, …).
-    let per_speed = |dir: &str| -> Vec<&SweepStep> { bp.iter().filter(|s| s.direction == dir).collect() };
-    let onset = |dir: &str| -> Option<f64> {
-        bp.iter()
+    let per_speed = |steps: &[SweepStep], dir: &str| -> Vec<SweepStep> {
+        steps.iter().filter(|s| s.direction == dir).cloned().collect()
+    };
+    let onset = |steps: &[SweepStep], dir: &str| -> Option<f64> {
+        steps
+            .iter()
             .filter(|s| s.direction == dir && s.result.amplitude > 0.0)
             .map(|s| s.result.speed)
             .reduce(f64::min)
@@ -355,11 +383,12 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
         "units": {"speed": "m/s", "amplitude": "m (peak-to-peak c.p. ride height in the limit cycle, 0 if none)", "frequency": "Hz"},
         "options": opts,
         "passive_hopf_speed": p.hopf_speed(),
-        "speeds": per_speed("up"),
-        "speeds_down": per_speed("down"),
-        "onset_speed_up": onset("up"),
-        "lowest_porpoising_speed_down": onset("down"),
-        "run": {"speed": v_run, "passive": rp},
+        "speeds": per_speed(&bp, "up"),
+        "speeds_down": per_speed(&bp, "down"),
+        "onset_speed_up": onset(&bp, "up"),
+        "lowest_porpoising_speed_down": onset(&bp, "down"),
+        "active": {"design_speed": vd, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up")},
+        "run": {"speed": v_run, "passive": rp, "active": ra},
         "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
     });
     if let Some(d) = &dest {
@@ -373,15 +402,21 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             ),
             (
                 "passive: onset, speed up".into(),
-                o(onset("up"), 2),
+                o(onset(&bp, "up"), 2),
                 "m/s".into(),
                 "lowest speed of a limit cycle on the way up".into(),
             ),
             (
                 "passive: lowest limit cycle, speed down".into(),
-                o(onset("down"), 2),
+                o(onset(&bp, "down"), 2),
                 "m/s".into(),
                 "lowest speed of a limit cycle on the way down".into(),
+            ),
+            (
+                "active: onset, speed up".into(),
+                o(onset(&ba, "up"), 2),
+                "m/s".into(),
+                "with its force limits and actuator bandwidth".into(),
             ),
             (
                 format!("run at {v_run:.2} m/s: passive amplitude"),
@@ -389,11 +424,17 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
                 "mm".into(),
                 format!("{:?}, {:.3} Hz", rp.outcome, rp.frequency),
             ),
+            (
+                format!("run at {v_run:.2} m/s: active amplitude"),
+                format!("{:.3}", ra.amplitude * 1e3),
+                "mm".into(),
+                format!("{:?}, {:.3} Hz", ra.outcome, ra.frequency),
+            ),
         ];
         let res = report::PorpoiseResults {
             speed: v_run,
-            traces: vec![("passive".into(), &tp)],
-            sweeps: vec![("passive".into(), &bp[..])],
+            traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
+            sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
             map: None,
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
             summary,
@@ -408,40 +449,32 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
     }
     let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
     t.push_str(&format!(
-        "run at {v_run:.2} m/s, {dwell} s: passive {:?}, amplitude {:.3} mm at {:.3} Hz (floor contact {:.0} %, stalled {:.0} %)\n",
+        "run at {v_run:.2} m/s, {dwell} s: passive {:?}, amplitude {:.3} mm at {:.3} Hz (floor contact {:.0} %, stalled {:.0} %); active {:?}, amplitude {:.3} mm (saturated {:.0} %)\n",
         rp.outcome,
         rp.amplitude * 1e3,
         rp.frequency,
         rp.contact_fraction * 100.0,
-        rp.stalled_fraction * 100.0
+        rp.stalled_fraction * 100.0,
+        ra.outcome,
+        ra.amplitude * 1e3,
+        ra.saturated_fraction * 100.0
     ));
-    t.push_str("bifurcation (peak-to-peak c.p. ride height, mm):\n  speed (m/s)  passive up  passive down\n");
+    t.push_str("bifurcation (peak-to-peak c.p. ride height, mm):\n  speed (m/s)  passive up  passive down  active up  active down\n");
     let n = trims.len();
+    let amp = |s: &[SweepStep], k: usize| s[k].result.amplitude * 1e3;
     for i in 0..n {
         t.push_str(&format!(
-            "  {:11.2} {:11.3} {:13.3}\n",
+            "  {:11.2} {:11.3} {:13.3} {:10.3} {:12.3}\n",
             FullGroundEffectCar::speed(&trims[i]),
-            bp[i].result.amplitude * 1e3,
-            bp[2 * n - 1 - i].result.amplitude * 1e3
+            amp(&bp, i),
+            amp(&bp, 2 * n - 1 - i),
+            amp(&ba, i),
+            amp(&ba, 2 * n - 1 - i)
         ));
     }
-    for (label, r) in &ramps {
-        // The stretch of windows above 1 mm peak-to-peak that reaches the ramp's highest speed
-        // (its end going up, its start going down): its lowest speed.
-        let up = r
-            .envelope
-            .first()
-            .zip(r.envelope.last())
-            .is_some_and(|(a, b)| b.0 > a.0);
-        let from_top: Vec<&(f64, f64)> = if up {
-            r.envelope.iter().rev().collect()
-        } else {
-            r.envelope.iter().collect()
-        };
-        let lowest = from_top.iter().take_while(|e| e.1 > 1e-3).last().map(|e| e.0);
+    if !ramps.is_empty() {
         t.push_str(&format!(
-            "ramp over {ramp_t} s, {label}: porpoising (more than 1 mm peak-to-peak) from the top speed down to {}\n",
-            lowest.map_or("nowhere".into(), |v| format!("{v:.1} m/s"))
+            "ramps over {ramp_t} s (passive and active, up and down): the peak-to-peak envelope per half second in --json (ramps[].envelope) and on the --out page\n"
         ));
     }
     t.push_str("porpoising map: not computed on the full car (the half-car's)\n");

@@ -62,6 +62,20 @@ fn full_car_trim_and_stability_print_the_half_cars_fields_and_values() {
     );
     assert_eq!(fs["speeds"].as_array().unwrap().len(), 19);
     assert!(fs["speeds"][0]["eigenvalues"].as_array().unwrap().len() == 20);
+    let (fa, ha) = (&fs["active"]["speeds"], &hs["active"]["speeds"]);
+    let worst = |s: &serde_json::Value| {
+        s.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x["spectral_abscissa"].as_f64().unwrap())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    assert!(
+        worst(fa) < 0.0 && (worst(fa) - worst(ha)).abs() < 1e-4 * worst(ha).abs(),
+        "{} against {}",
+        worst(fa),
+        worst(ha)
+    );
 }
 
 #[test]
@@ -94,6 +108,12 @@ fn full_car_porpoise_prints_speed_amplitude_frequency() {
     assert_eq!(up[0]["amplitude"].as_f64(), Some(0.0), "60 m/s: {}", up[0]);
     assert!(up[1]["amplitude"].as_f64().unwrap() > 1e-3, "90 m/s: {}", up[1]);
     assert!(p["run"]["passive"]["amplitude"].is_number());
+    // The active car at 60 m/s holds its trim; (stepping straight to 90 m/s from there it
+    // saturates and can porpoise: no claim about that step here).
+    let active = p["active"]["speeds"].as_array().unwrap();
+    assert_eq!(active.len(), 2);
+    assert_eq!(active[0]["amplitude"].as_f64(), Some(0.0), "{}", active[0]);
+    assert!(p["run"]["active"]["amplitude"].is_number());
 }
 
 #[test]
@@ -123,7 +143,7 @@ fn options_without_meaning_on_the_full_car_are_refused_by_name() {
         (vec!["aero", "trim", "--hold", "rest"], "--hold"),
         (vec!["aero", "trim", "--out", "/nonexistent/x"], "--out"),
         (vec!["aero", "stability", "--schedule", "3"], "--schedule"),
-        (vec!["aero", "stability", "--design-speed", "40 m/s"], "--design-speed"),
+        (vec!["aero", "stability", "--design-model", "lagged"], "--design-model"),
         (vec!["aero", "porpoise", "--map-size", "4,4"], "--map-size"),
         (vec!["aero", "road"], "aero road"),
     ] {
