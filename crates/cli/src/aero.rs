@@ -597,39 +597,47 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
         speeds.len()
     );
     for c in &all {
-        t.push_str(&format!("{}:\n", c.label));
-        if c.unstable_at_lowest_speed {
-            t.push_str("  unstable already at the lowest speed\n");
-        }
-        match &c.divergence {
-            Some(d) => t.push_str(&format!(
-                "  divergence speed {:.3} m/s ({} mode)\n",
-                d.speed, d.mode.name
-            )),
-            None => t.push_str("  divergence speed: none in range\n"),
-        }
-        let worst = c
-            .speeds
-            .iter()
-            .map(|x| x.spectral_abscissa)
-            .fold(f64::NEG_INFINITY, f64::max);
-        t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
-        match &c.hopf {
-            Some(h) => t.push_str(&format!(
-                "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {} (heave {:.0} %, pitch {:.0} %, pitch phase {:.0}°)\n",
-                h.speed,
-                h.frequency,
-                h.eigenvalue[0],
-                h.eigenvalue[1],
-                h.mode.name,
-                h.mode.heave * 100.0,
-                h.mode.pitch * 100.0,
-                h.mode.pitch_phase.to_degrees()
-            )),
-            None => t.push_str("  Hopf speed: none in range\n"),
-        }
+        t.push_str(&curve_text(c));
     }
     print(&t)
+}
+
+/// The text of one stability curve: divergence, largest real part, Hopf crossing and its mode
+/// (with its roll share on the full car).
+fn curve_text(c: &StabilityCurve) -> String {
+    let mut t = format!("{}:\n", c.label);
+    if c.unstable_at_lowest_speed {
+        t.push_str("  unstable already at the lowest speed\n");
+    }
+    match &c.divergence {
+        Some(d) => t.push_str(&format!(
+            "  divergence speed {:.3} m/s ({} mode)\n",
+            d.speed, d.mode.name
+        )),
+        None => t.push_str("  divergence speed: none in range\n"),
+    }
+    let worst = c
+        .speeds
+        .iter()
+        .map(|x| x.spectral_abscissa)
+        .fold(f64::NEG_INFINITY, f64::max);
+    t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
+    match &c.hopf {
+        Some(h) => t.push_str(&format!(
+            "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {} (heave {:.0} %, pitch {:.0} %, {}pitch phase {:.0}°)\n",
+            h.speed,
+            h.frequency,
+            h.eigenvalue[0],
+            h.eigenvalue[1],
+            h.mode.name,
+            h.mode.heave * 100.0,
+            h.mode.pitch * 100.0,
+            h.mode.roll.map_or(String::new(), |r| format!("roll {:.0} %, ", r * 100.0)),
+            h.mode.pitch_phase.to_degrees()
+        )),
+        None => t.push_str("  Hopf speed: none in range\n"),
+    }
+    t
 }
 
 fn parse_pair(text: &str) -> Result<(usize, usize), Failure> {

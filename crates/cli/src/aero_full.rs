@@ -8,7 +8,7 @@
 //! half-car's, drawn from the full car's results; their map figures from the car's axles
 //! ([`FullGroundEffectCar::axle_view`]).
 
-use super::{AeroCommand, Common, bryson, curve_json, parse_pair, pretty, print, show_text, speed_list};
+use super::{AeroCommand, Common, bryson, curve_json, curve_text, parse_pair, pretty, print, show_text, speed_list};
 use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
 use rideheight_study::aero::fullcar::{FullTrimSweep, design_fixed, stability_curve, stability_curve_with, trim_sweep};
@@ -263,46 +263,8 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
         speeds[speeds.len() - 1],
         speeds.len(),
     );
-    let share = |m: &rideheight_study::aero::stability::ModeShape| {
-        format!(
-            "{} (heave {:.0} %, pitch {:.0} %, roll {:.0} %, pitch phase {:.0}°)",
-            m.name,
-            m.heave * 100.0,
-            m.pitch * 100.0,
-            m.roll.unwrap_or(0.0) * 100.0,
-            m.pitch_phase.to_degrees()
-        )
-    };
     for c in [&p, &act] {
-        t.push_str(&format!("{}:\n", c.label));
-        if c.unstable_at_lowest_speed {
-            t.push_str("  unstable already at the lowest speed\n");
-        }
-        match &c.divergence {
-            Some(d) => t.push_str(&format!(
-                "  divergence speed {:.3} m/s; mode: {}\n",
-                d.speed,
-                share(&d.mode)
-            )),
-            None => t.push_str("  divergence speed: none in range\n"),
-        }
-        let worst = c
-            .speeds
-            .iter()
-            .map(|x| x.spectral_abscissa)
-            .fold(f64::NEG_INFINITY, f64::max);
-        t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
-        match &c.hopf {
-            Some(h) => t.push_str(&format!(
-                "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {}\n",
-                h.speed,
-                h.frequency,
-                h.eigenvalue[0],
-                h.eigenvalue[1],
-                share(&h.mode)
-            )),
-            None => t.push_str("  Hopf speed: none in range\n"),
-        }
+        t.push_str(&curve_text(c));
     }
     print(&t)
 }
