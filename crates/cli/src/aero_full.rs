@@ -2,8 +2,8 @@
 //! ([`rideheight_vehicle::aero::FullGroundEffectCar`]: `--car builtin:ground-effect-full` or a
 //! full-car file with an `[aero]` table). The same options and JSON field names as the
 //! half-car's, with roll and the corners' ride heights added; the passive car and the active
-//! car with fixed gains ([`design_fixed`]). What the full car does not have (the lagged design
-//! and the schedule, the held trim, the porpoising map, the trim page, `aero road`) is refused
+//! car with fixed gains ([`design_at`]). What the full car does not have (the scheduled gains,
+//! the held trim, the porpoising map, the trim page, `aero road`) is refused
 //! by name with exit code 2. The pages of `--out` are the
 //! half-car's, drawn from the full car's results; their map figures from the car's axles
 //! ([`FullGroundEffectCar::axle_view`]).
@@ -11,11 +11,11 @@
 use super::{AeroCommand, Common, bryson, curve_json, curve_text, parse_pair, pretty, print, show_text, speed_list};
 use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
-use rideheight_study::aero::fullcar::{FullTrimSweep, design_fixed, stability_curve, stability_curve_with, trim_sweep};
+use rideheight_study::aero::fullcar::{FullTrimSweep, design_at, stability_curve, stability_curve_with, trim_sweep};
 use rideheight_study::aero::platform::{Platform, continue_on};
 use rideheight_study::aero::porpoise::{self, RunOptions, SweepStep};
 use rideheight_study::aero::report;
-use rideheight_study::aero::stability::FixedGains;
+use rideheight_study::aero::stability::{DesignModel, FixedGains};
 use rideheight_vehicle::aero::grid::GridMap;
 use rideheight_vehicle::aero::{AeroMap, FullGroundEffectCar};
 use rideheight_vehicle::units::Dimension;
@@ -69,12 +69,18 @@ fn default_only(flag: &str, value: &str, default: &str, why: &str) -> Result<(),
     }
 }
 
-const FIXED: &str = "the full car's active car is the quasi-steady LQR at one design speed with its gains fixed";
+const FIXED: &str =
+    "the full car's active car is the LQR at one design speed with its gains fixed; the schedule is the half-car's";
 
-/// The active full car's gains: the LQR at `design_speed` ([`design_fixed`]).
-fn design(car: &FullGroundEffectCar, design_speed: f64, b: [f64; 3]) -> Result<FixedGains, Failure> {
+/// The active full car's gains: the LQR at `design_speed` on `model` ([`design_at`]).
+fn design(
+    car: &FullGroundEffectCar,
+    design_speed: f64,
+    b: [f64; 3],
+    model: DesignModel,
+) -> Result<FixedGains, Failure> {
     let t = continue_on(car, &car.rest()?, design_speed)?;
-    Ok(design_fixed(car, &t, b)?)
+    Ok(design_at(car, &t, b, model)?)
 }
 
 /// Runs `c` if its `--car` is a full car (`None`: a half-car, for [`super::run`]).
@@ -216,7 +222,11 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     let speeds = speed_list(&a.speeds)?;
     let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
     let b = bryson(&a.bryson)?;
-    default_only("--design-model", &a.design_model, "quasi-steady", FIXED)?;
+    let model = if a.design_model == "lagged" {
+        DesignModel::Lagged
+    } else {
+        DesignModel::QuasiSteady
+    };
     if a.schedule != 0 {
         return Err(refused(&format!("--schedule {}", a.schedule), FIXED));
     }
@@ -232,7 +242,7 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     );
     let sw = trim_sweep(&car, &speeds)?;
     let p = stability_curve(&car, &sw)?;
-    let g = design(&car, vd, b)?;
+    let g = design(&car, vd, b, model)?;
     let act = stability_curve_with(
         &car,
         &sw,
@@ -244,7 +254,7 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
     json["active"] = curve_json(&act);
     json["active"]["gains"] = serde_json::to_value(&g).expect("serializable");
-    json["active"]["design_model"] = json!("quasi-steady");
+    json["active"]["design_model"] = json!(model);
     json["trim_stopped"] = json!(sw.stopped);
     if let Some(d) = &dest {
         let dir = write_dir(d, |pth| {
@@ -305,7 +315,7 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
     let car = load(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
     let p = stability_curve(&car, &sw)?;
-    let g = design(&car, vd, b)?;
+    let g = design(&car, vd, b, DesignModel::QuasiSteady)?;
     let v_run = v_run.unwrap_or_else(|| {
         p.hopf_speed()
             .map_or(speeds[speeds.len() - 1], |h| (h * 1.05).min(speeds[speeds.len() - 1]))

@@ -78,6 +78,33 @@ fn full_car_trim_and_stability_print_the_half_cars_fields_and_values() {
     );
 }
 
+/// The lagged design at 30 m/s reaches a Hopf crossing of its fixed gains at the half-car's
+/// speed and frequency (to 1e-5: the two Riccati solutions differ by a few 1e-6).
+#[test]
+fn the_full_cars_lagged_design_has_the_half_cars_hopf_speed() {
+    let args = [
+        "aero",
+        "stability",
+        "--design-model",
+        "lagged",
+        "--design-speed",
+        "30 m/s",
+        "--speed-max",
+        "140 m/s",
+        "--points",
+        "14",
+    ];
+    let h = json(&args);
+    let mut full = args.to_vec();
+    full.extend(["--car", FULL]);
+    let f = json(&full);
+    for k in ["hopf_speed", "hopf_frequency"] {
+        let (x, y) = (f["active"][k].as_f64().unwrap(), h["active"][k].as_f64().unwrap());
+        assert!((x - y).abs() <= 1e-5 * y, "{k}: {x} against {y}");
+    }
+    assert_eq!(f["active"]["design_model"], "lagged");
+}
+
 #[test]
 fn full_car_porpoise_prints_speed_amplitude_frequency() {
     let p = json(&[
@@ -143,7 +170,6 @@ fn options_without_meaning_on_the_full_car_are_refused_by_name() {
         (vec!["aero", "trim", "--hold", "rest"], "--hold"),
         (vec!["aero", "trim", "--out", "/nonexistent/x"], "--out"),
         (vec!["aero", "stability", "--schedule", "3"], "--schedule"),
-        (vec!["aero", "stability", "--design-model", "lagged"], "--design-model"),
         (vec!["aero", "porpoise", "--map-size", "4,4"], "--map-size"),
         (vec!["aero", "road"], "aero road"),
     ] {

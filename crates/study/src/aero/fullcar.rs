@@ -9,7 +9,7 @@
 
 use super::AeroStudyError;
 use super::platform::Platform;
-use super::stability::{FixedGains, StabilityCurve, stability_over};
+use super::stability::{DesignModel, FixedGains, StabilityCurve, stability_over};
 use super::trim::branch;
 use rideheight_control::{Weights, design_lqr_feedforward};
 use rideheight_vehicle::aero::fullcar_trim::FullTrim;
@@ -144,6 +144,18 @@ pub fn stability_curve_with(
 /// `F_fl = F_fr = F_f/2` costs `2·(F_f/2)²·2/b_F² = F_f²/b_F²`. Its gains on the symmetric
 /// motions are then the half-car's (half per corner), and roll is held by the same rule.
 pub fn design_fixed(car: &FullGroundEffectCar, t: &FullTrim, bryson: [f64; 3]) -> Result<FixedGains, AeroStudyError> {
+    design_at(car, t, bryson, DesignModel::QuasiSteady)
+}
+
+/// [`design_fixed`] on the model `model`: quasi-steady, or with the aero lag as states (the
+/// gains then feed back the lagged downforce `D_f`, `D_r` too), as the half-car's
+/// [`super::stability::design_at`].
+pub fn design_at(
+    car: &FullGroundEffectCar,
+    t: &FullTrim,
+    bryson: [f64; 3],
+    model: DesignModel,
+) -> Result<FixedGains, AeroStudyError> {
     let [bh, bt, bf] = bryson;
     for (what, v) in [("c.p. ride height", bh), ("angle", bt), ("force", bf)] {
         if !(v > 0.0 && v.is_finite()) {
@@ -154,7 +166,7 @@ pub fn design_fixed(car: &FullGroundEffectCar, t: &FullTrim, bryson: [f64; 3]) -
             });
         }
     }
-    let sys = car.linear(t, false)?;
+    let sys = car.linear(t, model == DesignModel::Lagged)?;
     let q = sys
         .outputs
         .iter()
