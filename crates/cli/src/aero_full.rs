@@ -3,7 +3,7 @@
 //! full-car file with an `[aero]` table). The same options and JSON field names as the
 //! half-car's, with roll and the corners' ride heights added; the passive car and the active
 //! car with fixed gains ([`design_at`]). What the full car does not have (the scheduled gains,
-//! the held trim, the porpoising map, the trim page, `aero road`) is refused
+//! the held trim, the porpoising map, `aero road`) is refused
 //! by name with exit code 2. The pages of `--out` are the
 //! half-car's, drawn from the full car's results; their map figures from the car's axles
 //! ([`FullGroundEffectCar::axle_view`]).
@@ -175,16 +175,19 @@ fn trim(a: &super::SweepArgs) -> Result<(), Failure> {
             "the held trim (the static feedforward at a set point) is the half-car's",
         ));
     }
-    if a.common.out.is_some() {
-        return Err(refused(
-            "--out",
-            "the trim page is the half-car's; aero trim --json gives every value, aero show|stability|porpoise --out the pages",
-        ));
-    }
+    let dest = dest(&a.common)?;
     let car = load(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
+    let json = trim_json(&sw);
+    if let Some(d) = &dest {
+        let rows = report::TrimRows::from(&sw);
+        let dir = write_dir(d, |p| {
+            report::write_trim_rows(&car.axle_view(), &rows, None, &json, p, &notes(&car))
+        })?;
+        eprintln!("wrote {}", dir.join("aero-trim.html").display());
+    }
     if a.common.json {
-        return print(&pretty(&trim_json(&sw)));
+        return print(&pretty(&json));
     }
     let mut t = format!(
         "{}\nmap: {}\n  speed (m/s)   h_f (mm)   h_r (mm)  h_cp (mm)     D_f (N)     D_r (N)  roll (mrad)  flow\n",

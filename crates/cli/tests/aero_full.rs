@@ -168,7 +168,6 @@ fn a_full_car_file_with_an_aero_table_runs() {
 fn options_without_meaning_on_the_full_car_are_refused_by_name() {
     for (args, flag) in [
         (vec!["aero", "trim", "--hold", "rest"], "--hold"),
-        (vec!["aero", "trim", "--out", "/nonexistent/x"], "--out"),
         (vec!["aero", "stability", "--schedule", "3"], "--schedule"),
         (vec!["aero", "porpoise", "--map-size", "4,4"], "--map-size"),
         (vec!["aero", "road"], "aero road"),
@@ -185,7 +184,11 @@ fn options_without_meaning_on_the_full_car_are_refused_by_name() {
 #[test]
 fn full_car_pages_are_written_with_their_note() {
     let dir = tempfile::tempdir().unwrap();
-    for (cmd, page) in [("show", "aero-show.html"), ("stability", "aero-stability.html")] {
+    for (cmd, page) in [
+        ("show", "aero-show.html"),
+        ("stability", "aero-stability.html"),
+        ("trim", "aero-trim.html"),
+    ] {
         let out = dir.path().join(cmd);
         let o = bin()
             .args(["aero", cmd, "--car", FULL, "--quiet", "--out"])

@@ -294,9 +294,98 @@ pub fn write_trim(
     json: &serde_json::Value,
     dest: &Path,
 ) -> Result<PathBuf, StudyError> {
+    write_trim_rows(car, &TrimRows::from(sw), held, json, dest, &[])
+}
+
+/// One speed of a trim page, from either car's sweep.
+#[derive(Clone, Debug)]
+pub struct TrimRow {
+    /// Speed (m/s).
+    pub speed: f64,
+    /// Front axle ride height (m).
+    pub ride_height_front: f64,
+    /// Rear axle ride height (m).
+    pub ride_height_rear: f64,
+    /// c.p. ride height (m).
+    pub ride_height_cp: f64,
+    /// Front downforce (N).
+    pub downforce_front: f64,
+    /// Rear downforce (N).
+    pub downforce_rear: f64,
+    /// Flow state.
+    pub flow: FlowState,
+    /// Whether a steady flow exists.
+    pub flow_consistent: bool,
+    /// Whether the floor touches the track.
+    pub floor_contact: bool,
+    /// `det K_s`.
+    pub static_stiffness_det: f64,
+}
+
+/// A trim page's rows and speeds, from either car's sweep.
+#[derive(Clone, Debug)]
+pub struct TrimRows {
+    /// The rows, in speed order.
+    pub points: Vec<TrimRow>,
+    /// Bottoming speed (m/s).
+    pub bottoming_speed: Option<f64>,
+    /// Divergence speed (m/s).
+    pub divergence_speed: Option<f64>,
+    /// Why the sweep stopped, if it did.
+    pub stopped: Option<String>,
+}
+
+/// The rows of a sweep whose points have the fields of [`TrimRow`] (either car's).
+macro_rules! trim_rows {
+    ($sw:expr) => {
+        TrimRows {
+            points: $sw
+                .points
+                .iter()
+                .map(|p| TrimRow {
+                    speed: p.speed,
+                    ride_height_front: p.ride_height_front,
+                    ride_height_rear: p.ride_height_rear,
+                    ride_height_cp: p.ride_height_cp,
+                    downforce_front: p.downforce_front,
+                    downforce_rear: p.downforce_rear,
+                    flow: p.flow,
+                    flow_consistent: p.flow_consistent,
+                    floor_contact: p.floor_contact,
+                    static_stiffness_det: p.static_stiffness_det,
+                })
+                .collect(),
+            bottoming_speed: $sw.bottoming_speed,
+            divergence_speed: $sw.divergence_speed,
+            stopped: $sw.stopped.clone(),
+        }
+    };
+}
+
+impl From<&TrimSweep> for TrimRows {
+    fn from(sw: &TrimSweep) -> Self {
+        trim_rows!(sw)
+    }
+}
+
+impl From<&super::fullcar::FullTrimSweep> for TrimRows {
+    fn from(sw: &super::fullcar::FullTrimSweep) -> Self {
+        trim_rows!(sw)
+    }
+}
+
+/// [`write_trim`] of the rows `sw` (either car's), with `notes` at the top of the page.
+pub fn write_trim_rows(
+    car: &GroundEffectCar,
+    sw: &TrimRows,
+    held: Option<&super::trim::HeldSweep>,
+    json: &serde_json::Value,
+    dest: &Path,
+    notes: &[String],
+) -> Result<PathBuf, StudyError> {
     let out = OutputDir::create(dest).map_err(|e| io(dest, e))?;
     let sp: Vec<f64> = sw.points.iter().map(|p| p.speed).collect();
-    let mm = |f: &dyn Fn(&super::trim::TrimPoint) -> f64| sw.points.iter().map(|p| f(p) * 1e3).collect::<Vec<_>>();
+    let mm = |f: &dyn Fn(&TrimRow) -> f64| sw.points.iter().map(|p| f(p) * 1e3).collect::<Vec<_>>();
     let mut v_lines = Vec::new();
     if let Some(b) = sw.bottoming_speed {
         v_lines.push(RefLine {
@@ -502,7 +591,7 @@ pub fn write_trim(
         car: &car.car.name,
         map: car.map.describe(),
         intro: vec!["The static equilibrium at each speed: springs, bump stops, tyres, floor contact and the map's downforce in balance, found by Newton's method with a line search, continued in speed from rest. Bottoming: the lowest ride height reaches the track. Divergence: the determinant of the static stiffness crosses zero (the aero stiffness overcomes the springs).".into()],
-        warnings: sw.stopped.iter().cloned().collect(),
+        warnings: notes.iter().chain(&sw.stopped).cloned().collect(),
         summary: vec![
             ("bottoming_speed".into(), opt(sw.bottoming_speed, 3), "m/s".into(), "lowest speed at which no equilibrium clears the ground".into()),
             ("divergence_speed".into(), opt(sw.divergence_speed, 3), "m/s".into(), "speed at which the static stiffness's determinant crosses zero".into()),
