@@ -658,25 +658,26 @@ fn parse_pair(text: &str) -> Result<(usize, usize), Failure> {
     }
 }
 
-fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
-    let speeds = speed_list(&a.speeds)?;
-    let step = positive("step", &a.step, Dimension::Time)?;
-    let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
-    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
-    let b = bryson(&a.bryson)?;
-    let (nm, nh) = parse_pair(&a.map_size)?;
-    let off = positive("offset", &a.offset, Dimension::Length)?;
-    let opts = RunOptions {
-        step,
-        duration: dwell,
-        kick: 1e-3,
-    };
-    let axis = if a.map_axis == "spring" {
-        porpoise::MapAxis::Spring
-    } else {
-        porpoise::MapAxis::RideHeight
-    };
-    let (spring_lo, spring_hi) = {
+/// The porpoising map's grid: `--map-size` (speeds × values; 0,0: none), `--map-axis`, and the
+/// values on it, `--offset` (ride-height offsets evenly within ±offset) or `--spring-range`
+/// (spring factors log-spaced over the range).
+struct MapOptions {
+    speeds: usize,
+    values: usize,
+    axis: porpoise::MapAxis,
+    offset: f64,
+    spring: (f64, f64),
+}
+
+impl MapOptions {
+    fn parse(a: &PorpoiseArgs) -> Result<Self, Failure> {
+        let (nm, nh) = parse_pair(&a.map_size)?;
+        let off = positive("offset", &a.offset, Dimension::Length)?;
+        let axis = if a.map_axis == "spring" {
+            porpoise::MapAxis::Spring
+        } else {
+            porpoise::MapAxis::RideHeight
+        };
         let v: Vec<f64> = a
             .spring_range
             .split(',')
@@ -688,7 +689,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                     a.spring_range
                 ))
             })?;
-        match v[..] {
+        let spring = match v[..] {
             [lo, hi] if lo > 0.0 && hi > lo && hi.is_finite() => (lo, hi),
             _ => {
                 return Err(Failure::input(format!(
@@ -696,7 +697,53 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                     a.spring_range
                 )));
             }
+        };
+        Ok(Self {
+            speeds: nm,
+            values: nh,
+            axis,
+            offset: off,
+            spring,
+        })
+    }
+
+    /// The map over the sweep's speed range on either car (None for 0,0), with a progress bar.
+    fn compute<P: rideheight_study::aero::platform::Platform>(
+        &self,
+        car: &P,
+        speeds: &[f64],
+        gains: Option<&FixedGains>,
+        opts: &RunOptions,
+    ) -> Result<Option<Vec<MapCell>>, Failure> {
+        let (nm, nh, off, (spring_lo, spring_hi)) = (self.speeds, self.values, self.offset, self.spring);
+        if nm == 0 {
+            return Ok(None);
         }
+        let ms: Vec<f64> = speed_grid(speeds[0], speeds[speeds.len() - 1], nm)?;
+        let offs: Vec<f64> = match self.axis {
+            porpoise::MapAxis::RideHeight => (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect(),
+            porpoise::MapAxis::Spring => (0..nh)
+                .map(|j| spring_lo * (spring_hi / spring_lo).powf(j as f64 / (nh - 1) as f64))
+                .collect(),
+        };
+        let prog = crate::progress::Progress::new("aero porpoise: porpoising map", Some((nm * nh) as u64), true);
+        let r = porpoise::porpoising_map(car, &ms, self.axis, &offs, gains, opts, &|k, _| prog.set(k as u64))?;
+        prog.finish();
+        Ok(Some(r))
+    }
+}
+
+fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
+    let speeds = speed_list(&a.speeds)?;
+    let step = positive("step", &a.step, Dimension::Time)?;
+    let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
+    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
+    let b = bryson(&a.bryson)?;
+    let mo = MapOptions::parse(&a)?;
+    let opts = RunOptions {
+        step,
+        duration: dwell,
+        kick: 1e-3,
     };
     opts.check()?;
     let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
@@ -707,11 +754,11 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         }
         .check()?;
     }
-    if nm * nh > porpoise::MAX_CELLS {
+    if mo.speeds * mo.values > porpoise::MAX_CELLS {
         return Err(Failure::input(format!(
             "--map-size {}: {} cells; at most {} (40 × 40)",
             a.map_size,
-            nm * nh,
+            mo.speeds * mo.values,
             porpoise::MAX_CELLS
         )));
     }
@@ -747,21 +794,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
             }
         }
     }
-    let map: Option<Vec<MapCell>> = if nm > 0 {
-        let ms: Vec<f64> = speed_grid(speeds[0], speeds[speeds.len() - 1], nm)?;
-        let offs: Vec<f64> = match axis {
-            porpoise::MapAxis::RideHeight => (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect(),
-            porpoise::MapAxis::Spring => (0..nh)
-                .map(|j| spring_lo * (spring_hi / spring_lo).powf(j as f64 / (nh - 1) as f64))
-                .collect(),
-        };
-        let prog = crate::progress::Progress::new("aero porpoise: porpoising map", Some((nm * nh) as u64), true);
-        let r = porpoise::porpoising_map(&car, &ms, axis, &offs, Some(&g), &opts, &|k, _| prog.set(k as u64))?;
-        prog.finish();
-        Some(r)
-    } else {
-        None
-    };
+    let map: Option<Vec<MapCell>> = mo.compute(&car, &speeds, Some(&g), &opts)?;
     let per_speed = |steps: &[SweepStep], dir: &str| -> Vec<serde_json::Value> {
         steps
             .iter()
@@ -835,7 +868,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
             speed: v_run,
             traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
             sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
-            map: map.as_deref().map(|m| (m, axis)),
+            map: map.as_deref().map(|m| (m, mo.axis)),
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
             summary,
         };

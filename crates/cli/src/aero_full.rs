@@ -3,17 +3,17 @@
 //! full-car file with an `[aero]` table). The same options and JSON field names as the
 //! half-car's, with roll and the corners' ride heights added; the passive car and the active
 //! car with fixed gains ([`design_at`]). What the full car does not have (the scheduled gains,
-//! the held trim, the porpoising map, `aero road`) is refused
+//! the held trim, `aero road`) is refused
 //! by name with exit code 2. The pages of `--out` are the
 //! half-car's, drawn from the full car's results; their map figures from the car's axles
 //! ([`FullGroundEffectCar::axle_view`]).
 
-use super::{AeroCommand, Common, bryson, curve_json, curve_text, parse_pair, pretty, print, show_text, speed_list};
+use super::{AeroCommand, Common, MapOptions, bryson, curve_json, curve_text, pretty, print, show_text, speed_list};
 use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
 use rideheight_study::aero::fullcar::{FullTrimSweep, design_at, stability_curve, stability_curve_with, trim_sweep};
 use rideheight_study::aero::platform::{Platform, continue_on};
-use rideheight_study::aero::porpoise::{self, RunOptions, SweepStep};
+use rideheight_study::aero::porpoise::{self, MapCell, RunOptions, SweepStep};
 use rideheight_study::aero::report;
 use rideheight_study::aero::stability::{DesignModel, FixedGains};
 use rideheight_vehicle::aero::grid::GridMap;
@@ -58,15 +58,6 @@ fn load(c: &Common) -> Result<FullGroundEffectCar, Failure> {
 
 fn refused(flag: &str, why: &str) -> Failure {
     Failure::input(format!("{flag}: not available on a full car ({why})"))
-}
-
-/// Refuses an option given a value other than its default (the active car's options).
-fn default_only(flag: &str, value: &str, default: &str, why: &str) -> Result<(), Failure> {
-    if value == default {
-        Ok(())
-    } else {
-        Err(refused(&format!("{flag} {value:?}"), why))
-    }
 }
 
 const FIXED: &str =
@@ -288,13 +279,7 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
     let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
     let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
     let b = bryson(&a.bryson)?;
-    let map_why = "the porpoising map varies the half-car's springs and ride heights; give --map-size 0,0";
-    if parse_pair(&a.map_size)? != (0, 0) && a.map_size != "12,9" {
-        return Err(refused(&format!("--map-size {}", a.map_size), map_why));
-    }
-    default_only("--map-axis", &a.map_axis, "ride-height", map_why)?;
-    default_only("--offset", &a.offset, "12 mm", map_why)?;
-    default_only("--spring-range", &a.spring_range, "0.25,2", map_why)?;
+    let mo = MapOptions::parse(a)?;
     let opts = RunOptions {
         step,
         duration: dwell,
@@ -308,6 +293,14 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             ..opts
         }
         .check()?;
+    }
+    if mo.speeds * mo.values > porpoise::MAX_CELLS {
+        return Err(Failure::input(format!(
+            "--map-size {}: {} cells; at most {} (40 × 40)",
+            a.map_size,
+            mo.speeds * mo.values,
+            porpoise::MAX_CELLS
+        )));
     }
     let v_run = a
         .speed
@@ -343,6 +336,7 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             }
         }
     }
+    let map: Option<Vec<MapCell>> = mo.compute(&car, &speeds, Some(&g), &opts)?;
     // Each step's fields (the half-car's names: speed, amplitude, frequency, outcome, …).
     let per_speed = |steps: &[SweepStep], dir: &str| -> Vec<SweepStep> {
         steps.iter().filter(|s| s.direction == dir).cloned().collect()
@@ -364,6 +358,7 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
         "lowest_porpoising_speed_down": onset(&bp, "down"),
         "active": {"design_speed": vd, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up")},
         "run": {"speed": v_run, "passive": rp, "active": ra},
+        "map": map,
         "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
     });
     if let Some(d) = &dest {
@@ -410,7 +405,7 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             speed: v_run,
             traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
             sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
-            map: None,
+            map: map.as_deref().map(|m| (m, mo.axis)),
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
             summary,
         };
@@ -452,6 +447,14 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
             "ramps over {ramp_t} s (passive and active, up and down): the peak-to-peak envelope per half second in --json (ramps[].envelope) and on the --out page\n"
         ));
     }
-    t.push_str("porpoising map: not computed on the full car (the half-car's)\n");
+    if let Some(m) = &map {
+        let count = |f: &dyn Fn(&MapCell) -> bool| m.iter().filter(|c| f(c)).count();
+        t.push_str(&format!(
+            "porpoising map: {} cells; porpoising passive {}, active {}\n",
+            m.len(),
+            count(&|c| c.passive.as_ref().is_some_and(|r| r.amplitude > 0.0)),
+            count(&|c| c.active.as_ref().is_some_and(|r| r.amplitude > 0.0))
+        ));
+    }
     print(&t)
 }

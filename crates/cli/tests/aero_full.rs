@@ -169,7 +169,6 @@ fn options_without_meaning_on_the_full_car_are_refused_by_name() {
     for (args, flag) in [
         (vec!["aero", "trim", "--hold", "rest"], "--hold"),
         (vec!["aero", "stability", "--schedule", "3"], "--schedule"),
-        (vec!["aero", "porpoise", "--map-size", "4,4"], "--map-size"),
         (vec!["aero", "road"], "aero road"),
     ] {
         let o = bin().args(&args).args(["--car", FULL]).output().unwrap();

@@ -210,3 +210,28 @@ fn the_active_symmetric_full_car_has_the_half_cars_active_eigenvalues() {
     let (r, _) = run(&full, &above, Some(&gf), &RunOptions::default()).unwrap();
     assert_eq!(r.outcome, Outcome::Decays, "{r:?}");
 }
+
+/// The porpoising map of the symmetric full car is the half-car's: over 2 speeds × 2 spring
+/// factors (0.5 and 1), passive, every cell's outcome the same and its amplitude to 1e-3.
+#[test]
+fn the_symmetric_full_cars_porpoising_map_is_the_half_cars() {
+    use rideheight_study::aero::porpoise::{MapAxis, porpoising_map};
+    let half = GroundEffectCar::ground_effect();
+    let full = FullGroundEffectCar::ground_effect();
+    let o = RunOptions::default();
+    let (speeds, factors) = ([70.0, 90.0], [0.5, 1.0]);
+    let mh = porpoising_map(&half, &speeds, MapAxis::Spring, &factors, None, &o, &|_, _| {}).unwrap();
+    let mf = porpoising_map(&full, &speeds, MapAxis::Spring, &factors, None, &o, &|_, _| {}).unwrap();
+    assert_eq!(mh.len(), 4);
+    let mut porpoising = 0;
+    for (h, f) in mh.iter().zip(&mf) {
+        let (h, f) = (h.passive.as_ref().unwrap(), f.passive.as_ref().unwrap());
+        assert_eq!(h.outcome, f.outcome, "{h:?} against {f:?}");
+        assert!(
+            (h.amplitude - f.amplitude).abs() <= 1e-3 * h.amplitude,
+            "{h:?} against {f:?}"
+        );
+        porpoising += usize::from(h.amplitude > 0.0);
+    }
+    assert!(porpoising >= 1, "{mh:?}");
+}

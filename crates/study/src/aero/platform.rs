@@ -98,6 +98,14 @@ pub trait Platform: Sync {
     fn mode(&self, a: &Mat, sys: &StateSpace, lam: [f64; 2]) -> Result<ModeShape, AeroStudyError>;
     /// The equations at speed `v`.
     fn dynamics(&self, v: f64) -> Self::Dyn<'_>;
+    /// The static ride heights at rest `[front, rear]` (m).
+    fn static_ride_height(&self) -> [f64; 2];
+    /// The car with both static ride heights moved by `offset` (m) and its passive springs at
+    /// the wheels (the half-car's `k_sf`, `k_sr`; the full car's four `k_s`, its bars and heave
+    /// springs as they are) scaled by `spring_factor`: a porpoising map's cell.
+    fn varied(&self, offset: f64, spring_factor: f64) -> Self
+    where
+        Self: Sized;
 }
 
 impl Platform for GroundEffectCar {
@@ -149,6 +157,16 @@ impl Platform for GroundEffectCar {
     }
     fn dynamics(&self, v: f64) -> Dynamics<'_> {
         Dynamics::new(self, v)
+    }
+    fn static_ride_height(&self) -> [f64; 2] {
+        self.static_ride_height
+    }
+    fn varied(&self, offset: f64, spring_factor: f64) -> Self {
+        let mut c = self.clone();
+        c.static_ride_height = self.static_ride_height.map(|h| h + offset);
+        c.car.k_sf *= spring_factor;
+        c.car.k_sr *= spring_factor;
+        c
     }
 }
 
@@ -210,6 +228,17 @@ impl Platform for FullGroundEffectCar {
     }
     fn dynamics(&self, v: f64) -> FullDynamics<'_> {
         FullDynamics::new(self, v)
+    }
+    fn static_ride_height(&self) -> [f64; 2] {
+        self.static_ride_height
+    }
+    fn varied(&self, offset: f64, spring_factor: f64) -> Self {
+        let mut c = self.clone();
+        c.static_ride_height = self.static_ride_height.map(|h| h + offset);
+        for k in &mut c.car.k_s {
+            *k *= spring_factor;
+        }
+        c
     }
 }
 

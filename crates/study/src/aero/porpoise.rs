@@ -26,7 +26,7 @@
 //! as two branches.
 
 use super::AeroStudyError;
-use super::platform::{Platform, Rhs};
+use super::platform::{Platform, Rhs, continue_on};
 use super::stability::FixedGains;
 use rayon::prelude::*;
 use rideheight_control::Mat;
@@ -401,9 +401,9 @@ pub struct MapCell {
 /// The porpoising map over `speeds` × `values` on `axis` (offsets of both static ride heights,
 /// or factors on both passive springs), passive and, with `gains`, active (designed once, on
 /// the car itself); cells in parallel. A cell whose car has no trim at its speed (the
-/// continuation fails) is left `None`.
-pub fn porpoising_map(
-    car: &GroundEffectCar,
+/// continuation fails) is left `None`. On either car ([`Platform::varied`]).
+pub fn porpoising_map<P: Platform>(
+    car: &P,
     speeds: &[f64],
     axis: MapAxis,
     offsets: &[f64],
@@ -427,37 +427,26 @@ pub fn porpoising_map(
     let out: Vec<Result<MapCell, AeroStudyError>> = jobs
         .par_iter()
         .map(|&(i, j)| {
-            let mut c = car.clone();
             let (offset, factor) = match axis {
                 MapAxis::RideHeight => (offsets[j], 1.0),
                 MapAxis::Spring => (0.0, offsets[j]),
             };
-            c.static_ride_height = car.static_ride_height.map(|h| h + offset);
-            c.car.k_sf *= factor;
-            c.car.k_sr *= factor;
-            let rest = rideheight_vehicle::aero::trim::trim(&c, 0.0, [0.0; 2], [0.0; 4])?;
-            let trim = super::trim::continue_to(&c, &rest, speeds[i], [0.0; 2]).ok();
+            let c = car.varied(offset, factor);
+            let rest = c.rest()?;
+            let trim = continue_on(&c, &rest, speeds[i]).ok();
             let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
                 let Some(t) = &trim else { return Ok(None) };
                 let f = g.map(|g| gain_matrix(&c, t, g)).transpose()?;
-                let (_, _, hcp, fr) = simulate(
-                    &c,
-                    t,
-                    f.as_ref(),
-                    &kicked::<GroundEffectCar>(t, o.kick),
-                    t.flow,
-                    o.step,
-                    n,
-                );
-                finite(&hcp, t.speed)?;
-                Ok(Some(classify(t.speed, &hcp, o.step, fr)))
+                let (_, _, hcp, fr) = simulate_on(&c, t, f.as_ref(), &kicked::<P>(t, o.kick), P::flow(t), o.step, n);
+                finite(&hcp, P::speed(t))?;
+                Ok(Some(classify(P::speed(t), &hcp, o.step, fr)))
             };
             let cell = MapCell {
                 speed: speeds[i],
                 axis_value: offsets[j],
                 spring_factor: factor,
                 ride_height_offset: offset,
-                static_ride_height_cp: c.h_cp(c.static_ride_height),
+                static_ride_height_cp: c.h_cp(c.static_ride_height()),
                 passive: go(None)?,
                 active: match gains {
                     Some(g) => go(Some(g))?,
