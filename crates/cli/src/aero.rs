@@ -658,6 +658,68 @@ fn parse_pair(text: &str) -> Result<(usize, usize), Failure> {
     }
 }
 
+/// `aero porpoise`'s options, parsed and checked before any work (for either car).
+struct PorpoiseOptions {
+    speeds: Vec<f64>,
+    step: f64,
+    dwell: f64,
+    design_speed: f64,
+    bryson: [f64; 3],
+    map: MapOptions,
+    run: RunOptions,
+    ramp: f64,
+    speed: Option<f64>,
+}
+
+impl PorpoiseOptions {
+    fn parse(a: &PorpoiseArgs) -> Result<Self, Failure> {
+        let speeds = speed_list(&a.speeds)?;
+        let step = positive("step", &a.step, Dimension::Time)?;
+        let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
+        let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
+        let b = bryson(&a.bryson)?;
+        let mo = MapOptions::parse(a)?;
+        let opts = RunOptions {
+            step,
+            duration: dwell,
+            kick: 1e-3,
+        };
+        opts.check()?;
+        let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
+        if ramp_t > 0.0 {
+            RunOptions {
+                duration: ramp_t,
+                ..opts
+            }
+            .check()?;
+        }
+        if mo.speeds * mo.values > porpoise::MAX_CELLS {
+            return Err(Failure::input(format!(
+                "--map-size {}: {} cells; at most {} (40 × 40)",
+                a.map_size,
+                mo.speeds * mo.values,
+                porpoise::MAX_CELLS
+            )));
+        }
+        let v_run = a
+            .speed
+            .as_deref()
+            .map(|s| positive("speed", s, Dimension::Speed))
+            .transpose()?;
+        Ok(Self {
+            speeds,
+            step,
+            dwell,
+            design_speed: vd,
+            bryson: b,
+            map: mo,
+            run: opts,
+            ramp: ramp_t,
+            speed: v_run,
+        })
+    }
+}
+
 /// The porpoising map's grid: `--map-size` (speeds × values; 0,0: none), `--map-axis`, and the
 /// values on it, `--offset` (ride-height offsets evenly within ±offset) or `--spring-range`
 /// (spring factors log-spaced over the range).
@@ -734,39 +796,17 @@ impl MapOptions {
 }
 
 fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
-    let speeds = speed_list(&a.speeds)?;
-    let step = positive("step", &a.step, Dimension::Time)?;
-    let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
-    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
-    let b = bryson(&a.bryson)?;
-    let mo = MapOptions::parse(&a)?;
-    let opts = RunOptions {
+    let PorpoiseOptions {
+        speeds,
         step,
-        duration: dwell,
-        kick: 1e-3,
-    };
-    opts.check()?;
-    let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
-    if ramp_t > 0.0 {
-        RunOptions {
-            duration: ramp_t,
-            ..opts
-        }
-        .check()?;
-    }
-    if mo.speeds * mo.values > porpoise::MAX_CELLS {
-        return Err(Failure::input(format!(
-            "--map-size {}: {} cells; at most {} (40 × 40)",
-            a.map_size,
-            mo.speeds * mo.values,
-            porpoise::MAX_CELLS
-        )));
-    }
-    let v_run = a
-        .speed
-        .as_deref()
-        .map(|s| positive("speed", s, Dimension::Speed))
-        .transpose()?;
+        dwell,
+        design_speed: vd,
+        bryson: b,
+        map: mo,
+        run: opts,
+        ramp: ramp_t,
+        speed: v_run,
+    } = PorpoiseOptions::parse(&a)?;
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;

@@ -8,12 +8,14 @@
 //! half-car's, drawn from the full car's results; their map figures from the car's axles
 //! ([`FullGroundEffectCar::axle_view`]).
 
-use super::{AeroCommand, Common, MapOptions, bryson, curve_json, curve_text, pretty, print, show_text, speed_list};
+use super::{
+    AeroCommand, Common, PorpoiseOptions, bryson, curve_json, curve_text, pretty, print, show_text, speed_list,
+};
 use crate::Failure;
 use crate::args::{out_dir, positive, write_dir};
 use rideheight_study::aero::fullcar::{FullTrimSweep, design_at, stability_curve, stability_curve_with, trim_sweep};
 use rideheight_study::aero::platform::{Platform, continue_on};
-use rideheight_study::aero::porpoise::{self, MapCell, RunOptions, SweepStep};
+use rideheight_study::aero::porpoise::{self, MapCell, SweepStep};
 use rideheight_study::aero::report;
 use rideheight_study::aero::stability::{DesignModel, FixedGains};
 use rideheight_vehicle::aero::grid::GridMap;
@@ -274,39 +276,17 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
 }
 
 fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
-    let speeds = speed_list(&a.speeds)?;
-    let step = positive("step", &a.step, Dimension::Time)?;
-    let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
-    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
-    let b = bryson(&a.bryson)?;
-    let mo = MapOptions::parse(a)?;
-    let opts = RunOptions {
+    let PorpoiseOptions {
+        speeds,
         step,
-        duration: dwell,
-        kick: 1e-3,
-    };
-    opts.check()?;
-    let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
-    if ramp_t > 0.0 {
-        RunOptions {
-            duration: ramp_t,
-            ..opts
-        }
-        .check()?;
-    }
-    if mo.speeds * mo.values > porpoise::MAX_CELLS {
-        return Err(Failure::input(format!(
-            "--map-size {}: {} cells; at most {} (40 × 40)",
-            a.map_size,
-            mo.speeds * mo.values,
-            porpoise::MAX_CELLS
-        )));
-    }
-    let v_run = a
-        .speed
-        .as_deref()
-        .map(|s| positive("speed", s, Dimension::Speed))
-        .transpose()?;
+        dwell,
+        design_speed: vd,
+        bryson: b,
+        map: mo,
+        run: opts,
+        ramp: ramp_t,
+        speed: v_run,
+    } = PorpoiseOptions::parse(a)?;
     let dest = dest(&a.common)?;
     let car = load(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
