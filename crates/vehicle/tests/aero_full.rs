@@ -259,3 +259,28 @@ fn the_axle_view_of_the_symmetric_full_car_is_the_half_car() {
         }
     }
 }
+
+/// Roll through the corners: with the left-rear tyre 30 % stiffer, the downforce compresses it
+/// less than the right-rear one, so the car trims rolled to the right side down (left up,
+/// roll > 0) with the left-rear corner higher than the right-rear, and more so at higher speed;
+/// the axle ride heights stay the mean of their corners.
+#[test]
+fn an_asymmetric_car_rolls_under_downforce_as_its_corners_give() {
+    let mut car = FullGroundEffectCar::ground_effect();
+    car.car.k_t[2] *= 1.3;
+    let t = trims(&car, &[0.0, 40.0, 80.0]);
+    assert!(t[0].roll.abs() < 1e-12, "no downforce, no roll: {}", t[0].roll);
+    assert!(
+        t[1].roll > 0.0 && t[2].roll > t[1].roll,
+        "{} then {}",
+        t[1].roll,
+        t[2].roll
+    );
+    for tr in &t[1..] {
+        assert!(tr.ride_height_corner[2] > tr.ride_height_corner[3]);
+        for a in 0..2 {
+            let mean = 0.5 * (tr.ride_height_corner[2 * a] + tr.ride_height_corner[2 * a + 1]);
+            assert!((mean - tr.ride_height[a]).abs() < 1e-12);
+        }
+    }
+}
