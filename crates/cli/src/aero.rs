@@ -17,6 +17,9 @@ use rideheight_vehicle::units::Dimension;
 use serde_json::json;
 use std::path::PathBuf;
 
+#[path = "aero_full.rs"]
+mod full;
+
 /// The `aero` commands.
 #[derive(clap::Subcommand)]
 pub enum AeroCommand {
@@ -58,7 +61,8 @@ pub struct RoadArgs {
 pub struct Common {
     /// The car: a car file with an [aero] table (TOML), or builtin:ground-effect (the default,
     /// an illustrative car with an analytic floor), builtin:march-83c-linear (the paper's car,
-    /// its k_a as a linear map), builtin:march-83c-active-linear.
+    /// its k_a as a linear map), builtin:march-83c-active-linear; a full car:
+    /// builtin:ground-effect-full or a full-car file with an [aero] table.
     #[arg(long, default_value = "builtin:ground-effect")]
     pub(crate) car: String,
     /// Replace the car's map with a map file: CSV (`ride_height_front (mm),ride_height_rear
@@ -276,6 +280,9 @@ pub(crate) fn pretty(v: &serde_json::Value) -> String {
 
 /// Runs an `aero` command.
 pub fn run(c: AeroCommand) -> Result<(), Failure> {
+    if let Some(r) = full::run(&c) {
+        return r;
+    }
     match c {
         AeroCommand::Show(a) => show(a),
         AeroCommand::Trim(a) => trim(a),
@@ -338,21 +345,15 @@ fn road(a: RoadArgs) -> Result<(), Failure> {
 fn show(a: ShowArgs) -> Result<(), Failure> {
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
-    let r = car.map.reference();
-    let s = car
-        .map
-        .sample(car.static_ride_height, r.speed, car.air_density, Default::default());
-    let json = json!({
-        "car": car.car.name,
-        "map": car.map.describe(),
-        "reference_speed": r.speed,
-        "reference_density": r.density,
-        "air_density": car.air_density,
-        "static_ride_height_front": car.static_ride_height[0],
-        "static_ride_height_rear": car.static_ride_height[1],
-        "at_static_ride_heights_and_reference_speed": {"downforce_front": s.force[0], "downforce_rear": s.force[1], "stiffness": s.stiffness},
-        "model": car.map,
-    });
+    let (json, t) = show_text(
+        &car.car.name,
+        &car.map,
+        car.static_ride_height,
+        car.air_density,
+        car.h_cp(car.static_ride_height),
+        car.sources(),
+        "",
+    );
     if let Some(d) = &dest {
         let dir = write_dir(d, |p| report::write_show(&car, &json, p))?;
         eprintln!("wrote {}", dir.join("aero-show.html").display());
@@ -360,16 +361,44 @@ fn show(a: ShowArgs) -> Result<(), Failure> {
     if a.common.json {
         return print(&pretty(&json));
     }
-    let mut t = format!("{}\nmap: {}\n", car.car.name, car.map.describe());
-    if let Some(src) = car.sources() {
+    print(&t)
+}
+
+/// `aero show`'s JSON and text for a car (either kind) of name `name` on `map`, at rest at
+/// `static_h` (c.p. `h_cp`), with its sources and `extra` (lines) before the ride heights.
+fn show_text(
+    name: &str,
+    map: &AeroMap,
+    static_h: [f64; 2],
+    density: f64,
+    h_cp: f64,
+    sources: Option<&str>,
+    extra: &str,
+) -> (serde_json::Value, String) {
+    let r = map.reference();
+    let s = map.sample(static_h, r.speed, density, Default::default());
+    let json = json!({
+        "car": name,
+        "map": map.describe(),
+        "reference_speed": r.speed,
+        "reference_density": r.density,
+        "air_density": density,
+        "static_ride_height_front": static_h[0],
+        "static_ride_height_rear": static_h[1],
+        "at_static_ride_heights_and_reference_speed": {"downforce_front": s.force[0], "downforce_rear": s.force[1], "stiffness": s.stiffness},
+        "model": map,
+    });
+    let mut t = format!("{}\nmap: {}\n", name, map.describe());
+    if let Some(src) = sources {
         t.push_str(src);
         t.push('\n');
     }
+    t.push_str(extra);
     t.push_str(&format!(
         "static ride heights at rest: front {:.2} mm, rear {:.2} mm (c.p. {:.2} mm)\nat rest heights and {:.2} m/s: downforce front {:.1} N, rear {:.1} N; stiffness dD_i/dh_j [[{:.4e}, {:.4e}], [{:.4e}, {:.4e}]] N/m\n",
-        car.static_ride_height[0] * 1e3,
-        car.static_ride_height[1] * 1e3,
-        car.h_cp(car.static_ride_height) * 1e3,
+        static_h[0] * 1e3,
+        static_h[1] * 1e3,
+        h_cp * 1e3,
         r.speed,
         s.force[0],
         s.force[1],
@@ -378,7 +407,7 @@ fn show(a: ShowArgs) -> Result<(), Failure> {
         s.stiffness[1][0],
         s.stiffness[1][1]
     ));
-    print(&t)
+    (json, t)
 }
 
 fn trim_json(sw: &TrimSweep) -> serde_json::Value {
@@ -671,39 +700,47 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
         ));
     }
     for c in &all {
-        t.push_str(&format!("{}:\n", c.label));
-        if c.unstable_at_lowest_speed {
-            t.push_str("  unstable already at the lowest speed\n");
-        }
-        match &c.divergence {
-            Some(d) => t.push_str(&format!(
-                "  divergence speed {:.3} m/s ({} mode)\n",
-                d.speed, d.mode.name
-            )),
-            None => t.push_str("  divergence speed: none in range\n"),
-        }
-        let worst = c
-            .speeds
-            .iter()
-            .map(|x| x.spectral_abscissa)
-            .fold(f64::NEG_INFINITY, f64::max);
-        t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
-        match &c.hopf {
-            Some(h) => t.push_str(&format!(
-                "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {} (heave {:.0} %, pitch {:.0} %, pitch phase {:.0}°)\n",
-                h.speed,
-                h.frequency,
-                h.eigenvalue[0],
-                h.eigenvalue[1],
-                h.mode.name,
-                h.mode.heave * 100.0,
-                h.mode.pitch * 100.0,
-                h.mode.pitch_phase.to_degrees()
-            )),
-            None => t.push_str("  Hopf speed: none in range\n"),
-        }
+        t.push_str(&curve_text(c));
     }
     print(&t)
+}
+
+/// The text of one stability curve: divergence, largest real part, Hopf crossing and its mode
+/// (with its roll share on the full car).
+fn curve_text(c: &StabilityCurve) -> String {
+    let mut t = format!("{}:\n", c.label);
+    if c.unstable_at_lowest_speed {
+        t.push_str("  unstable already at the lowest speed\n");
+    }
+    match &c.divergence {
+        Some(d) => t.push_str(&format!(
+            "  divergence speed {:.3} m/s ({} mode)\n",
+            d.speed, d.mode.name
+        )),
+        None => t.push_str("  divergence speed: none in range\n"),
+    }
+    let worst = c
+        .speeds
+        .iter()
+        .map(|x| x.spectral_abscissa)
+        .fold(f64::NEG_INFINITY, f64::max);
+    t.push_str(&format!("  largest real part over the sweep: {worst:.4} 1/s\n"));
+    match &c.hopf {
+        Some(h) => t.push_str(&format!(
+            "  Hopf speed {:.3} m/s at {:.3} Hz, λ = {:.2e} ± {:.3}i; mode: {} (heave {:.0} %, pitch {:.0} %, {}pitch phase {:.0}°)\n",
+            h.speed,
+            h.frequency,
+            h.eigenvalue[0],
+            h.eigenvalue[1],
+            h.mode.name,
+            h.mode.heave * 100.0,
+            h.mode.pitch * 100.0,
+            h.mode.roll.map_or(String::new(), |r| format!("roll {:.0} %, ", r * 100.0)),
+            h.mode.pitch_phase.to_degrees()
+        )),
+        None => t.push_str("  Hopf speed: none in range\n"),
+    }
+    t
 }
 
 fn parse_pair(text: &str) -> Result<(usize, usize), Failure> {
@@ -724,25 +761,91 @@ fn parse_pair(text: &str) -> Result<(usize, usize), Failure> {
     }
 }
 
-fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
-    let speeds = speed_list(&a.speeds)?;
-    let step = positive("step", &a.step, Dimension::Time)?;
-    let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
-    let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
-    let b = bryson(&a.bryson)?;
-    let (nm, nh) = parse_pair(&a.map_size)?;
-    let off = positive("offset", &a.offset, Dimension::Length)?;
-    let opts = RunOptions {
-        step,
-        duration: dwell,
-        kick: 1e-3,
-    };
-    let axis = if a.map_axis == "spring" {
-        porpoise::MapAxis::Spring
-    } else {
-        porpoise::MapAxis::RideHeight
-    };
-    let (spring_lo, spring_hi) = {
+/// `aero porpoise`'s options, parsed and checked before any work (for either car).
+struct PorpoiseOptions {
+    speeds: Vec<f64>,
+    step: f64,
+    dwell: f64,
+    design_speed: f64,
+    bryson: [f64; 3],
+    map: MapOptions,
+    run: RunOptions,
+    ramp: f64,
+    speed: Option<f64>,
+}
+
+impl PorpoiseOptions {
+    fn parse(a: &PorpoiseArgs) -> Result<Self, Failure> {
+        let speeds = speed_list(&a.speeds)?;
+        let step = positive("step", &a.step, Dimension::Time)?;
+        let dwell = positive("dwell", &a.dwell, Dimension::Time)?;
+        let vd = positive("design-speed", &a.design_speed, Dimension::Speed)?;
+        let b = bryson(&a.bryson)?;
+        let mo = MapOptions::parse(a)?;
+        let opts = RunOptions {
+            step,
+            duration: dwell,
+            kick: 1e-3,
+        };
+        opts.check()?;
+        let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
+        if ramp_t > 0.0 {
+            RunOptions {
+                duration: ramp_t,
+                ..opts
+            }
+            .check()?;
+        }
+        if mo.speeds * mo.values > porpoise::MAX_CELLS {
+            return Err(Failure::input(format!(
+                "--map-size {}: {} cells; at most {} (40 × 40)",
+                a.map_size,
+                mo.speeds * mo.values,
+                porpoise::MAX_CELLS
+            )));
+        }
+        let v_run = a
+            .speed
+            .as_deref()
+            .map(|s| positive("speed", s, Dimension::Speed))
+            .transpose()?;
+        Ok(Self {
+            speeds,
+            step,
+            dwell,
+            design_speed: vd,
+            bryson: b,
+            map: mo,
+            run: opts,
+            ramp: ramp_t,
+            speed: v_run,
+        })
+    }
+}
+
+/// A porpoising map's speeds and values on its second axis.
+type MapGrid = (Vec<f64>, Vec<f64>);
+
+/// The porpoising map's grid: `--map-size` (speeds × values; 0,0: none), `--map-axis`, and the
+/// values on it, `--offset` (ride-height offsets evenly within ±offset) or `--spring-range`
+/// (spring factors log-spaced over the range).
+struct MapOptions {
+    speeds: usize,
+    values: usize,
+    axis: porpoise::MapAxis,
+    offset: f64,
+    spring: (f64, f64),
+}
+
+impl MapOptions {
+    fn parse(a: &PorpoiseArgs) -> Result<Self, Failure> {
+        let (nm, nh) = parse_pair(&a.map_size)?;
+        let off = positive("offset", &a.offset, Dimension::Length)?;
+        let axis = if a.map_axis == "spring" {
+            porpoise::MapAxis::Spring
+        } else {
+            porpoise::MapAxis::RideHeight
+        };
         let v: Vec<f64> = a
             .spring_range
             .split(',')
@@ -754,7 +857,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                     a.spring_range
                 ))
             })?;
-        match v[..] {
+        let spring = match v[..] {
             [lo, hi] if lo > 0.0 && hi > lo && hi.is_finite() => (lo, hi),
             _ => {
                 return Err(Failure::input(format!(
@@ -762,30 +865,71 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                     a.spring_range
                 )));
             }
-        }
-    };
-    opts.check()?;
-    let ramp_t = crate::args::non_negative("ramp", &a.ramp, Dimension::Time)?;
-    if ramp_t > 0.0 {
-        RunOptions {
-            duration: ramp_t,
-            ..opts
-        }
-        .check()?;
+        };
+        Ok(Self {
+            speeds: nm,
+            values: nh,
+            axis,
+            offset: off,
+            spring,
+        })
     }
-    if nm * nh > porpoise::MAX_CELLS {
-        return Err(Failure::input(format!(
-            "--map-size {}: {} cells; at most {} (40 × 40)",
-            a.map_size,
-            nm * nh,
-            porpoise::MAX_CELLS
-        )));
+
+    /// The map's speeds (over the sweep's range) and values, None for 0,0.
+    fn grid(&self, speeds: &[f64]) -> Result<Option<MapGrid>, Failure> {
+        let (nm, nh, off, (spring_lo, spring_hi)) = (self.speeds, self.values, self.offset, self.spring);
+        if nm == 0 {
+            return Ok(None);
+        }
+        let ms: Vec<f64> = speed_grid(speeds[0], speeds[speeds.len() - 1], nm)?;
+        let offs: Vec<f64> = match self.axis {
+            porpoise::MapAxis::RideHeight => (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect(),
+            porpoise::MapAxis::Spring => (0..nh)
+                .map(|j| spring_lo * (spring_hi / spring_lo).powf(j as f64 / (nh - 1) as f64))
+                .collect(),
+        };
+        Ok(Some((ms, offs)))
     }
-    let v_run = a
-        .speed
-        .as_deref()
-        .map(|s| positive("speed", s, Dimension::Speed))
-        .transpose()?;
+
+    /// The map on either car, the active car holding its passive trim (None for 0,0), with a
+    /// progress bar.
+    fn compute<P: rideheight_study::aero::platform::Platform>(
+        &self,
+        car: &P,
+        speeds: &[f64],
+        gains: Option<&FixedGains>,
+        opts: &RunOptions,
+    ) -> Result<Option<Vec<MapCell>>, Failure> {
+        let Some((ms, offs)) = self.grid(speeds)? else {
+            return Ok(None);
+        };
+        let prog = map_progress(&ms, &offs);
+        let r = porpoise::porpoising_map_on(car, &ms, self.axis, &offs, gains, opts, &|k, _| prog.set(k as u64))?;
+        prog.finish();
+        Ok(Some(r))
+    }
+}
+
+fn map_progress(ms: &[f64], offs: &[f64]) -> crate::progress::Progress {
+    crate::progress::Progress::new(
+        "aero porpoise: porpoising map",
+        Some((ms.len() * offs.len()) as u64),
+        true,
+    )
+}
+
+fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
+    let PorpoiseOptions {
+        speeds,
+        step,
+        dwell,
+        design_speed: vd,
+        bryson: b,
+        map: mo,
+        run: opts,
+        ramp: ramp_t,
+        speed: v_run,
+    } = PorpoiseOptions::parse(&a)?;
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
     let act = a.active.parse(&car)?;
@@ -829,22 +973,17 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
             }
         }
     }
-    let map: Option<Vec<MapCell>> = if nm > 0 {
-        let ms: Vec<f64> = speed_grid(speeds[0], speeds[speeds.len() - 1], nm)?;
-        let offs: Vec<f64> = match axis {
-            porpoise::MapAxis::RideHeight => (0..nh).map(|j| -off + 2.0 * off * j as f64 / (nh - 1) as f64).collect(),
-            porpoise::MapAxis::Spring => (0..nh)
-                .map(|j| spring_lo * (spring_hi / spring_lo).powf(j as f64 / (nh - 1) as f64))
-                .collect(),
-        };
-        let prog = crate::progress::Progress::new("aero porpoise: porpoising map", Some((nm * nh) as u64), true);
-        let r = porpoise::porpoising_map_held(&car, &ms, axis, &offs, Some(&g), act.hold, road, &opts, &|k, _| {
-            prog.set(k as u64)
-        })?;
-        prog.finish();
-        Some(r)
-    } else {
-        None
+    let map: Option<Vec<MapCell>> = match mo.grid(&speeds)? {
+        Some((ms, offs)) => {
+            let prog = map_progress(&ms, &offs);
+            let r =
+                porpoise::porpoising_map_held(&car, &ms, mo.axis, &offs, Some(&g), act.hold, road, &opts, &|k, _| {
+                    prog.set(k as u64)
+                })?;
+            prog.finish();
+            Some(r)
+        }
+        None => None,
     };
     let per_speed = |steps: &[SweepStep], dir: &str| -> Vec<serde_json::Value> {
         steps
@@ -931,7 +1070,7 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
                 (format!("active (LQR at {vd:.0} m/s, holding {hold_label})"), &ta),
             ],
             sweeps: vec![("passive".into(), &bp[..]), ("active".into(), &ba[..])],
-            map: map.as_deref().map(|m| (m, axis)),
+            map: map.as_deref().map(|m| (m, mo.axis)),
             ramps: ramps.iter().map(|(l, r)| (l.clone(), r)).collect(),
             summary,
         };

@@ -119,7 +119,7 @@ impl ActiveArgs {
 #[command(after_long_help = concat!(units_help!(), "The non-linear car over a speed trace: the built-in aero lap (--speed-min for 2 s, accelerating to --speed-max over 10 s, 4 s there, braking to --speed-min over 3 s, 5 s there; the built-in lap of `rideheight lap` has no speed trace) or --lap FILE (a lap CSV with a speed column). The active car holds --hold with the feedforward at the current speed, its gains fixed at --design-speed against scheduled on --schedule N design speeds over the trace's range. Prints RMS and peak c.p. ride-height error, lowest ride height, floor-contact and saturation time, and whether the car porpoises, for both. Limits: a step of at most 2 ms, at most 4e6 steps per run.\n\n", out_dir_help!()))]
 pub struct LapArgs {
     #[command(flatten)]
-    common: Common,
+    pub(crate) common: Common,
     #[command(flatten)]
     active: ActiveArgs,
     /// Lowest speed of the built-in trace.

@@ -260,6 +260,6 @@ pub fn stability_curve(
     controller: &dyn Fn(f64) -> AeroLqg,
     label: &str,
 ) -> Result<StabilityCurve, AeroStudyError> {
-    let matrix: &LoopMatrix = &|t: &Trim| controller(t.speed).loop_matrix(car, t);
+    let matrix: &LoopMatrix<Trim> = &|t: &Trim| controller(t.speed).loop_matrix(car, t);
     stability_curve_by(car, sweep, matrix, label)
 }

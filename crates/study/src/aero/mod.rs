@@ -4,17 +4,22 @@
 //! the non-linear car ([`porpoise`]) through the one closed loop of [`held`] (a held set point
 //! with feedforward, integral action), the non-linear lap over a speed trace ([`lap`]), a road
 //! under the car ([`track`]), the local track in the linear analysis ([`local_track`]) and
-//! their pages and figures ([`report`], [`lap_report`], [`contour`]).
+//! their pages and figures ([`report`], [`lap_report`], [`contour`]); the trim, stability and
+//! porpoising studies on the full car too ([`fullcar`]) through what both cars share
+//! ([`platform`]).
 //!
-//! Every study works on a [`rideheight_vehicle::aero::GroundEffectCar`] and refuses work
+//! Every study works on a [`rideheight_vehicle::aero::GroundEffectCar`] (the full-car ones on a
+//! [`rideheight_vehicle::aero::FullGroundEffectCar`]) and refuses work
 //! beyond the limits below before starting.
 
 pub mod contour;
+pub mod fullcar;
 pub mod held;
 pub mod lap;
 pub mod lap_report;
 pub mod local_track;
 pub mod lqg;
+pub mod platform;
 pub mod porpoise;
 pub mod report;
 pub mod schedule;

@@ -30,6 +30,7 @@
 
 use super::AeroStudyError;
 use super::held::{FeedforwardTable, GainLaw, Hold, Loop, LoopEnd};
+use super::platform::{Platform, Rhs, continue_on};
 use super::stability::FixedGains;
 use super::track::Road;
 use rayon::prelude::*;
@@ -687,6 +688,336 @@ pub fn ramp_active(
             "the ramp produced a non-finite ride height at {:.3} m/s (reduce the step)",
             speed(end.steps)
         )));
+    }
+    Ok(out)
+}
+
+// ---------------------------------------------------------------------------------------
+// The same runs on either car ([`Platform`]: the half-car or the full car), the active car
+// holding the passive trim with fixed gains. The half-car's runs above go through the held
+// loop of [`super::held`] (set points, integral action, roads), which is the half-car's only.
+// ---------------------------------------------------------------------------------------
+
+/// [`simulate`] on either car, the trim held by fixed gains (no set point, no integral action, no road) ([`Platform`]): the gains `F` (one row per actuator) act on the
+/// deviation from the trim's state.
+pub fn simulate_on<P: Platform>(
+    car: &P,
+    trim: &P::Trim,
+    gains: Option<&Mat>,
+    x0: &[f64],
+    flow0: FlowState,
+    h: f64,
+    n: usize,
+) -> (Vec<f64>, FlowState, Vec<f64>, [f64; 3]) {
+    let d = car.dynamics(P::speed(trim));
+    let xt = P::state(trim);
+    let dim = d.dim();
+    let m = P::INPUTS;
+    let mut x = x0.to_vec();
+    let mut flow = flow0;
+    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
+    let mut tmp = vec![0.0; dim];
+    let mut hcp = Vec::with_capacity(n);
+    let (mut contact, mut stalled, mut sat) = (0usize, 0usize, 0usize);
+    let control = |x: &[f64]| -> [f64; 4] {
+        let mut u = [0.0; 4];
+        if let Some(f) = gains {
+            for i in 0..m {
+                let mut s = 0.0;
+                for j in 0..dim {
+                    s -= f[(i, j)] * (x[j] - xt[j]);
+                }
+                u[i] = s;
+            }
+        }
+        u
+    };
+    for _ in 0..n {
+        let u = control(&x);
+        if (0..m).any(|i| car.force_limit(i).is_some_and(|l| u[i].abs() >= l)) {
+            sat += 1;
+        }
+        // RK4 with the command held over the step (a zero-order hold at the step).
+        d.rhs(&x, &u[..m], flow, &mut k[0]);
+        for (s, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
+            for i in 0..dim {
+                tmp[i] = x[i] + s * h * k[c - 1][i];
+            }
+            let (_, hi) = k.split_at_mut(c);
+            d.rhs(&tmp, &u[..m], flow, &mut hi[0]);
+        }
+        for i in 0..dim {
+            x[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        }
+        let rh = d.ride_heights(&x);
+        flow = car.map().next_flow(flow, rh);
+        if d.contact(&x, rh) {
+            contact += 1;
+        }
+        if flow == FlowState::Stalled {
+            stalled += 1;
+        }
+        hcp.push(car.h_cp(rh));
+    }
+    let nf = n.max(1) as f64;
+    (
+        x,
+        flow,
+        hcp,
+        [contact as f64 / nf, stalled as f64 / nf, sat as f64 / nf],
+    )
+}
+
+/// The initial state: the trim with heave (the state named `x3` on the half-car, `heave` on
+/// the full car) perturbed by `kick`.
+pub fn kicked_on<P: Platform>(trim: &P::Trim, kick: f64) -> Vec<f64> {
+    let mut x = P::state(trim).to_vec();
+    x[P::HEAVE] += kick;
+    x
+}
+
+/// One constant-speed run from the trim perturbed by `o.kick` (module docs), on either car.
+pub fn run_on<P: Platform>(
+    car: &P,
+    trim: &P::Trim,
+    gains: Option<&FixedGains>,
+    o: &RunOptions,
+) -> Result<(RunResult, Trace), AeroStudyError> {
+    let n = o.check()?;
+    let f = gains.map(|g| gain_matrix_on(car, trim, g)).transpose()?;
+    let (_, _, hcp, fr) = simulate_on(
+        car,
+        trim,
+        f.as_ref(),
+        &kicked_on::<P>(trim, o.kick),
+        P::flow(trim),
+        o.step,
+        n,
+    );
+    let v = P::speed(trim);
+    finite(&hcp, v)?;
+    let keep = (n / 4000).max(1);
+    let trace = Trace {
+        t: (0..n).step_by(keep).map(|i| (i + 1) as f64 * o.step).collect(),
+        h_cp: hcp.iter().step_by(keep).copied().collect(),
+        h: Vec::new(),
+    };
+    Ok((classify(v, &hcp, o.step, fr), trace))
+}
+
+/// The gains over the states of the car at this trim's speed.
+pub fn gain_matrix_on<P: Platform>(car: &P, trim: &P::Trim, g: &FixedGains) -> Result<Mat, AeroStudyError> {
+    Ok(g.over(&car.linear(trim, true)?))
+}
+
+/// The bifurcation diagram: the speeds of `trims` up, then down, each dwell `o.duration`
+/// continuing from the last state (module docs). The first dwell starts from the first trim
+/// perturbed by `o.kick`.
+pub fn bifurcation_on<P: Platform>(
+    car: &P,
+    trims: &[P::Trim],
+    gains: Option<&FixedGains>,
+    o: &RunOptions,
+) -> Result<Vec<SweepStep>, AeroStudyError> {
+    let n = o.check()?;
+    if trims.len() * 2 * n > 50 * MAX_STEPS {
+        return Err(AeroStudyError::Invalid {
+            what: "bifurcation work".into(),
+            value: format!("{} speeds × 2 × {n} steps", trims.len()),
+            allowed: format!("at most {} steps in all", 50 * MAX_STEPS),
+        });
+    }
+    let mut out = Vec::new();
+    let mut x = kicked_on::<P>(&trims[0], o.kick);
+    let mut flow = P::flow(&trims[0]);
+    let order: Vec<(usize, &'static str)> = (0..trims.len())
+        .map(|i| (i, "up"))
+        .chain((0..trims.len()).rev().map(|i| (i, "down")))
+        .collect();
+    for (i, dir) in order {
+        let t = &trims[i];
+        let f = gains.map(|g| gain_matrix_on(car, t, g)).transpose()?;
+        let (xe, fe, hcp, fr) = simulate_on(car, t, f.as_ref(), &x, flow, o.step, n);
+        let v = P::speed(t);
+        finite(&hcp, v)?;
+        out.push(SweepStep {
+            direction: dir,
+            result: classify(v, &hcp, o.step, fr),
+            flow: fe,
+        });
+        x = xe;
+        flow = fe;
+    }
+    Ok(out)
+}
+
+/// The porpoising map over `speeds` × `values` on `axis` (offsets of both static ride heights,
+/// or factors on both passive springs), passive and, with `gains`, active (designed once, on
+/// the car itself); cells in parallel. A cell whose car has no trim at its speed (the
+/// continuation fails) is left `None`. On either car ([`Platform::varied`]).
+pub fn porpoising_map_on<P: Platform>(
+    car: &P,
+    speeds: &[f64],
+    axis: MapAxis,
+    offsets: &[f64],
+    gains: Option<&FixedGains>,
+    o: &RunOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<MapCell>, AeroStudyError> {
+    let n = o.check()?;
+    let cells = speeds.len() * offsets.len();
+    if cells > MAX_CELLS {
+        return Err(AeroStudyError::Invalid {
+            what: "porpoising map".into(),
+            value: format!("{} speeds × {} values = {cells} cells", speeds.len(), offsets.len()),
+            allowed: format!("at most {MAX_CELLS} cells (40 × 40)"),
+        });
+    }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let jobs: Vec<(usize, usize)> = (0..offsets.len())
+        .flat_map(|j| (0..speeds.len()).map(move |i| (i, j)))
+        .collect();
+    let out: Vec<Result<MapCell, AeroStudyError>> = jobs
+        .par_iter()
+        .map(|&(i, j)| {
+            let (offset, factor) = match axis {
+                MapAxis::RideHeight => (offsets[j], 1.0),
+                MapAxis::Spring => (0.0, offsets[j]),
+            };
+            let c = car.varied(offset, factor);
+            let rest = c.rest()?;
+            let trim = continue_on(&c, &rest, speeds[i]).ok();
+            let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
+                let Some(t) = &trim else { return Ok(None) };
+                let f = g.map(|g| gain_matrix_on(&c, t, g)).transpose()?;
+                let (_, _, hcp, fr) = simulate_on(&c, t, f.as_ref(), &kicked_on::<P>(t, o.kick), P::flow(t), o.step, n);
+                finite(&hcp, P::speed(t))?;
+                Ok(Some(classify(P::speed(t), &hcp, o.step, fr)))
+            };
+            let cell = MapCell {
+                speed: speeds[i],
+                axis_value: offsets[j],
+                spring_factor: factor,
+                ride_height_offset: offset,
+                static_ride_height_cp: c.h_cp(c.static_ride_height()),
+                passive: go(None)?,
+                active: match gains {
+                    Some(g) => go(Some(g))?,
+                    None => None,
+                },
+            };
+            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            progress(k, cells);
+            Ok(cell)
+        })
+        .collect();
+    out.into_iter().collect()
+}
+
+/// The car over a speed ramp: the speed moves linearly from the first to the last trim of
+/// `trims` (increasing or decreasing, by continuation; at least two) over `duration`, the
+/// equations of [`rideheight_vehicle::aero::dynamics::Dynamics`] (or the full car's) rebuilt at every step's speed (the downforce's dynamic pressure
+/// and lag follow it), from the first trim perturbed by `kick`. The active car holds the
+/// passive trim interpolated linearly between the neighbouring trims of the list, with the
+/// fixed gains. RK4 at `step`, the speed held over a step.
+pub fn ramp_on<P: Platform>(
+    car: &P,
+    trims: &[P::Trim],
+    gains: Option<&FixedGains>,
+    duration: f64,
+    step: f64,
+    kick: f64,
+) -> Result<RampRun, AeroStudyError> {
+    let o = RunOptions { step, duration, kick };
+    let n = o.check()?;
+    if trims.len() < 2 {
+        return Err(AeroStudyError::Invalid {
+            what: "ramp".into(),
+            value: format!("{} trims", trims.len()),
+            allowed: "two or more trims".into(),
+        });
+    }
+    let (v0, v1) = (P::speed(&trims[0]), P::speed(&trims[trims.len() - 1]));
+    let f = gains.map(|g| gain_matrix_on(car, &trims[0], g)).transpose()?;
+    let dim = P::state(&trims[0]).len();
+    let m = P::INPUTS;
+    let mut x = kicked_on::<P>(&trims[0], kick);
+    let mut flow = P::flow(&trims[0]);
+    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
+    let mut tmp = vec![0.0; dim];
+    let keep = (n / 4000).max(1);
+    let mut out = RampRun {
+        t: Vec::new(),
+        speed: Vec::new(),
+        h_cp: Vec::new(),
+        envelope: Vec::new(),
+    };
+    let win = (0.5 / step).round().max(1.0) as usize;
+    let (mut lo, mut hi, mut vsum, mut cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+    let setpoint = |v: f64| -> Vec<f64> {
+        let i = trims
+            .windows(2)
+            .position(|w| (P::speed(&w[0]) - v) * (P::speed(&w[1]) - v) <= 0.0)
+            .unwrap_or(trims.len() - 2);
+        let (a, b) = (&trims[i], &trims[i + 1]);
+        let (va, vb) = (P::speed(a), P::speed(b));
+        let s = if vb == va {
+            0.0
+        } else {
+            ((v - va) / (vb - va)).clamp(0.0, 1.0)
+        };
+        P::state(a)
+            .iter()
+            .zip(P::state(b))
+            .map(|(p, q)| p + s * (q - p))
+            .collect()
+    };
+    for i in 0..n {
+        let v = v0 + (v1 - v0) * (i as f64 + 0.5) / n as f64;
+        let d = car.dynamics(v);
+        let u = match &f {
+            Some(f) => {
+                let xs = setpoint(v);
+                let mut u = [0.0; 4];
+                for r in 0..m {
+                    u[r] = -(0..dim).map(|j| f[(r, j)] * (x[j] - xs[j])).sum::<f64>();
+                }
+                u
+            }
+            None => [0.0; 4],
+        };
+        d.rhs(&x, &u[..m], flow, &mut k[0]);
+        for (sc, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
+            for j in 0..dim {
+                tmp[j] = x[j] + sc * step * k[c - 1][j];
+            }
+            let (_, hi_k) = k.split_at_mut(c);
+            d.rhs(&tmp, &u[..m], flow, &mut hi_k[0]);
+        }
+        for j in 0..dim {
+            x[j] += step / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+        }
+        let rh = d.ride_heights(&x);
+        flow = car.map().next_flow(flow, rh);
+        let h = car.h_cp(rh);
+        if !h.is_finite() {
+            return Err(AeroStudyError::Unresolved(format!(
+                "the ramp produced a non-finite ride height at {v:.3} m/s (reduce the step)"
+            )));
+        }
+        if i % keep == 0 {
+            out.t.push((i + 1) as f64 * step);
+            out.speed.push(v);
+            out.h_cp.push(h);
+        }
+        lo = lo.min(h);
+        hi = hi.max(h);
+        vsum += v;
+        cnt += 1;
+        if cnt == win {
+            out.envelope.push((vsum / cnt as f64, hi - lo));
+            (lo, hi, vsum, cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
+        }
     }
     Ok(out)
 }
