@@ -48,6 +48,49 @@ const PAGES: &[(&[&str], &str)] = &[
         &["analyze", "--car", "builtin:march-83c-active-full", "--road", "iso:C"],
         "fullcar.html",
     ),
+    (&["aero", "show"], "aero-show.html"),
+    (&["aero", "trim", "--points", "12", "--hold", "rest"], "aero-trim.html"),
+    (
+        &[
+            "aero",
+            "stability",
+            "--points",
+            "20",
+            "--controller",
+            "lqg",
+            "--schedule",
+            "3",
+        ],
+        "aero-stability.html",
+    ),
+    (
+        &[
+            "aero",
+            "porpoise",
+            "--points",
+            "6",
+            "--dwell",
+            "2 s",
+            "--map-size",
+            "4,3",
+            "--ramp",
+            "4 s",
+        ],
+        "aero-porpoise.html",
+    ),
+    (&["aero", "road"], "aero-road.html"),
+    (&["aero", "lap"], "aero-lap.html"),
+    (
+        &[
+            "aero",
+            "stability",
+            "--car",
+            "builtin:ground-effect-full",
+            "--points",
+            "12",
+        ],
+        "aero-stability.html",
+    ),
 ];
 
 /// Writes every page into `root` and returns their paths.
