@@ -525,6 +525,24 @@ fn curves(
     Ok((p, g, act))
 }
 
+/// Writes the schedule `s` for the embedded controller into `dest`, only if its check `c` on
+/// the grid found every frozen-speed loop asymptotically stable (else exit 3, nothing written).
+fn export_schedule(
+    dest: &rideheight_study::output::Destination,
+    s: &Schedule,
+    c: &StabilityCurve,
+) -> Result<(), Failure> {
+    if let Some(w) = c.speeds.iter().find(|x| !(x.spectral_abscissa < 0.0)) {
+        return Err(Failure::uncertified(format!(
+            "--export: the scheduled loop is not stable at {:.3} m/s (largest real part {:.4} 1/s); nothing was written (more design speeds with --schedule, or a narrower speed range)",
+            w.speed, w.spectral_abscissa
+        )));
+    }
+    let dir = write_dir(dest, |pth| s.write(pth))?;
+    eprintln!("wrote {}", dir.join("schedule.rs").display());
+    Ok(())
+}
+
 /// The LQG of `rideheight_study::aero::lqg` fixed at `design_speed` over the sweep, and,
 /// with `schedule ≥ 2`, scheduled on that many design speeds: the fixed curve, the designs
 /// (JSON: design speeds, sensors, the regulator's and filter's largest real parts) and the
@@ -660,19 +678,8 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
                 .fold(f64::NEG_INFINITY, f64::max)
         );
     }
-    if let (Some(_), Some((_, Some(_), c))) = (&export, &sched) {
-        // Never export a schedule whose check failed: the worst frozen-speed loop must be
-        // asymptotically stable on the whole grid.
-        if let Some(w) = c.speeds.iter().find(|x| !(x.spectral_abscissa < 0.0)) {
-            return Err(Failure::uncertified(format!(
-                "--export: the scheduled loop is not stable at {:.3} m/s (largest real part {:.4} 1/s); nothing was written (more design speeds with --schedule, or a narrower speed range)",
-                w.speed, w.spectral_abscissa
-            )));
-        }
-    }
-    if let (Some(e), Some((_, Some(sc), _))) = (&export, &sched) {
-        let dir = write_dir(e, |pth| sc.write(pth))?;
-        eprintln!("wrote {}", dir.join("schedule.rs").display());
+    if let (Some(e), Some((_, Some(sc), c))) = (&export, &sched) {
+        export_schedule(e, sc, c)?;
     }
     let mut all: Vec<&StabilityCurve> = vec![&p, &act];
     if let Some((_, _, c)) = &sched {

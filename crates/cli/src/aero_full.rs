@@ -2,9 +2,8 @@
 //! ([`rideheight_vehicle::aero::FullGroundEffectCar`]: `--car builtin:ground-effect-full` or a
 //! full-car file with an `[aero]` table). The same options and JSON field names as the
 //! half-car's, with roll and the corners' ride heights added; the passive car and the active
-//! car with fixed gains ([`design_at`]). What the full car does not have (the scheduled gains,
-//! the held trim, `aero road`) is refused
-//! by name with exit code 2. The pages of `--out` are the
+//! car with fixed gains ([`design_at`]) or gains scheduled on speed. What the full car does not
+//! have (the held loop, the LQG, `aero road`, `aero lap`) is refused by name with exit code 2. The pages of `--out` are the
 //! half-car's, drawn from the full car's results; their map figures from the car's axles
 //! ([`FullGroundEffectCar::axle_view`]).
 
@@ -17,7 +16,9 @@ use rideheight_study::aero::fullcar::{FullTrimSweep, design_at, stability_curve,
 use rideheight_study::aero::platform::{Platform, continue_on};
 use rideheight_study::aero::porpoise::{self, MapCell, SweepStep};
 use rideheight_study::aero::report;
-use rideheight_study::aero::stability::{DesignModel, FixedGains};
+use rideheight_study::aero::schedule::Schedule;
+use rideheight_study::aero::speed_grid;
+use rideheight_study::aero::stability::{DesignModel, FixedGains, StabilityCurve};
 use rideheight_vehicle::aero::grid::GridMap;
 use rideheight_vehicle::aero::{AeroMap, FullGroundEffectCar};
 use rideheight_vehicle::units::Dimension;
@@ -61,9 +62,6 @@ fn load(c: &Common) -> Result<FullGroundEffectCar, Failure> {
 fn refused(flag: &str, why: &str) -> Failure {
     Failure::input(format!("{flag}: not available on a full car ({why})"))
 }
-
-const FIXED: &str =
-    "the full car's active car is the LQR at one design speed with its gains fixed; the schedule is the half-car's";
 
 /// The active full car's gains: the LQR at `design_speed` on `model` ([`design_at`]).
 fn design(
@@ -234,13 +232,17 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
             "the aero LQG is the half-car's (its estimator's sensor rows are the half-car's); the full car takes full-state feedback",
         ));
     }
-    if a.schedule != 0 {
-        return Err(refused(&format!("--schedule {}", a.schedule), FIXED));
+    if a.schedule == 1 || a.schedule > 50 {
+        return Err(Failure::input(format!(
+            "--schedule {}: 0 (no schedule) or 2 to 50 design speeds",
+            a.schedule
+        )));
     }
-    if a.export.is_some() {
-        return Err(refused("--export", FIXED));
+    if a.export.is_some() && a.schedule < 2 {
+        return Err(Failure::input("--export needs --schedule N (2 to 50 design speeds)"));
     }
     let dest = dest(&a.common)?;
+    let export = a.export.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load(&a.common)?;
     let prog = crate::progress::Progress::new(
         "aero stability (full car): trims, eigenvalues, crossings",
@@ -256,6 +258,14 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
         Some(&g),
         &format!("active (LQR at {vd:.1} m/s, fixed gains)"),
     )?;
+    let sched = if a.schedule >= 2 {
+        let ds = speed_grid(speeds[0], speeds[speeds.len() - 1], a.schedule)?;
+        let s = Schedule::design_full(&car, &ds, b, model)?;
+        let c = s.check_full(&car, &sw)?;
+        Some((s, c))
+    } else {
+        None
+    };
     prog.finish();
     let mut json = curve_json(&p);
     json["units"] = json!({"speed": "m/s", "eigenvalues": "[re (1/s), im (rad/s)]", "hopf_frequency": "Hz"});
@@ -263,9 +273,18 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
     json["active"]["gains"] = serde_json::to_value(&g).expect("serializable");
     json["active"]["design_model"] = json!(model);
     json["trim_stopped"] = json!(sw.stopped);
+    let mut all: Vec<&StabilityCurve> = vec![&p, &act];
+    if let Some((s, c)) = &sched {
+        json["scheduled"] = curve_json(c);
+        json["scheduled"]["schedule"] = serde_json::to_value(s).expect("serializable");
+        all.push(c);
+    }
+    if let (Some(e), Some((s, c))) = (&export, &sched) {
+        super::export_schedule(e, s, c)?;
+    }
     if let Some(d) = &dest {
         let dir = write_dir(d, |pth| {
-            report::write_stability_noted(&car.axle_view(), &[&p, &act], &json, pth, &notes(&car))
+            report::write_stability_noted(&car.axle_view(), &all, &json, pth, &notes(&car))
         })?;
         eprintln!("wrote {}", dir.join("aero-stability.html").display());
     }
@@ -280,7 +299,7 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
         speeds[speeds.len() - 1],
         speeds.len(),
     );
-    for c in [&p, &act] {
+    for c in all {
         t.push_str(&curve_text(c));
     }
     print(&t)

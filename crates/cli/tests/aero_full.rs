@@ -164,12 +164,60 @@ fn a_full_car_file_with_an_aero_table_runs() {
     assert_eq!(o.status.code(), Some(2));
 }
 
+/// `--schedule N --export DIR` on the full car: the schedule is checked on the grid and
+/// written with the four corners' inputs.
+#[test]
+fn the_full_cars_schedule_is_checked_and_exported() {
+    let dir = tempfile::tempdir().unwrap();
+    let e = dir.path().join("sched");
+    let o = bin()
+        .args([
+            "aero",
+            "stability",
+            "--car",
+            FULL,
+            "--points",
+            "14",
+            "--speed-max",
+            "140 m/s",
+        ])
+        .args([
+            "--design-model",
+            "lagged",
+            "--design-speed",
+            "30 m/s",
+            "--schedule",
+            "3",
+            "--json",
+            "--export",
+        ])
+        .arg(&e)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        j["active"]["hopf_speed"].as_f64().is_some_and(|v| v < 140.0),
+        "{}",
+        j["active"]["hopf_speed"]
+    );
+    assert!(j["scheduled"]["hopf_speed"].is_null());
+    let rs = std::fs::read_to_string(e.join("schedule.rs")).unwrap();
+    assert!(
+        rs.contains("SpeedSchedule<3, 4, 20>") && rs.contains("roll_rate"),
+        "{rs}"
+    );
+}
+
 #[test]
 fn options_without_meaning_on_the_full_car_are_refused_by_name() {
     for (args, flag) in [
         (vec!["aero", "trim", "--hold", "rest"], "--hold"),
-        (vec!["aero", "stability", "--schedule", "3"], "--schedule"),
+        (vec!["aero", "stability", "--controller", "lqg"], "--controller lqg"),
+        (vec!["aero", "porpoise", "--hold", "rest"], "--hold"),
+        (vec!["aero", "porpoise", "--road", "iso:C"], "--road"),
         (vec!["aero", "road"], "aero road"),
+        (vec!["aero", "lap"], "aero lap"),
     ] {
         let o = bin().args(&args).args(["--car", FULL]).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}");

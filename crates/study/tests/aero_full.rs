@@ -235,3 +235,44 @@ fn the_symmetric_full_cars_porpoising_map_is_the_half_cars() {
     }
     assert!(porpoising >= 1, "{mh:?}");
 }
+
+/// Gains scheduled on speed on the full car: three lagged designs keep every frozen-speed loop
+/// of the symmetric full car stable over 10–140 m/s where the design fixed at 30 m/s reaches
+/// the half-car's Hopf speed; the schedule's worst loop is the half-car schedule's (its modes
+/// are the half-car's and the roll modes, which the schedule holds too), and the exported
+/// table holds four inputs.
+#[test]
+fn scheduled_gains_on_the_full_car() {
+    use rideheight_study::aero::fullcar::{design_at, stability_curve_with};
+    use rideheight_study::aero::schedule::Schedule;
+    use rideheight_study::aero::stability::{DEFAULT_BRYSON, DesignModel};
+    let half = GroundEffectCar::ground_effect();
+    let full = FullGroundEffectCar::ground_effect();
+    let speeds = speed_grid(10.0, 140.0, 27).unwrap();
+    let fs = full_sweep(&full, &speeds).unwrap();
+    let ds = [10.0, 75.0, 140.0];
+    let s = Schedule::design_full(&full, &ds, DEFAULT_BRYSON, DesignModel::Lagged).unwrap();
+    let c = s.check_full(&full, &fs).unwrap();
+    let worst = |c: &rideheight_study::aero::stability::StabilityCurve| {
+        c.speeds
+            .iter()
+            .map(|x| x.spectral_abscissa)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    assert!(worst(&c) < 0.0 && c.hopf.is_none() && c.divergence.is_none());
+    let sh = Schedule::design(&half, &ds, DEFAULT_BRYSON, DesignModel::Lagged).unwrap();
+    let ch = sh.check(&half, &trim_sweep(&half, &speeds).unwrap()).unwrap();
+    assert!(
+        (worst(&c) - worst(&ch)).abs() <= 1e-5 * worst(&ch).abs(),
+        "{} vs {}",
+        worst(&c),
+        worst(&ch)
+    );
+    let t30 = continue_on(&full, &full.rest().unwrap(), 30.0).unwrap();
+    let g30 = design_at(&full, &t30, DEFAULT_BRYSON, DesignModel::Lagged).unwrap();
+    let fixed = stability_curve_with(&full, &fs, Some(&g30), "fixed").unwrap();
+    let h = fixed.hopf_speed().expect("the fixed design loses stability in range");
+    assert!((125.0..140.0).contains(&h), "{h}");
+    assert_eq!(s.inputs().len(), 4);
+    assert!(s.json().contains("front-left actuator force command (N)"));
+}

@@ -7,10 +7,11 @@
 //! frozen-parameter design and its checks).
 
 use super::AeroStudyError;
+use super::platform::{Platform, continue_on};
 use super::stability::{DesignModel, FixedGains, StabilityCurve, design_at, stability_curve_with};
-use super::trim::{TrimSweep, continue_to};
+use super::trim::TrimSweep;
+use rideheight_vehicle::aero::FullGroundEffectCar;
 use rideheight_vehicle::aero::GroundEffectCar;
-use rideheight_vehicle::aero::trim::Trim;
 use serde::Serialize;
 
 /// A schedule: the design speeds and their gains.
@@ -52,6 +53,43 @@ impl Schedule {
         }
     }
 
+    /// The schedule of the full car: [`super::fullcar::design_at`] at each of `speeds`.
+    pub fn design_full(
+        car: &FullGroundEffectCar,
+        speeds: &[f64],
+        bryson: [f64; 3],
+        model: DesignModel,
+    ) -> Result<Self, AeroStudyError> {
+        Ok(Self {
+            points: at_design_speeds(car, speeds, |t| super::fullcar::design_at(car, t, bryson, model))?,
+        })
+    }
+
+    /// [`Schedule::check`] on the full car.
+    pub fn check_full(
+        &self,
+        car: &FullGroundEffectCar,
+        sweep: &super::fullcar::FullTrimSweep,
+    ) -> Result<StabilityCurve, AeroStudyError> {
+        let label = format!("scheduled ({} design speeds)", self.points.len());
+        let trims: Vec<_> = sweep.points.iter().map(|p| &p.trim).collect();
+        super::stability::stability_over(car, &trims, &|v| Some(self.at(v)), &label)
+    }
+
+    /// The inputs the gains' rows command: the half-car's two axles or the full car's four
+    /// corners (by the number of rows).
+    pub fn inputs(&self) -> Vec<String> {
+        let names: &[&str] = if self.points[0].gains.len() == 4 {
+            &["front-left", "front-right", "rear-left", "rear-right"]
+        } else {
+            &["front", "rear"]
+        };
+        names
+            .iter()
+            .map(|n| format!("{n} actuator force command (N)"))
+            .collect()
+    }
+
     /// The frozen-speed closed loops of the schedule over the trims of `sweep` (a fine grid).
     pub fn check(&self, car: &GroundEffectCar, sweep: &TrimSweep) -> Result<StabilityCurve, AeroStudyError> {
         let label = format!("scheduled ({} design speeds)", self.points.len());
@@ -60,11 +98,11 @@ impl Schedule {
 }
 
 /// `design(trim)` at the trim of each of `speeds` (two or more, increasing), the trims by
-/// continuation in speed from rest.
-pub fn at_design_speeds<T>(
-    car: &GroundEffectCar,
+/// continuation in speed from rest, on either car.
+pub fn at_design_speeds<P: Platform, T>(
+    car: &P,
     speeds: &[f64],
-    design: impl Fn(&Trim) -> Result<T, AeroStudyError>,
+    design: impl Fn(&P::Trim) -> Result<T, AeroStudyError>,
 ) -> Result<Vec<T>, AeroStudyError> {
     if speeds.len() < 2 || speeds.windows(2).any(|w| !(w[1] > w[0])) {
         return Err(AeroStudyError::Invalid {
@@ -73,10 +111,10 @@ pub fn at_design_speeds<T>(
             allowed: "two or more increasing speeds".into(),
         });
     }
-    let mut t = rideheight_vehicle::aero::trim::trim(car, 0.0, [0.0; 2], [0.0; 4])?;
+    let mut t = car.rest()?;
     let mut points = Vec::with_capacity(speeds.len());
     for &v in speeds {
-        t = continue_to(car, &t, v, [0.0; 2])?;
+        t = continue_on(car, &t, v)?;
         points.push(design(&t)?);
     }
     Ok(points)
@@ -118,7 +156,7 @@ impl Schedule {
             "//! Gains scheduled on speed, written by `rideheight aero stability --schedule N --export DIR`.\n//! u = -K(V)·x, K interpolated linearly in the measured speed V (m/s) between the design\n//! speeds, held beyond the ends (rideheight_controller::schedule).\n",
         );
         o.push_str(&format!("//! States (x, in order): {}\n", self.states().join(", ")));
-        o.push_str("//! Inputs (u, in order): front, rear actuator force command (N).\n\n");
+        o.push_str(&format!("//! Inputs (u, in order): {}.\n\n", self.inputs().join(", ")));
         o.push_str(&format!(
             "/// The schedule: {s} design speeds, {m} inputs, {n} states.\npub const SCHEDULE: rideheight_controller::schedule::SpeedSchedule<{s}, {m}, {n}> = rideheight_controller::schedule::SpeedSchedule {{\n    speeds: [{}],\n    gains: [\n",
             self.points.iter().map(|p| num(p.design_speed)).collect::<Vec<_>>().join(", ")
@@ -170,7 +208,7 @@ impl Schedule {
             "interpolation": "linear in the measured speed between design speeds, held beyond the ends; u = -K(V) x",
             "units": {"speeds": "m/s", "gains": "N per state unit"},
             "states": self.states(),
-            "inputs": ["front actuator force command (N)", "rear actuator force command (N)"],
+            "inputs": self.inputs(),
             "speeds": self.points.iter().map(|p| p.design_speed).collect::<Vec<_>>(),
             "gains": self.points.iter().map(|p| &p.gains).collect::<Vec<_>>(),
         }))
