@@ -503,76 +503,32 @@ pub fn porpoising_map_held(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<MapCell>, AeroStudyError> {
     let n = o.check()?;
-    let cells = speeds.len() * offsets.len();
-    if cells > MAX_CELLS {
-        return Err(AeroStudyError::Invalid {
-            what: "porpoising map".into(),
-            value: format!("{} speeds × {} values = {cells} cells", speeds.len(), offsets.len()),
-            allowed: format!("at most {MAX_CELLS} cells (40 × 40)"),
+    map_cells(car, speeds, axis, offsets, gains, progress, &|c, t, offset, g| {
+        let cell_hold = match hold {
+            Hold::SetPoint(h) => Hold::SetPoint(h.map(|x| x + offset)),
+            other => other,
+        };
+        let a = g.map(|g| Active {
+            gains: g,
+            hold: cell_hold,
+            controller: None,
         });
-    }
-    let done = std::sync::atomic::AtomicUsize::new(0);
-    let jobs: Vec<(usize, usize)> = (0..offsets.len())
-        .flat_map(|j| (0..speeds.len()).map(move |i| (i, j)))
-        .collect();
-    let out: Vec<Result<MapCell, AeroStudyError>> = jobs
-        .par_iter()
-        .map(|&(i, j)| {
-            let mut c = car.clone();
-            let (offset, factor) = match axis {
-                MapAxis::RideHeight => (offsets[j], 1.0),
-                MapAxis::Spring => (0.0, offsets[j]),
-            };
-            c.static_ride_height = car.static_ride_height.map(|h| h + offset);
-            c.car.k_sf *= factor;
-            c.car.k_sr *= factor;
-            let rest = rideheight_vehicle::aero::trim::trim(&c, 0.0, [0.0; 2], [0.0; 4])?;
-            let trim = super::trim::continue_to(&c, &rest, speeds[i], [0.0; 2]).ok();
-            let cell_hold = match hold {
-                Hold::SetPoint(h) => Hold::SetPoint(h.map(|x| x + offset)),
-                other => other,
-            };
-            let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
-                let Some(t) = &trim else { return Ok(None) };
-                let a = g.map(|g| Active {
-                    gains: g,
-                    hold: cell_hold,
-                    controller: None,
-                });
-                let (table, law) = reference_and_law(&c, t, a.as_ref())?;
-                let s = &table.trims[0];
-                let (_, hcp, fr) = simulate_law(
-                    &c,
-                    &table,
-                    law.as_ref(),
-                    road,
-                    &kicked(s, o.kick),
-                    [0.0; 2],
-                    s.flow,
-                    o.step,
-                    n,
-                );
-                finite(&hcp, t.speed)?;
-                Ok(Some(classify(t.speed, &hcp, o.step, fr)))
-            };
-            let cell = MapCell {
-                speed: speeds[i],
-                axis_value: offsets[j],
-                spring_factor: factor,
-                ride_height_offset: offset,
-                static_ride_height_cp: c.h_cp(c.static_ride_height),
-                passive: go(None)?,
-                active: match gains {
-                    Some(g) => go(Some(g))?,
-                    None => None,
-                },
-            };
-            let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
-            progress(k, cells);
-            Ok(cell)
-        })
-        .collect();
-    out.into_iter().collect()
+        let (table, law) = reference_and_law(c, t, a.as_ref())?;
+        let s = &table.trims[0];
+        let (_, hcp, fr) = simulate_law(
+            c,
+            &table,
+            law.as_ref(),
+            road,
+            &kicked(s, o.kick),
+            [0.0; 2],
+            s.flow,
+            o.step,
+            n,
+        );
+        finite(&hcp, t.speed)?;
+        Ok(classify(t.speed, &hcp, o.step, fr))
+    })
 }
 
 /// A run over a speed ramp.
@@ -865,6 +821,31 @@ pub fn porpoising_map_on<P: Platform>(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<MapCell>, AeroStudyError> {
     let n = o.check()?;
+    map_cells(car, speeds, axis, offsets, gains, progress, &|c, t, _, g| {
+        let f = g.map(|g| gain_matrix_on(c, t, g)).transpose()?;
+        let (_, _, hcp, fr) = simulate_on(c, t, f.as_ref(), &kicked_on::<P>(t, o.kick), P::flow(t), o.step, n);
+        finite(&hcp, P::speed(t))?;
+        Ok(classify(P::speed(t), &hcp, o.step, fr))
+    })
+}
+
+/// One cell's run: the cell's car, its passive trim, the cell's ride-height offset and the
+/// gains (None: passive).
+type CellRun<'a, P> =
+    dyn Fn(&P, &<P as Platform>::Trim, f64, Option<&FixedGains>) -> Result<RunResult, AeroStudyError> + Sync + 'a;
+
+/// The porpoising map's cells over `speeds` × `offsets` on `axis`, in parallel: each cell's car
+/// ([`Platform::varied`]), its trim by continuation from rest (a cell without one is left
+/// `None`), and `run` passive and, with `gains`, active.
+fn map_cells<P: Platform>(
+    car: &P,
+    speeds: &[f64],
+    axis: MapAxis,
+    offsets: &[f64],
+    gains: Option<&FixedGains>,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    run: &CellRun<P>,
+) -> Result<Vec<MapCell>, AeroStudyError> {
     let cells = speeds.len() * offsets.len();
     if cells > MAX_CELLS {
         return Err(AeroStudyError::Invalid {
@@ -889,10 +870,7 @@ pub fn porpoising_map_on<P: Platform>(
             let trim = continue_on(&c, &rest, speeds[i]).ok();
             let go = |g: Option<&FixedGains>| -> Result<Option<RunResult>, AeroStudyError> {
                 let Some(t) = &trim else { return Ok(None) };
-                let f = g.map(|g| gain_matrix_on(&c, t, g)).transpose()?;
-                let (_, _, hcp, fr) = simulate_on(&c, t, f.as_ref(), &kicked_on::<P>(t, o.kick), P::flow(t), o.step, n);
-                finite(&hcp, P::speed(t))?;
-                Ok(Some(classify(P::speed(t), &hcp, o.step, fr)))
+                run(&c, t, offset, g).map(Some)
             };
             let cell = MapCell {
                 speed: speeds[i],
