@@ -404,39 +404,56 @@ pub fn bifurcation_active(
     road: Option<&Road>,
     o: &RunOptions,
 ) -> Result<Vec<SweepStep>, AeroStudyError> {
-    let n = o.check()?;
-    if trims.len() * 2 * n > 50 * MAX_STEPS {
-        return Err(AeroStudyError::Invalid {
-            what: "bifurcation work".into(),
-            value: format!("{} speeds × 2 × {n} steps", trims.len()),
-            allowed: format!("at most {} steps in all", 50 * MAX_STEPS),
-        });
-    }
+    let n = bifurcation_steps(trims.len(), o)?;
     let laws = trims
         .iter()
         .map(|t| reference_and_law(car, t, active))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut out = Vec::new();
     let first = &laws[0].0.trims[0];
-    let mut x = kicked(first, o.kick);
-    let mut xi = [0.0; 2];
-    let mut flow = first.flow;
-    let order: Vec<(usize, &'static str)> = (0..trims.len())
-        .map(|i| (i, "up"))
-        .chain((0..trims.len()).rev().map(|i| (i, "down")))
-        .collect();
-    for (i, dir) in order {
+    let start = (kicked(first, o.kick), [0.0; 2], first.flow);
+    up_and_down(trims.len(), start, |i, (x, xi, flow)| {
         let (table, law) = &laws[i];
         let (end, hcp, fr) = simulate_law(car, table, law.as_ref(), road, &x, xi, flow, o.step, n);
         finite(&hcp, trims[i].speed)?;
+        let result = classify(trims[i].speed, &hcp, o.step, fr);
+        Ok((result, end.flow, (end.x, end.xi, end.flow)))
+    })
+}
+
+/// The steps per dwell of a bifurcation sweep over `speeds` speeds, its work checked first.
+fn bifurcation_steps(speeds: usize, o: &RunOptions) -> Result<usize, AeroStudyError> {
+    let n = o.check()?;
+    if speeds * 2 * n > 50 * MAX_STEPS {
+        return Err(AeroStudyError::Invalid {
+            what: "bifurcation work".into(),
+            value: format!("{speeds} speeds × 2 × {n} steps"),
+            allowed: format!("at most {} steps in all", 50 * MAX_STEPS),
+        });
+    }
+    Ok(n)
+}
+
+/// The dwells of a bifurcation sweep: speeds `0 … count−1` up, then down, each `dwell(i,
+/// state)` continuing from the last one's end state (`start` first), giving its result, the
+/// flow at its end and the state to continue from.
+fn up_and_down<S>(
+    count: usize,
+    start: S,
+    mut dwell: impl FnMut(usize, S) -> Result<(RunResult, FlowState, S), AeroStudyError>,
+) -> Result<Vec<SweepStep>, AeroStudyError> {
+    let order = (0..count)
+        .map(|i| (i, "up"))
+        .chain((0..count).rev().map(|i| (i, "down")));
+    let mut out = Vec::with_capacity(2 * count);
+    let mut state = start;
+    for (i, dir) in order {
+        let (result, flow, next) = dwell(i, state)?;
         out.push(SweepStep {
             direction: dir,
-            result: classify(trims[i].speed, &hcp, o.step, fr),
-            flow: end.flow,
+            result,
+            flow,
         });
-        x = end.x;
-        xi = end.xi;
-        flow = end.flow;
+        state = next;
     }
     Ok(out)
 }
@@ -775,36 +792,16 @@ pub fn bifurcation_on<P: Platform>(
     gains: Option<&FixedGains>,
     o: &RunOptions,
 ) -> Result<Vec<SweepStep>, AeroStudyError> {
-    let n = o.check()?;
-    if trims.len() * 2 * n > 50 * MAX_STEPS {
-        return Err(AeroStudyError::Invalid {
-            what: "bifurcation work".into(),
-            value: format!("{} speeds × 2 × {n} steps", trims.len()),
-            allowed: format!("at most {} steps in all", 50 * MAX_STEPS),
-        });
-    }
-    let mut out = Vec::new();
-    let mut x = kicked_on::<P>(&trims[0], o.kick);
-    let mut flow = P::flow(&trims[0]);
-    let order: Vec<(usize, &'static str)> = (0..trims.len())
-        .map(|i| (i, "up"))
-        .chain((0..trims.len()).rev().map(|i| (i, "down")))
-        .collect();
-    for (i, dir) in order {
+    let n = bifurcation_steps(trims.len(), o)?;
+    let start = (kicked_on::<P>(&trims[0], o.kick), P::flow(&trims[0]));
+    up_and_down(trims.len(), start, |i, (x, flow)| {
         let t = &trims[i];
         let f = gains.map(|g| gain_matrix_on(car, t, g)).transpose()?;
         let (xe, fe, hcp, fr) = simulate_on(car, t, f.as_ref(), &x, flow, o.step, n);
         let v = P::speed(t);
         finite(&hcp, v)?;
-        out.push(SweepStep {
-            direction: dir,
-            result: classify(v, &hcp, o.step, fr),
-            flow: fe,
-        });
-        x = xe;
-        flow = fe;
-    }
-    Ok(out)
+        Ok((classify(v, &hcp, o.step, fr), fe, (xe, fe)))
+    })
 }
 
 /// The porpoising map over `speeds` × `values` on `axis` (offsets of both static ride heights,
