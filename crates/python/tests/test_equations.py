@@ -176,20 +176,32 @@ def test_halfcar_strong_solution_against_the_60_digit_reference(halfcar: dict[st
 
 def test_halfcar_where_the_peers_fail(halfcar: dict[str, Any]) -> None:
     """python-control with SLICOT refuses the problem; python-control and scipy without it
-    return a closed loop on the imaginary axis with no word about it. rideheight returns the
-    60-digit reference's solution with the modes named."""
+    either refuse it too (scipy 1.17's ordqz: "too far from generalized Schur form") or, in
+    earlier releases, return a closed loop on the imaginary axis with no word about it. Neither
+    gives the stabilizing solution. rideheight returns the 60-digit reference's solution with
+    the modes named."""
     A, B, Q, R, Xref = (halfcar[k] for k in ("A", "B", "Q", "R", "X_ref"))
     if have_slycot():
         with pytest.raises(Exception, match="(?i)cannot be appropriately ordered"):
             control.care(A, B, Q, R, method="slycot")
         with pytest.raises(Exception, match="(?i)cannot be appropriately ordered"):
             control.lqr(A, B, Q, R, method="slycot")
-    Kc, Sc, Ec = control.lqr(A, B, Q, R, method="scipy")
-    Xs = sla.solve_continuous_are(A, B, Q, R)
-    for X, L in ((Sc, Ec), (Xs, np.linalg.eigvals(A - B @ np.linalg.solve(R, B.T @ Xs)))):
-        # Not stabilizing (the tyre modes at ±164.6i stay where they are), and nothing says so.
-        assert np.max(np.real(L)) > -1e-6
-        assert np.min(np.abs(np.abs(np.imag(L)) - 164.56)) < 0.01
+
+    def scipy_paths() -> list[Any]:
+        Kc, Sc, Ec = control.lqr(A, B, Q, R, method="scipy")
+        Xs = sla.solve_continuous_are(A, B, Q, R)
+        return [Ec, np.linalg.eigvals(A - B @ np.linalg.solve(R, B.T @ Xs))]
+
+    try:
+        loops = scipy_paths()
+    except ValueError as e:
+        # Refused: the reordering of the Hamiltonian pencil cannot be done.
+        assert "ill-conditioned" in str(e) or "Schur" in str(e), str(e)
+    else:
+        for L in loops:
+            # Not stabilizing (the tyre modes at ±164.6i stay where they are), and nothing says so.
+            assert np.max(np.real(L)) > -1e-6
+            assert np.min(np.abs(np.abs(np.imag(L)) - 164.56)) < 0.01
     K, S, E = rh.lqr(A, B, Q, R)
     assert rel(S, Xref) < 1e-12
     assert max(np.real(E)) == 0.0  # the tyre modes exactly on the axis, with exactly zero gain
