@@ -287,6 +287,12 @@ impl GainLaw {
         self.integral
     }
 
+    /// The one gain matrix of a fixed law without integral action (None for a schedule or
+    /// with integrators).
+    pub fn fixed_matrix(&self) -> Option<&Mat> {
+        (self.points.len() == 1 && !self.integral).then(|| &self.points[0].1)
+    }
+
     /// `F(V)`, `F_I(V)` into `f`, `fi`.
     fn at(&self, v: f64, f: &mut Mat, fi: &mut Mat) {
         let p = &self.points;
@@ -456,6 +462,7 @@ impl Loop<'_> {
             vec![0.0; dim + 2],
         ];
         let mut tmp = vec![0.0; dim + 2];
+        let mut y = vec![0.0; dim + 2];
         let mut xr = vec![0.0; dim];
         let (mut uff, mut href) = ([0.0; 2], [0.0; 2]);
         let m = 2;
@@ -507,8 +514,8 @@ impl Loop<'_> {
                     out[dim + 1] = 0.0;
                 }
             };
-            let mut y = x.clone();
-            y.extend_from_slice(&xi);
+            y[..dim].copy_from_slice(&x);
+            y[dim..].copy_from_slice(&xi);
             let (tr0, trh, tr1) = (tracks(0.0), tracks(0.5), tracks(1.0));
             stage(&y, tr0, &mut k[0]);
             for (sc, c, tr) in [(0.5, 1usize, trh), (0.5, 2, trh), (1.0, 3, tr1)] {

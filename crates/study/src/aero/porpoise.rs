@@ -182,6 +182,27 @@ pub fn simulate_law(
     n: usize,
 ) -> (LoopEnd, Vec<f64>, [f64; 3]) {
     let v = table.trims[0].speed;
+    // The common case, passive or fixed gains about a passive trim on a smooth track: the same
+    // arithmetic without the held loop's feedforward, integrators and road (`simulate_on`, the
+    // tight loop of either car; the results are the same to the bit).
+    let about_passive_trim = table.trims.len() == 1 && table.trims[0].actuator_force == [0.0; 2];
+    if road.is_none() && about_passive_trim {
+        let fast = match law {
+            None => Some(None),
+            Some(l) => l.fixed_matrix().map(Some),
+        };
+        if let Some(f) = fast {
+            let (x, flow, hcp, fr) = simulate_on(car, &table.trims[0], f, x0, flow0, h, n);
+            let end = LoopEnd {
+                x,
+                xi: xi0,
+                flow,
+                distance: v * h * n as f64,
+                steps: n,
+            };
+            return (end, hcp, fr);
+        }
+    }
     let lp = Loop {
         car,
         table: law.map(|_| table),

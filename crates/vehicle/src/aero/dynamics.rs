@@ -54,6 +54,9 @@ pub struct Dynamics<'a> {
     pub local_track: bool,
     /// `1/m_f, 1/m_2, 1/m_r, 1/I, 1/τ` (0 without lag), precomputed for the right-hand side.
     inv: [f64; 5],
+    /// The analytic floor and its dynamic-pressure factor at this speed, when the map is one
+    /// (the same product [`AeroMap::force`] forms, taken once).
+    floor: Option<(&'a super::floor::GroundEffectFloor, f64)>,
 }
 
 impl<'a> Dynamics<'a> {
@@ -83,6 +86,21 @@ impl<'a> Dynamics<'a> {
                 1.0 / p.inertia,
                 tau.map_or(0.0, |t| 1.0 / t),
             ],
+            floor: match &car.map {
+                AeroMap::Floor(f) => Some((f, car.map.reference().scale(v, car.air_density))),
+                _ => None,
+            },
+        }
+    }
+
+    /// The quasi-steady downforce at the ride heights `h` ([`AeroMap::force`] at this speed).
+    fn quasi_steady(&self, h: [f64; 2], flow: FlowState) -> [f64; 2] {
+        match self.floor {
+            Some((f, s)) => {
+                let d = f.force(h, flow == FlowState::Stalled);
+                [d[0] * s, d[1] * s]
+            }
+            None => self.map().force(h, self.speed, self.car.air_density, flow),
         }
     }
 
@@ -110,11 +128,12 @@ impl<'a> Dynamics<'a> {
 
     /// Commands clipped to the car's force limits.
     pub fn clip(&self, u: [f64; 2]) -> [f64; 2] {
-        let lim = self.car.car.force_limit;
-        [0, 1].map(|i| match lim[i] {
-            Some(l) => u[i].clamp(-l, l),
-            None => u[i],
-        })
+        let lim = &self.car.car.force_limit;
+        let one = |u: f64, l: Option<f64>| match l {
+            Some(l) => u.clamp(-l, l),
+            None => u,
+        };
+        [one(u[0], lim[0]), one(u[1], lim[1])]
     }
 
     /// The downforce acting on the chassis (N) at `x` with flow `flow`.
@@ -156,8 +175,12 @@ impl<'a> Dynamics<'a> {
         let c = self.car;
         let p = &c.car;
         let (lf, lr) = (p.l_f, p.l_r);
-        let s = [x[0] - (x[2] + lf * x[6]), x[4] - (x[2] - lr * x[6])];
-        let sd = [x[1] - (x[3] + lf * x[7]), x[5] - (x[3] - lr * x[7])];
+        // The paper's eight states by pattern (no bounds check in what follows).
+        let [x0, x1, x2, x3, x4, x5, x6, x7, ..] = *x else {
+            return;
+        };
+        let s = [x0 - (x2 + lf * x6), x4 - (x2 - lr * x6)];
+        let sd = [x1 - (x3 + lf * x7), x5 - (x3 - lr * x7)];
         let f_act = self.actuator_forces(x, u);
         let k_s = [p.k_sf, p.k_sr];
         let c_s = [p.c_sf, p.c_sr];
@@ -175,7 +198,7 @@ impl<'a> Dynamics<'a> {
             pf[i] = f_act[i] - k_s[i] * s[i] - c_s[i] * sd[i] + b;
         }
         let mut h = self.ride_heights(x);
-        let mut hd = [x[3] + lf * x[7], x[3] - lr * x[7]];
+        let mut hd = [x3 + lf * x7, x3 - lr * x7];
         for i in 0..2 {
             h[i] -= floor[0][i];
             hd[i] -= floor[1][i];
@@ -188,19 +211,24 @@ impl<'a> Dynamics<'a> {
         }
         let d = match self.layout.aero {
             Some(k) => [x[k], x[k + 1]],
-            None => self.map().force(h, self.speed, c.air_density, flow),
+            None => self.quasi_steady(h, flow),
         };
         let inv = &self.inv;
-        dx[0] = x[1];
-        dx[1] = (p.k_f * (w[0] - x[0]) + p.c_tf * (w_rate[0] - x[1]) + pf[0]) * inv[0];
-        dx[2] = x[3];
-        dx[3] = (-(pf[0] + pf[1]) - (d[0] + d[1]) + g[0] + g[1]) * inv[1];
-        dx[4] = x[5];
-        dx[5] = (p.k_r * (w[1] - x[4]) + p.c_tr * (w_rate[1] - x[5]) + pf[1]) * inv[2];
-        dx[6] = x[7];
-        dx[7] = (-lf * pf[0] + lr * pf[1] - lf * d[0] + lr * d[1] + lf * g[0] - lr * g[1]) * inv[3];
+        let Some(dx8) = dx.get_mut(..8) else {
+            return;
+        };
+        dx8.copy_from_slice(&[
+            x1,
+            (p.k_f * (w[0] - x0) + p.c_tf * (w_rate[0] - x1) + pf[0]) * inv[0],
+            x3,
+            (-(pf[0] + pf[1]) - (d[0] + d[1]) + g[0] + g[1]) * inv[1],
+            x5,
+            (p.k_r * (w[1] - x4) + p.c_tr * (w_rate[1] - x5) + pf[1]) * inv[2],
+            x7,
+            (-lf * pf[0] + lr * pf[1] - lf * d[0] + lr * d[1] + lf * g[0] - lr * g[1]) * inv[3],
+        ]);
         if let Some(k) = self.layout.aero {
-            let qs = self.map().force(h, self.speed, c.air_density, flow);
+            let qs = self.quasi_steady(h, flow);
             dx[k] = (qs[0] - x[k]) * inv[4];
             dx[k + 1] = (qs[1] - x[k + 1]) * inv[4];
         }
