@@ -27,7 +27,7 @@ pub enum AeroCommand {
     Show(ShowArgs),
     /// The static equilibrium over speed: ride heights, downforce, bottoming and divergence speeds.
     Trim(SweepArgs),
-    /// Eigenvalues against speed, passive and active (fixed LQR gains): divergence and Hopf speeds.
+    /// Eigenvalues against speed, passive and active (LQR or LQG, fixed or scheduled on speed): divergence and Hopf speeds.
     Stability(StabilityArgs),
     /// The non-linear car on the map: limit cycles, the bifurcation diagram, the porpoising map.
     Porpoise(PorpoiseArgs),
@@ -151,7 +151,8 @@ pub struct StabilityArgs {
     schedule: usize,
     /// With --schedule: write the schedule for the embedded controller into this directory:
     /// schedule.rs (rideheight_controller::schedule::SpeedSchedule), schedule.h (C99),
-    /// schedule.json.
+    /// schedule.json; only if every frozen-speed loop of the check is stable (else exit 3,
+    /// nothing written).
     #[arg(long, requires = "schedule")]
     export: Option<PathBuf>,
 }
