@@ -455,13 +455,7 @@ impl Loop<'_> {
         let mut x = x0.to_vec();
         let mut xi = xi0;
         let mut flow = flow0;
-        let mut k = [
-            vec![0.0; dim + 2],
-            vec![0.0; dim + 2],
-            vec![0.0; dim + 2],
-            vec![0.0; dim + 2],
-        ];
-        let mut tmp = vec![0.0; dim + 2];
+        let mut rk = super::rk4::Rk4::new(dim + 2);
         let mut y = vec![0.0; dim + 2];
         let mut xr = vec![0.0; dim];
         let (mut uff, mut href) = ([0.0; 2], [0.0; 2]);
@@ -517,20 +511,10 @@ impl Loop<'_> {
             y[..dim].copy_from_slice(&x);
             y[dim..].copy_from_slice(&xi);
             let (tr0, trh, tr1) = (tracks(0.0), tracks(0.5), tracks(1.0));
-            stage(&y, tr0, &mut k[0]);
-            for (sc, c, tr) in [(0.5, 1usize, trh), (0.5, 2, trh), (1.0, 3, tr1)] {
-                for j in 0..dim + 2 {
-                    tmp[j] = y[j] + sc * h * k[c - 1][j];
-                }
-                let (_, hi) = k.split_at_mut(c);
-                stage(&tmp, tr, &mut hi[0]);
-            }
-            for j in 0..dim {
-                x[j] += h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
-            }
-            for j in 0..2 {
-                xi[j] += h / 6.0 * (k[0][dim + j] + 2.0 * k[1][dim + j] + 2.0 * k[2][dim + j] + k[3][dim + j]);
-            }
+            // The car's states and the integrators as one state of the step.
+            rk.step(&mut y, h, |c, yc, dy| stage(yc, [tr0, trh, trh, tr1][c], dy));
+            x.copy_from_slice(&y[..dim]);
+            xi.copy_from_slice(&y[dim..]);
             dist += v * h;
             let mut rh = d.ride_heights(&x);
             for (j, r) in rh.iter_mut().enumerate() {

@@ -22,6 +22,7 @@ pub mod lqg;
 pub mod platform;
 pub mod porpoise;
 pub mod report;
+pub mod rk4;
 pub mod schedule;
 pub mod stability;
 pub mod track;

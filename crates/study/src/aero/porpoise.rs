@@ -31,6 +31,7 @@
 use super::AeroStudyError;
 use super::held::{FeedforwardTable, GainLaw, Hold, Loop, LoopEnd};
 use super::platform::{Platform, Rhs, continue_on};
+use super::rk4::Rk4;
 use super::stability::FixedGains;
 use super::track::Road;
 use rayon::prelude::*;
@@ -709,8 +710,7 @@ pub fn simulate_on<P: Platform>(
     let m = P::INPUTS;
     let mut x = x0.to_vec();
     let mut flow = flow0;
-    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
-    let mut tmp = vec![0.0; dim];
+    let mut rk = Rk4::new(dim);
     let mut hcp = Vec::with_capacity(n);
     let (mut contact, mut stalled, mut sat) = (0usize, 0usize, 0usize);
     let control = |x: &[f64]| -> [f64; 4] {
@@ -731,18 +731,7 @@ pub fn simulate_on<P: Platform>(
         if (0..m).any(|i| car.force_limit(i).is_some_and(|l| u[i].abs() >= l)) {
             sat += 1;
         }
-        // RK4 with the command held over the step (a zero-order hold at the step).
-        d.rhs(&x, &u[..m], flow, &mut k[0]);
-        for (s, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
-            for i in 0..dim {
-                tmp[i] = x[i] + s * h * k[c - 1][i];
-            }
-            let (_, hi) = k.split_at_mut(c);
-            d.rhs(&tmp, &u[..m], flow, &mut hi[0]);
-        }
-        for i in 0..dim {
-            x[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
-        }
+        rk.step(&mut x, h, |_, y, dy| d.rhs(y, &u[..m], flow, dy));
         let rh = d.ride_heights(&x);
         flow = car.map().next_flow(flow, rh);
         if d.contact(&x, rh) {
@@ -939,8 +928,7 @@ pub fn ramp_on<P: Platform>(
     let m = P::INPUTS;
     let mut x = kicked_on::<P>(&trims[0], kick);
     let mut flow = P::flow(&trims[0]);
-    let mut k = [vec![0.0; dim], vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]];
-    let mut tmp = vec![0.0; dim];
+    let mut rk = Rk4::new(dim);
     let keep = (n / 4000).max(1);
     let mut out = RampRun {
         t: Vec::new(),
@@ -982,17 +970,7 @@ pub fn ramp_on<P: Platform>(
             }
             None => [0.0; 4],
         };
-        d.rhs(&x, &u[..m], flow, &mut k[0]);
-        for (sc, c) in [(0.5, 1usize), (0.5, 2), (1.0, 3)] {
-            for j in 0..dim {
-                tmp[j] = x[j] + sc * step * k[c - 1][j];
-            }
-            let (_, hi_k) = k.split_at_mut(c);
-            d.rhs(&tmp, &u[..m], flow, &mut hi_k[0]);
-        }
-        for j in 0..dim {
-            x[j] += step / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
-        }
+        rk.step(&mut x, step, |_, y, dy| d.rhs(y, &u[..m], flow, dy));
         let rh = d.ride_heights(&x);
         flow = car.map().next_flow(flow, rh);
         let h = car.h_cp(rh);
