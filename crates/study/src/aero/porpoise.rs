@@ -600,6 +600,69 @@ pub fn ramp(
     ramp_active(car, trims, gains.map(Active::trim).as_ref(), None, duration, step, kick)
 }
 
+/// The steps of a speed ramp over `trims` trims, checked: at least two trims, the run's limits.
+fn ramp_steps(trims: usize, duration: f64, step: f64, kick: f64) -> Result<usize, AeroStudyError> {
+    let n = RunOptions { step, duration, kick }.check()?;
+    if trims < 2 {
+        return Err(AeroStudyError::Invalid {
+            what: "ramp".into(),
+            value: format!("{trims} trims"),
+            allowed: "two or more trims".into(),
+        });
+    }
+    Ok(n)
+}
+
+/// What a ramp keeps of its steps: every `keep`-th sample (about 4000 in all) and the
+/// peak-to-peak c.p. ride height over consecutive windows of 0.5 s with their mean speed.
+struct RampRecorder {
+    run: RampRun,
+    keep: usize,
+    step: f64,
+    win: usize,
+    lo: f64,
+    hi: f64,
+    vsum: f64,
+    cnt: usize,
+}
+
+impl RampRecorder {
+    fn new(n: usize, step: f64) -> Self {
+        Self {
+            run: RampRun {
+                t: Vec::new(),
+                speed: Vec::new(),
+                h_cp: Vec::new(),
+                envelope: Vec::new(),
+            },
+            keep: (n / 4000).max(1),
+            step,
+            win: (0.5 / step).round().max(1.0) as usize,
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+            vsum: 0.0,
+            cnt: 0,
+        }
+    }
+
+    /// Step `i` at speed `v` ended with c.p. ride height `h`.
+    fn push(&mut self, i: usize, v: f64, h: f64) {
+        if i % self.keep == 0 {
+            self.run.t.push((i + 1) as f64 * self.step);
+            self.run.speed.push(v);
+            self.run.h_cp.push(h);
+        }
+        self.lo = self.lo.min(h);
+        self.hi = self.hi.max(h);
+        self.vsum += v;
+        self.cnt += 1;
+        if self.cnt == self.win {
+            self.run.envelope.push((self.vsum / self.cnt as f64, self.hi - self.lo));
+            (self.lo, self.hi, self.vsum, self.cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
+        }
+    }
+}
+
 /// [`ramp`] with the active car of `active`: its reference (the passive trims, or the held
 /// trims with their feedforward, computed at the speeds of `trims`) interpolated linearly in
 /// speed; on `road` if given (from distance 0).
@@ -612,15 +675,7 @@ pub fn ramp_active(
     step: f64,
     kick: f64,
 ) -> Result<RampRun, AeroStudyError> {
-    let o = RunOptions { step, duration, kick };
-    let n = o.check()?;
-    if trims.len() < 2 {
-        return Err(AeroStudyError::Invalid {
-            what: "ramp".into(),
-            value: format!("{} trims", trims.len()),
-            allowed: "two or more trims".into(),
-        });
-    }
+    let n = ramp_steps(trims.len(), duration, step, kick)?;
     let (v0, v1) = (trims[0].speed, trims[trims.len() - 1].speed);
     let (table, law) = match active {
         Some(a) => {
@@ -646,15 +701,7 @@ pub fn ramp_active(
             .unwrap_or(&trims[0]),
         None => &trims[0],
     };
-    let keep = (n / 4000).max(1);
-    let mut out = RampRun {
-        t: Vec::new(),
-        speed: Vec::new(),
-        h_cp: Vec::new(),
-        envelope: Vec::new(),
-    };
-    let win = (0.5 / step).round().max(1.0) as usize;
-    let (mut lo, mut hi, mut vsum, mut cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+    let mut out = RampRecorder::new(n, step);
     let lp = Loop {
         car,
         table: table.as_ref(),
@@ -663,21 +710,9 @@ pub fn ramp_active(
     };
     let speed = |i: usize| v0 + (v1 - v0) * (i as f64 + 0.5) / n as f64;
     let end: LoopEnd = lp.simulate(&kicked(start, kick), [0.0; 2], start.flow, step, n, &speed, &mut |s| {
-        let h = car.h_cp(s.ride_height);
-        if s.i % keep == 0 {
-            out.t.push((s.i + 1) as f64 * step);
-            out.speed.push(s.speed);
-            out.h_cp.push(h);
-        }
-        lo = lo.min(h);
-        hi = hi.max(h);
-        vsum += s.speed;
-        cnt += 1;
-        if cnt == win {
-            out.envelope.push((vsum / cnt as f64, hi - lo));
-            (lo, hi, vsum, cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
-        }
+        out.push(s.i, s.speed, car.h_cp(s.ride_height));
     });
+    let out = out.run;
     if end.steps < n || out.h_cp.iter().any(|h| !h.is_finite()) {
         return Err(AeroStudyError::Unresolved(format!(
             "the ramp produced a non-finite ride height at {:.3} m/s (reduce the step)",
@@ -913,15 +948,7 @@ pub fn ramp_on<P: Platform>(
     step: f64,
     kick: f64,
 ) -> Result<RampRun, AeroStudyError> {
-    let o = RunOptions { step, duration, kick };
-    let n = o.check()?;
-    if trims.len() < 2 {
-        return Err(AeroStudyError::Invalid {
-            what: "ramp".into(),
-            value: format!("{} trims", trims.len()),
-            allowed: "two or more trims".into(),
-        });
-    }
+    let n = ramp_steps(trims.len(), duration, step, kick)?;
     let (v0, v1) = (P::speed(&trims[0]), P::speed(&trims[trims.len() - 1]));
     let f = gains.map(|g| gain_matrix_on(car, &trims[0], g)).transpose()?;
     let dim = P::state(&trims[0]).len();
@@ -929,15 +956,7 @@ pub fn ramp_on<P: Platform>(
     let mut x = kicked_on::<P>(&trims[0], kick);
     let mut flow = P::flow(&trims[0]);
     let mut rk = Rk4::new(dim);
-    let keep = (n / 4000).max(1);
-    let mut out = RampRun {
-        t: Vec::new(),
-        speed: Vec::new(),
-        h_cp: Vec::new(),
-        envelope: Vec::new(),
-    };
-    let win = (0.5 / step).round().max(1.0) as usize;
-    let (mut lo, mut hi, mut vsum, mut cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0usize);
+    let mut out = RampRecorder::new(n, step);
     let setpoint = |v: f64| -> Vec<f64> {
         let i = trims
             .windows(2)
@@ -979,21 +998,9 @@ pub fn ramp_on<P: Platform>(
                 "the ramp produced a non-finite ride height at {v:.3} m/s (reduce the step)"
             )));
         }
-        if i % keep == 0 {
-            out.t.push((i + 1) as f64 * step);
-            out.speed.push(v);
-            out.h_cp.push(h);
-        }
-        lo = lo.min(h);
-        hi = hi.max(h);
-        vsum += v;
-        cnt += 1;
-        if cnt == win {
-            out.envelope.push((vsum / cnt as f64, hi - lo));
-            (lo, hi, vsum, cnt) = (f64::INFINITY, f64::NEG_INFINITY, 0.0, 0);
-        }
+        out.push(i, v, h);
     }
-    Ok(out)
+    Ok(out.run)
 }
 
 /// The one-sided amplitude spectrum of `y` sampled at times `t` (uniform), over its last half,
