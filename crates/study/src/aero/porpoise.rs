@@ -647,7 +647,7 @@ impl RampRecorder {
 
     /// Step `i` at speed `v` ended with c.p. ride height `h`.
     fn push(&mut self, i: usize, v: f64, h: f64) {
-        if i % self.keep == 0 {
+        if i.is_multiple_of(self.keep) {
             self.run.t.push((i + 1) as f64 * self.step);
             self.run.speed.push(v);
             self.run.h_cp.push(h);
