@@ -343,6 +343,42 @@ fn road(a: RoadArgs) -> Result<(), Failure> {
     print(&txt)
 }
 
+/// The trim table of `aero trim` on either car (`roll`: the full car's roll per row, rad),
+/// with the bottoming and divergence speeds (`bottoming`: how the bottoming speed is named)
+/// and why the sweep stopped, if it did.
+fn trim_text(name: &str, map: &AeroMap, rows: &report::TrimRows, roll: Option<&[f64]>, bottoming: &str) -> String {
+    let mut t = format!(
+        "{name}\nmap: {}\n  speed (m/s)   h_f (mm)   h_r (mm)  h_cp (mm)     D_f (N)     D_r (N){}  flow\n",
+        map.describe(),
+        if roll.is_some() { "  roll (mrad)" } else { "" }
+    );
+    for (i, p) in rows.points.iter().enumerate() {
+        t.push_str(&format!(
+            "  {:11.2} {:10.3} {:10.3} {:10.3} {:11.1} {:11.1}{}  {:?}{}{}\n",
+            p.speed,
+            p.ride_height_front * 1e3,
+            p.ride_height_rear * 1e3,
+            p.ride_height_cp * 1e3,
+            p.downforce_front,
+            p.downforce_rear,
+            roll.map_or(String::new(), |r| format!(" {:12.4}", r[i] * 1e3)),
+            p.flow,
+            if p.flow_consistent { "" } else { " (no steady flow)" },
+            if p.floor_contact { ", floor on the track" } else { "" }
+        ));
+    }
+    let o = |v: Option<f64>| v.map_or("none in range".into(), |x| format!("{x:.3} m/s"));
+    t.push_str(&format!(
+        "{bottoming}: {}\ndivergence speed: {}\n",
+        o(rows.bottoming_speed),
+        o(rows.divergence_speed)
+    ));
+    if let Some(s) = &rows.stopped {
+        t.push_str(&format!("note: {s}\n"));
+    }
+    t
+}
+
 fn show(a: ShowArgs) -> Result<(), Failure> {
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
     let car = load_car(&a.common)?;
@@ -461,34 +497,14 @@ fn trim(a: SweepArgs) -> Result<(), Failure> {
     if a.common.json {
         return print(&pretty(&json));
     }
-    let mut t = format!(
-        "{}\nmap: {}\n  speed (m/s)   h_f (mm)   h_r (mm)  h_cp (mm)     D_f (N)     D_r (N)  flow\n",
-        car.car.name,
-        car.map.describe()
+    let mut t = trim_text(
+        &car.car.name,
+        &car.map,
+        &report::TrimRows::from(&sw),
+        None,
+        "bottoming speed",
     );
-    for p in &sw.points {
-        t.push_str(&format!(
-            "  {:11.2} {:10.3} {:10.3} {:10.3} {:11.1} {:11.1}  {:?}{}{}\n",
-            p.speed,
-            p.ride_height_front * 1e3,
-            p.ride_height_rear * 1e3,
-            p.ride_height_cp * 1e3,
-            p.downforce_front,
-            p.downforce_rear,
-            p.flow,
-            if p.flow_consistent { "" } else { " (no steady flow)" },
-            if p.floor_contact { ", floor on the track" } else { "" }
-        ));
-    }
     let o = |v: Option<f64>| v.map_or("none in range".into(), |x| format!("{x:.3} m/s"));
-    t.push_str(&format!(
-        "bottoming speed: {}\ndivergence speed: {}\n",
-        o(sw.bottoming_speed),
-        o(sw.divergence_speed)
-    ));
-    if let Some(s) = &sw.stopped {
-        t.push_str(&format!("note: {s}\n"));
-    }
     if let Some(h) = &held {
         t.push_str(&format!(
             "active car holding {:.2} mm, {:.2} mm: speed (m/s), actuator force front, rear (N)\n",

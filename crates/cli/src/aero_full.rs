@@ -175,8 +175,8 @@ fn trim(a: &super::SweepArgs) -> Result<(), Failure> {
     let car = load(&a.common)?;
     let sw = trim_sweep(&car, &speeds)?;
     let json = trim_json(&sw);
+    let rows = report::TrimRows::from(&sw);
     if let Some(d) = &dest {
-        let rows = report::TrimRows::from(&sw);
         let dir = write_dir(d, |p| {
             report::write_trim_rows(&car.axle_view(), &rows, None, &json, p, &notes(&car))
         })?;
@@ -185,36 +185,14 @@ fn trim(a: &super::SweepArgs) -> Result<(), Failure> {
     if a.common.json {
         return print(&pretty(&json));
     }
-    let mut t = format!(
-        "{}\nmap: {}\n  speed (m/s)   h_f (mm)   h_r (mm)  h_cp (mm)     D_f (N)     D_r (N)  roll (mrad)  flow\n",
-        car.car.name,
-        car.map.describe()
-    );
-    for p in &sw.points {
-        t.push_str(&format!(
-            "  {:11.2} {:10.3} {:10.3} {:10.3} {:11.1} {:11.1} {:12.4}  {:?}{}{}\n",
-            p.speed,
-            p.ride_height_front * 1e3,
-            p.ride_height_rear * 1e3,
-            p.ride_height_cp * 1e3,
-            p.downforce_front,
-            p.downforce_rear,
-            p.roll * 1e3,
-            p.flow,
-            if p.flow_consistent { "" } else { " (no steady flow)" },
-            if p.floor_contact { ", floor on the track" } else { "" }
-        ));
-    }
-    let o = |v: Option<f64>| v.map_or("none in range".into(), |x| format!("{x:.3} m/s"));
-    t.push_str(&format!(
-        "bottoming speed (lowest corner): {}\ndivergence speed: {}\n",
-        o(sw.bottoming_speed),
-        o(sw.divergence_speed)
-    ));
-    if let Some(s) = &sw.stopped {
-        t.push_str(&format!("note: {s}\n"));
-    }
-    print(&t)
+    let roll: Vec<f64> = sw.points.iter().map(|p| p.roll).collect();
+    print(&super::trim_text(
+        &car.car.name,
+        &car.map,
+        &rows,
+        Some(&roll),
+        "bottoming speed (lowest corner)",
+    ))
 }
 
 fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
