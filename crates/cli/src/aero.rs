@@ -942,6 +942,73 @@ fn map_progress(ms: &[f64], offs: &[f64]) -> crate::progress::Progress {
     )
 }
 
+/// The dwells of a bifurcation sweep in direction `dir` (`"up"` or `"down"`).
+fn dwells(steps: &[SweepStep], dir: &str) -> Vec<SweepStep> {
+    steps.iter().filter(|s| s.direction == dir).cloned().collect()
+}
+
+/// The lowest speed of a limit cycle among the dwells in direction `dir`.
+fn onset(steps: &[SweepStep], dir: &str) -> Option<f64> {
+    steps
+        .iter()
+        .filter(|s| s.direction == dir && s.result.amplitude > 0.0)
+        .map(|s| s.result.speed)
+        .reduce(f64::min)
+}
+
+/// The porpoise page's summary rows on either car: the passive Hopf speed, the onsets of the
+/// sweeps (`bp` passive, `ba` active), what the active car holds (`holds`: value and what it
+/// is, the half-car's held loop) and the constant-speed runs at `v_run`.
+fn porpoise_summary(
+    hopf: Option<f64>,
+    bp: &[SweepStep],
+    ba: &[SweepStep],
+    v_run: f64,
+    rp: &porpoise::RunResult,
+    ra: &porpoise::RunResult,
+    holds: Option<(String, String)>,
+) -> Vec<(String, String, String, String)> {
+    let o = |v: Option<f64>, digits: usize| v.map_or("none".to_string(), |v| format!("{v:.digits$}"));
+    let mut rows = vec![
+        (
+            "passive: hopf_speed".into(),
+            hopf.map_or("none in range".into(), |v| format!("{v:.3}")),
+            "m/s".into(),
+            "linear stability (aero stability)".into(),
+        ),
+        (
+            "passive: onset, speed up".into(),
+            o(onset(bp, "up"), 2),
+            "m/s".into(),
+            "lowest speed of a limit cycle on the way up".into(),
+        ),
+        (
+            "passive: lowest limit cycle, speed down".into(),
+            o(onset(bp, "down"), 2),
+            "m/s".into(),
+            "lowest speed of a limit cycle on the way down".into(),
+        ),
+    ];
+    if let Some((value, what)) = holds {
+        rows.push(("active: holds".into(), value, String::new(), what));
+    }
+    rows.push((
+        "active: onset, speed up".into(),
+        o(onset(ba, "up"), 2),
+        "m/s".into(),
+        "with its force limits and actuator bandwidth".into(),
+    ));
+    for (label, r) in [("passive", rp), ("active", ra)] {
+        rows.push((
+            format!("run at {v_run:.2} m/s: {label} amplitude"),
+            format!("{:.3}", r.amplitude * 1e3),
+            "mm".into(),
+            format!("{:?}, {:.3} Hz", r.outcome, r.frequency),
+        ));
+    }
+    rows
+}
+
 fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
     let PorpoiseOptions {
         speeds,
@@ -1009,84 +1076,28 @@ fn porpoise_cmd(a: PorpoiseArgs) -> Result<(), Failure> {
         }
         None => None,
     };
-    let per_speed = |steps: &[SweepStep], dir: &str| -> Vec<serde_json::Value> {
-        steps
-            .iter()
-            .filter(|s| s.direction == dir)
-            .map(|s| json!({"speed": s.result.speed, "amplitude": s.result.amplitude, "frequency": s.result.frequency, "outcome": s.result.outcome, "late_peak_to_peak": s.result.late_peak_to_peak, "contact_fraction": s.result.contact_fraction, "stalled_fraction": s.result.stalled_fraction, "saturated_fraction": s.result.saturated_fraction, "flow": s.flow}))
-            .collect()
-    };
-    let onset = |steps: &[SweepStep], dir: &str| -> Option<f64> {
-        let v: Vec<&SweepStep> = steps
-            .iter()
-            .filter(|s| s.direction == dir && s.result.amplitude > 0.0)
-            .collect();
-        match dir {
-            "up" => v.iter().map(|s| s.result.speed).reduce(f64::min),
-            _ => v.iter().map(|s| s.result.speed).reduce(f64::min),
-        }
-    };
     let json = json!({
         "units": {"speed": "m/s", "amplitude": "m (peak-to-peak c.p. ride height in the limit cycle, 0 if none)", "frequency": "Hz"},
         "options": opts,
         "passive_hopf_speed": p.hopf_speed(),
-        "speeds": per_speed(&bp, "up"),
-        "speeds_down": per_speed(&bp, "down"),
+        "speeds": dwells(&bp, "up"),
+        "speeds_down": dwells(&bp, "down"),
         "onset_speed_up": onset(&bp, "up"),
         "lowest_porpoising_speed_down": onset(&bp, "down"),
-        "active": {"design_speed": vd, "hold": act.hold, "integral_time": act.integral, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up"), "lowest_porpoising_speed_down": onset(&ba, "down")},
+        "active": {"design_speed": vd, "hold": act.hold, "integral_time": act.integral, "speeds": dwells(&ba, "up"), "speeds_down": dwells(&ba, "down"), "onset_speed_up": onset(&ba, "up"), "lowest_porpoising_speed_down": onset(&ba, "down")},
         "road": road.map(|r| json!({"name": r.name, "floor": r.floor, "rms": r.front.rms()})),
         "run": {"speed": v_run, "passive": rp, "active": ra},
         "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
         "map": map,
     });
     if let Some(d) = &dest {
-        let summary = vec![
-            (
-                "passive: hopf_speed".into(),
-                p.hopf_speed().map_or("none in range".into(), |v| format!("{v:.3}")),
-                "m/s".into(),
-                "linear stability (aero stability)".into(),
-            ),
-            (
-                "passive: onset, speed up".into(),
-                onset(&bp, "up").map_or("none".into(), |v| format!("{v:.2}")),
-                "m/s".into(),
-                "lowest speed of a limit cycle on the way up".into(),
-            ),
-            (
-                "passive: lowest limit cycle, speed down".into(),
-                onset(&bp, "down").map_or("none".into(), |v| format!("{v:.2}")),
-                "m/s".into(),
-                "lowest speed of a limit cycle on the way down".into(),
-            ),
-            (
-                "active: holds".into(),
-                hold_label.clone(),
-                String::new(),
-                act.integral.map_or("no integral action".into(), |ti| {
-                    format!("integral action on the ride heights, T_I = {ti} s")
-                }),
-            ),
-            (
-                "active: onset, speed up".into(),
-                onset(&ba, "up").map_or("none".into(), |v| format!("{v:.2}")),
-                "m/s".into(),
-                "with its force limits and actuator bandwidth".into(),
-            ),
-            (
-                format!("run at {v_run:.2} m/s: passive amplitude"),
-                format!("{:.3}", rp.amplitude * 1e3),
-                "mm".into(),
-                format!("{:?}, {:.3} Hz", rp.outcome, rp.frequency),
-            ),
-            (
-                format!("run at {v_run:.2} m/s: active amplitude"),
-                format!("{:.3}", ra.amplitude * 1e3),
-                "mm".into(),
-                format!("{:?}, {:.3} Hz", ra.outcome, ra.frequency),
-            ),
-        ];
+        let holds = (
+            hold_label.clone(),
+            act.integral.map_or("no integral action".into(), |ti| {
+                format!("integral action on the ride heights, T_I = {ti} s")
+            }),
+        );
+        let summary = porpoise_summary(p.hopf_speed(), &bp, &ba, v_run, &rp, &ra, Some(holds));
         let res = PorpoiseResults {
             speed: v_run,
             traces: vec![

@@ -343,69 +343,21 @@ fn porpoise_cmd(a: &super::PorpoiseArgs) -> Result<(), Failure> {
     }
     let map: Option<Vec<MapCell>> = mo.compute(&car, &speeds, Some(&g), &opts)?;
     // Each step's fields (the half-car's names: speed, amplitude, frequency, outcome, …).
-    let per_speed = |steps: &[SweepStep], dir: &str| -> Vec<SweepStep> {
-        steps.iter().filter(|s| s.direction == dir).cloned().collect()
-    };
-    let onset = |steps: &[SweepStep], dir: &str| -> Option<f64> {
-        steps
-            .iter()
-            .filter(|s| s.direction == dir && s.result.amplitude > 0.0)
-            .map(|s| s.result.speed)
-            .reduce(f64::min)
-    };
     let json = json!({
         "units": {"speed": "m/s", "amplitude": "m (peak-to-peak c.p. ride height in the limit cycle, 0 if none)", "frequency": "Hz"},
         "options": opts,
         "passive_hopf_speed": p.hopf_speed(),
-        "speeds": per_speed(&bp, "up"),
-        "speeds_down": per_speed(&bp, "down"),
-        "onset_speed_up": onset(&bp, "up"),
-        "lowest_porpoising_speed_down": onset(&bp, "down"),
-        "active": {"design_speed": vd, "speeds": per_speed(&ba, "up"), "speeds_down": per_speed(&ba, "down"), "onset_speed_up": onset(&ba, "up")},
+        "speeds": super::dwells(&bp, "up"),
+        "speeds_down": super::dwells(&bp, "down"),
+        "onset_speed_up": super::onset(&bp, "up"),
+        "lowest_porpoising_speed_down": super::onset(&bp, "down"),
+        "active": {"design_speed": vd, "speeds": super::dwells(&ba, "up"), "speeds_down": super::dwells(&ba, "down"), "onset_speed_up": super::onset(&ba, "up")},
         "run": {"speed": v_run, "passive": rp, "active": ra},
         "map": map,
         "ramps": ramps.iter().map(|(l, r)| json!({"label": l, "duration": ramp_t, "envelope": r.envelope.iter().map(|p| json!({"speed": p.0, "peak_to_peak": p.1})).collect::<Vec<_>>()})).collect::<Vec<_>>(),
     });
     if let Some(d) = &dest {
-        let o = |v: Option<f64>, digits: usize| v.map_or("none".into(), |v| format!("{v:.digits$}"));
-        let summary = vec![
-            (
-                "passive: hopf_speed".into(),
-                o(p.hopf_speed(), 3),
-                "m/s".into(),
-                "linear stability (aero stability)".into(),
-            ),
-            (
-                "passive: onset, speed up".into(),
-                o(onset(&bp, "up"), 2),
-                "m/s".into(),
-                "lowest speed of a limit cycle on the way up".into(),
-            ),
-            (
-                "passive: lowest limit cycle, speed down".into(),
-                o(onset(&bp, "down"), 2),
-                "m/s".into(),
-                "lowest speed of a limit cycle on the way down".into(),
-            ),
-            (
-                "active: onset, speed up".into(),
-                o(onset(&ba, "up"), 2),
-                "m/s".into(),
-                "with its force limits and actuator bandwidth".into(),
-            ),
-            (
-                format!("run at {v_run:.2} m/s: passive amplitude"),
-                format!("{:.3}", rp.amplitude * 1e3),
-                "mm".into(),
-                format!("{:?}, {:.3} Hz", rp.outcome, rp.frequency),
-            ),
-            (
-                format!("run at {v_run:.2} m/s: active amplitude"),
-                format!("{:.3}", ra.amplitude * 1e3),
-                "mm".into(),
-                format!("{:?}, {:.3} Hz", ra.outcome, ra.frequency),
-            ),
-        ];
+        let summary = super::porpoise_summary(p.hopf_speed(), &bp, &ba, v_run, &rp, &ra, None);
         let res = report::PorpoiseResults {
             speed: v_run,
             traces: vec![("passive".into(), &tp), (format!("active (LQR at {vd:.0} m/s)"), &ta)],
