@@ -648,7 +648,11 @@ fn stability(a: StabilityArgs) -> Result<(), Failure> {
         return Err(Failure::input("--export needs --schedule N (2 to 50 design speeds)"));
     }
     let dest = a.common.out.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
-    let export = a.export.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let export = a
+        .export
+        .as_ref()
+        .map(|d| crate::args::flag_dir("export", d, a.common.force))
+        .transpose()?;
     let car = load_car(&a.common)?;
     let prog = crate::progress::Progress::new(
         "aero stability: trims, eigenvalues, crossings",

@@ -220,7 +220,11 @@ fn stability(a: &super::StabilityArgs) -> Result<(), Failure> {
         return Err(Failure::input("--export needs --schedule N (2 to 50 design speeds)"));
     }
     let dest = dest(&a.common)?;
-    let export = a.export.as_ref().map(|d| out_dir(d, a.common.force)).transpose()?;
+    let export = a
+        .export
+        .as_ref()
+        .map(|d| crate::args::flag_dir("export", d, a.common.force))
+        .transpose()?;
     let car = load(&a.common)?;
     let prog = crate::progress::Progress::new(
         "aero stability (full car): trims, eigenvalues, crossings",

@@ -78,8 +78,13 @@ pub(crate) fn write_failure(flag: &str, path: &Path, e: &std::io::Error) -> Fail
 
 /// Where a directory output goes; checked before any work.
 pub(crate) fn out_dir(path: &Path, force: bool) -> Result<Destination, Failure> {
+    flag_dir("out", path, force)
+}
+
+/// [`out_dir`] for a directory given by another flag (`--export`), named in the refusal.
+pub(crate) fn flag_dir(flag: &str, path: &Path, force: bool) -> Result<Destination, Failure> {
     let d = Destination::new(path, force);
-    d.check().map_err(|e| write_failure("out", path, &e))?;
+    d.check().map_err(|e| write_failure(flag, path, &e))?;
     Ok(d)
 }
 

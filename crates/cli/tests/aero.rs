@@ -224,4 +224,20 @@ fn an_unstable_schedule_is_not_exported() {
         "{err}"
     );
     assert!(!dest.exists());
+    // A folder holding someone else's file is refused by the flag that named it.
+    let foreign = d.path().join("foreign");
+    std::fs::create_dir(&foreign).unwrap();
+    std::fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    let o = bin()
+        .args(["aero", "stability", "--points", "5", "--schedule", "2", "--export"])
+        .arg(&foreign)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.starts_with("error: --export ") && err.contains("notes.txt"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read_dir(&foreign).unwrap().count(), 1);
 }
